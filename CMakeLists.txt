@@ -1,0 +1,96 @@
+cmake_minimum_required(VERSION 3.16)
+project(radreg
+    VERSION 0.1.0
+    DESCRIPTION "Radar bias registration for shipborne sensor fusion (IGMSR)"
+    LANGUAGES C)
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+# ---- ABI-relevant build choices (baked into the installed rr_build.h) ------
+option(RADREG_REAL_FLOAT "rr_real is float (default: double)" OFF)
+set(RADREG_MAX_RADARS 8 CACHE STRING "Radars per pairing engine, main radar included")
+set(RADREG_MAX_TRACKS 32 CACHE STRING "Tracks held per radar by the pairing engine")
+set(RADREG_IGMSR_MAX_WINDOW 256 CACHE STRING "Largest IGMSR window W (samples)")
+set(RADREG_MSR_MAX_WINDOW 1024 CACHE STRING "MSR baseline window (samples): the largest the build allows")
+set(RADREG_MAX_PENDING 64 CACHE STRING "Plots of non-main radars waiting for time alignment")
+
+# ---- What to build ----------------------------------------------------------
+option(RADREG_CORE_ONLY "Only the OS-free libraries (core and CAN codec), e.g. for a microcontroller" OFF)
+option(RADREG_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(RADREG_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(CMAKE_CROSSCOMPILING OR RADREG_CORE_ONLY)
+    set(_radreg_host OFF)
+else()
+    set(_radreg_host ON)
+endif()
+option(RADREG_BUILD_TESTS "Build the Check unit tests" ${_radreg_host})
+option(RADREG_BUILD_SHARED "Also build libradreg.so (for the Python bindings)" ${_radreg_host})
+option(RADREG_BUILD_BENCH "Build the benchmarks" ${_radreg_host})
+option(RADREG_BUILD_DAEMON "Build the SocketCAN driver and regd (Linux)" ${_radreg_host})
+
+if(RADREG_REAL_FLOAT)
+    set(RR_REAL_IS_FLOAT 1)
+else()
+    set(RR_REAL_IS_FLOAT 0)
+endif()
+configure_file(include/radreg/rr_build.h.in
+    ${PROJECT_BINARY_DIR}/include/radreg/rr_build.h @ONLY)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(RadregStrict)
+
+if(RADREG_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+if(EXISTS ${PROJECT_SOURCE_DIR}/drivers/can/CMakeLists.txt)
+    add_subdirectory(drivers/can)
+endif()
+if(RADREG_BUILD_DAEMON)
+    if(EXISTS ${PROJECT_SOURCE_DIR}/drivers/socketcan/CMakeLists.txt)
+        add_subdirectory(drivers/socketcan)
+    endif()
+    if(EXISTS ${PROJECT_SOURCE_DIR}/tools/regd/CMakeLists.txt)
+        add_subdirectory(tools/regd)
+    endif()
+endif()
+if(RADREG_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+    add_subdirectory(bench)
+endif()
+if(RADREG_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()
+
+# ---- Install: headers, static libraries, CMake package, pkg-config ---------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/radreg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    FILES_MATCHING PATTERN "*.h")
+install(FILES ${PROJECT_BINARY_DIR}/include/radreg/rr_build.h
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/radreg)
+get_property(_radreg_export GLOBAL PROPERTY RADREG_EXPORTED_TARGETS)
+install(TARGETS ${_radreg_export} EXPORT radregTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT radregTargets NAMESPACE radreg::
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/radreg)
+configure_package_config_file(cmake/radregConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/radregConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/radreg)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/radregConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/radregConfig.cmake
+    ${PROJECT_BINARY_DIR}/radregConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/radreg)
+configure_file(cmake/radreg.pc.in ${PROJECT_BINARY_DIR}/radreg.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/radreg.pc
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

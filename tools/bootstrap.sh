@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Set up a fresh machine for radreg: the Debian packages the build, the tests
+# and the vcan VM need, and a Python virtual environment (.venv) from the
+# pinned tools/requirements.txt. Idempotent: installs only what is missing.
+#
+#   tools/bootstrap.sh            # packages + venv
+#   RADREG_NO_APT=1 tools/bootstrap.sh   # skip apt (packages already present)
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+
+apt_packages=(
+    cmake ninja-build pkg-config gcc clang gcc-multilib
+    gcc-arm-none-eabi libnewlib-arm-none-eabi binutils
+    check libsubunit-dev libinih-dev libsocketcan-dev
+    python3-venv
+    qemu-system-x86 busybox-static cpio can-utils iproute2
+)
+
+if [ "${RADREG_NO_APT:-0}" != 1 ]; then
+    missing=()
+    for p in "${apt_packages[@]}"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    if [ ${#missing[@]} -gt 0 ]; then
+        echo "bootstrap: installing ${missing[*]}" >&2
+        sudo_cmd=()
+        [ "$(id -u)" = 0 ] || sudo_cmd=(sudo)
+        "${sudo_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+        "${sudo_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+    fi
+fi
+
+venv="$top/.venv"
+req="$top/tools/requirements.txt"
+stamp="$venv/.requirements.sha256"
+want=$(cat "$req" "$top/tools/pyproject.toml" 2>/dev/null | sha256sum | cut -d' ' -f1)
+if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+    echo "bootstrap: creating Python environment in $venv" >&2
+    python3 -m venv "$venv"
+    "$venv/bin/python" -m pip install -q --upgrade pip >/dev/null
+    "$venv/bin/python" -m pip install -q -r "$req"
+    if [ -f "$top/tools/pyproject.toml" ]; then
+        "$venv/bin/python" -m pip install -q --no-deps --no-build-isolation -e "$top/tools" 2>/dev/null \
+            || "$venv/bin/python" -m pip install -q --no-deps -e "$top/tools"
+    fi
+    echo "$want" > "$stamp"
+fi
