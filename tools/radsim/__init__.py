@@ -1,0 +1,3 @@
+"""radsim: scenario simulator and CAN replay tools for radreg."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,7 @@
+"""python -m radsim: the radsim command line."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
