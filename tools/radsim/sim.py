@@ -68,22 +68,30 @@ def quality_figure(r_true_m: FloatArray) -> np.ndarray:
 
 
 def _opportunities(sc: Scenario, radar: Radar, tg: Target) -> FloatArray:
-    """Scenario times (s) at which radar's beam passes target tg, one per revolution."""
+    """Scenario times (s) at which radar's beam passes target tg.
+
+    The beam azimuth is phase + 2 pi tau / T (unwrapped); the target's true
+    azimuth from the true site, unwrapped over time, is a(tau). Passes are the
+    roots of psi(tau) = phase + 2 pi tau / T - a(tau) = 2 pi k, k integer; psi
+    increases (the beam turns faster than any target moves round the radar),
+    so each k gives one pass: bracketed on a grid of T/8, refined by Newton.
+    A target crossing north against the beam is therefore seen on every pass.
+    """
     T, D = radar.scan_period_s, sc.duration_s
-    frac0 = radar.scan_phase_rad / TWO_PI
-    n = np.arange(0, int(math.ceil(D / T + frac0)) + 2, dtype=np.float64)
-    t_rev = (n - frac0) * T  # beam azimuth is 0 (north) at t_rev
     site = radar.site_true_m
-    a0 = target_azimuth_from(tg, site, t_rev)
-    tau = t_rev + T * a0 / TWO_PI
-    for _ in range(5):  # fixed point: beam azimuth == target azimuth at tau
-        a = a0 + wrap_pi(target_azimuth_from(tg, site, tau) - a0)
-        tau = t_rev + T * a / TWO_PI
-    tau = np.sort(tau[(tau >= 0.0) & (tau < D)])
-    if tau.size > 1:  # a target crossing north can be caught twice at a revolution edge
-        keep = np.concatenate([[True], np.diff(tau) > 0.5 * T])
-        tau = tau[keep]
-    return tau
+    w = TWO_PI / T
+    grid = np.arange(0.0, D + T, T / 8.0)
+    a_g = np.unwrap(target_azimuth_from(tg, site, grid))
+    psi_g = np.maximum.accumulate(radar.scan_phase_rad + w * grid - a_g)
+    k = np.arange(math.ceil(psi_g[0] / TWO_PI), math.floor(psi_g[-1] / TWO_PI) + 1)
+    goal = TWO_PI * k.astype(np.float64)
+    tau = np.interp(goal, psi_g, grid)
+    a_ref = np.interp(tau, grid, a_g)
+    for _ in range(4):
+        a = a_ref + wrap_pi(target_azimuth_from(tg, site, tau) - a_ref)
+        tau = tau - (radar.scan_phase_rad + w * tau - a - goal) / w
+        a_ref = a
+    return np.sort(tau[(tau >= 0.0) & (tau < D)])
 
 
 def _schedule_radar(sc: Scenario, radar: Radar, bias: BiasModel, track_max: int,
