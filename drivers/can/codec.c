@@ -1,0 +1,757 @@
+/*
+ * radreg CAN codec: pack / unpack of every message of drivers/can/radreg.dbc.
+ * OS-free: no stdio, no libm, no allocation. See include/radreg/can_codec.h.
+ *
+ * Every signal is described once, below, by its bit position, width,
+ * signedness, raw range and scale (physical units of the C API per raw step:
+ * metres, radians, or 1 for plain integers). The DBC is the source of those
+ * numbers; tests/can/test_vectors.c checks them against cantools.
+ */
+#include "radreg/can_codec.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "codec_internal.h"
+
+/* ---- Compile-time checks of the assumptions -------------------------------- */
+RR_CAN_STATIC_ASSERT(RR_CAN_MAX_DLEN >= RR_CAN_PLOTFD_LEN, frame_holds_fd_plot);
+RR_CAN_STATIC_ASSERT(RR_CAN_CLASSIC_MAX_DLEN == RR_CAN_CLASSIC_LEN, classic_len);
+RR_CAN_STATIC_ASSERT(sizeof(double) == 8, double_is_binary64);
+RR_CAN_STATIC_ASSERT(RR_CAN_RADARS == 8u, radar_id_is_3_bits);
+RR_CAN_STATIC_ASSERT(RR_CAN_HB_PAGE_COUNT <= 16, hb_page_fits_4_bits);
+RR_CAN_STATIC_ASSERT(RR_CAN_EST_MAX < 8u, estimator_fits_3_bits);
+RR_CAN_STATIC_ASSERT(RR_CAN_BIAS_RESET < 4, bias_status_fits_2_bits);
+RR_CAN_STATIC_ASSERT(RR_CAN_HB_STOPPING < 8, hb_state_fits_3_bits);
+RR_CAN_STATIC_ASSERT(RR_CAN_KIND_COUNT == 8, kind_count);
+RR_CAN_STATIC_ASSERT(-RR_CAN_E_IO == RR_CAN_STATUS_COUNT - 1, status_count);
+RR_CAN_STATIC_ASSERT(RR_CAN_ID_HEARTBEAT <= RR_CAN_SFF_MASK, ids_are_standard);
+
+#define RR_PI 3.14159265358979323846
+#define RR_TWO_PI 6.28318530717958647692
+#define RR_RAD_PER_DEG (RR_PI / 180.0)
+
+/* ---- Signal descriptors ------------------------------------------------------ */
+typedef struct rr_sig {
+    uint8_t start;   /* bit position of the LSB, little-endian (Intel) numbering */
+    uint8_t len;     /* bits */
+    uint8_t is_signed;
+    int64_t raw_min; /* DBC min / scale */
+    int64_t raw_max; /* DBC max / scale */
+    double scale;    /* API units per raw step (1 for integer signals) */
+} rr_sig;
+
+/* PlotA (and bytes 0..7 of PlotFD) */
+static const rr_sig SIG_COUNTER = {0, 4, 0, 0, 15, 1.0};
+static const rr_sig SIG_TRACK = {4, 12, 0, 0, 4095, 1.0};
+static const rr_sig SIG_TIMESTAMP = {16, 48, 0, 0, RR_CAN_TIMESTAMP_MAX, 1.0};
+/* PlotB; PlotFD has the same signals 64 bits further on (and no second counter) */
+static const rr_sig SIG_RANGE = {4, 20, 0, 0, 1048575, 0.5};
+static const rr_sig SIG_AZIMUTH = {24, 16, 0, 0, 65535, RR_TWO_PI / 65536.0};
+static const rr_sig SIG_ELEVATION = {40, 16, 1, -30000, 30000, 0.003 * RR_RAD_PER_DEG};
+static const rr_sig SIG_QUALITY = {56, 8, 0, 0, 255, 1.0};
+#define RR_FD_B_OFFSET 64u
+/* Bias_R<n> */
+static const rr_sig SIG_BIAS_PAGE = {0, 2, 0, 0, 1, 1.0};
+static const rr_sig SIG_BIAS_COUNTER = {2, 4, 0, 0, 15, 1.0};
+static const rr_sig SIG_BIAS_STATUS = {6, 2, 0, 0, 3, 1.0};
+static const rr_sig SIG_BIAS_RANGE = {8, 20, 1, -524288, 524287, 0.01};
+static const rr_sig SIG_BIAS_AZIMUTH = {28, 18, 1, -131072, 131071, 0.0001 * RR_RAD_PER_DEG};
+static const rr_sig SIG_BIAS_ELEVATION = {46, 18, 1, -131072, 131071, 0.0001 * RR_RAD_PER_DEG};
+static const rr_sig SIG_BIAS_ESTIMATOR = {8, 3, 0, 0, RR_CAN_EST_MAX, 1.0};
+static const rr_sig SIG_BIAS_QUALITY = {11, 10, 0, 0, 1000, 0.001};
+static const rr_sig SIG_BIAS_SAMPLES = {32, 32, 0, 0, 0xFFFFFFFFll, 1.0};
+/* Heartbeat */
+static const rr_sig SIG_HB_PAGE = {0, 4, 0, 0, RR_CAN_HB_PAGE_COUNT - 1, 1.0};
+static const rr_sig SIG_HB_STATE = {4, 3, 0, 0, RR_CAN_HB_STOPPING, 1.0};
+static const rr_sig SIG_HB_SEQUENCE = {8, 24, 0, 0, RR_CAN_HB_SEQUENCE_MAX, 1.0};
+static const rr_sig SIG_HB_VERSION = {32, 8, 0, 0, 255, 1.0};
+static const rr_sig SIG_HB_MAIN_RADAR = {40, 3, 0, 0, 7, 1.0};
+static const rr_sig SIG_HB_COUNT = {32, 32, 0, 0, 0xFFFFFFFFll, 1.0};
+
+/* ---- Message table ------------------------------------------------------------ */
+typedef struct rr_msg_info {
+    uint32_t base_id;
+    uint8_t len;
+    uint8_t is_fd;
+    uint8_t per_radar;
+    const char *name;
+} rr_msg_info;
+
+static const rr_msg_info MSGS[RR_CAN_KIND_COUNT] = {
+    {RR_CAN_ID_PLOT_A, RR_CAN_CLASSIC_LEN, 0, 1, "PlotA"},
+    {RR_CAN_ID_PLOT_B, RR_CAN_CLASSIC_LEN, 0, 1, "PlotB"},
+    {RR_CAN_ID_PLOT_FD, RR_CAN_PLOTFD_LEN, 1, 1, "PlotFD"},
+    {RR_CAN_ID_CORR_PLOT_A, RR_CAN_CLASSIC_LEN, 0, 1, "CorrPlotA"},
+    {RR_CAN_ID_CORR_PLOT_B, RR_CAN_CLASSIC_LEN, 0, 1, "CorrPlotB"},
+    {RR_CAN_ID_CORR_PLOT_FD, RR_CAN_PLOTFD_LEN, 1, 1, "CorrPlotFD"},
+    {RR_CAN_ID_BIAS, RR_CAN_CLASSIC_LEN, 0, 1, "Bias"},
+    {RR_CAN_ID_HEARTBEAT, RR_CAN_CLASSIC_LEN, 0, 0, "Heartbeat"},
+};
+
+/* ---- Bit access (little-endian / Intel bit numbering, as in the DBC) ----------- */
+static uint64_t get_bits(const uint8_t *d, unsigned start, unsigned len)
+{
+    uint64_t v = 0;
+    unsigned i;
+    for (i = 0; i < len; i++) {
+        unsigned bit = start + i;
+        v |= (uint64_t)((d[bit >> 3] >> (bit & 7u)) & 1u) << i;
+    }
+    return v;
+}
+
+static void put_bits(uint8_t *d, unsigned start, unsigned len, uint64_t v)
+{
+    unsigned i;
+    for (i = 0; i < len; i++) {
+        unsigned bit = start + i;
+        uint8_t mask = (uint8_t)(1u << (bit & 7u));
+        if ((v >> i) & 1u) {
+            d[bit >> 3] = (uint8_t)(d[bit >> 3] | mask);
+        } else {
+            d[bit >> 3] = (uint8_t)(d[bit >> 3] & (uint8_t)~mask);
+        }
+    }
+}
+
+/* Raw value of a signal, sign-extended; `offset` shifts the whole signal. */
+static int64_t get_raw(const uint8_t *d, const rr_sig *s, unsigned offset)
+{
+    uint64_t u = get_bits(d, s->start + offset, s->len);
+    if (s->is_signed && s->len < 64u && ((u >> (s->len - 1u)) & 1u)) {
+        /* two's complement: value = u - 2^len, computed without overflow */
+        return -(int64_t)((~u & ((UINT64_C(1) << s->len) - 1u)) + 1u);
+    }
+    return (int64_t)u;
+}
+
+static int get_int(const uint8_t *d, const rr_sig *s, unsigned offset, int64_t *raw)
+{
+    int64_t r = get_raw(d, s, offset);
+    if (r < s->raw_min || r > s->raw_max) {
+        return RR_CAN_E_RANGE;
+    }
+    *raw = r;
+    return RR_CAN_OK;
+}
+
+static int put_int(uint8_t *d, const rr_sig *s, unsigned offset, int64_t raw)
+{
+    if (raw < s->raw_min || raw > s->raw_max) {
+        return RR_CAN_E_RANGE;
+    }
+    put_bits(d, s->start + offset, s->len, (uint64_t)raw); /* modulo 2^64: two's complement */
+    return RR_CAN_OK;
+}
+
+static int quantise(double x, int64_t raw_min, int64_t raw_max, int64_t *raw)
+{
+    int64_t t;
+    double f;
+    if (!isfinite(x)) {
+        return RR_CAN_E_NONFINITE;
+    }
+    /* cantools' tolerance: 1e-6 of a resolution step beyond min / max */
+    if (x < (double)raw_min - 1e-6 || x > (double)raw_max + 1e-6) {
+        return RR_CAN_E_RANGE;
+    }
+    /* |x| < 2^53 here (raw ranges are at most 48 bits): the cast and the
+     * fraction are exact. Round half to even, as cantools (Python round()). */
+    t = (int64_t)x;
+    f = x - (double)t;
+    if (f > 0.5 || (f == 0.5 && t % 2 != 0)) {
+        t++;
+    } else if (f < -0.5 || (f == -0.5 && t % 2 != 0)) {
+        t--;
+    }
+    if (t < raw_min) { /* x within the tolerance below min */
+        t = raw_min;
+    } else if (t > raw_max) {
+        t = raw_max;
+    }
+    *raw = t;
+    return RR_CAN_OK;
+}
+
+static int put_phys(uint8_t *d, const rr_sig *s, unsigned offset, double v)
+{
+    int64_t raw = 0;
+    int st = quantise(v / s->scale, s->raw_min, s->raw_max, &raw);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    return put_int(d, s, offset, raw);
+}
+
+static int get_phys(const uint8_t *d, const rr_sig *s, unsigned offset, double *v)
+{
+    int64_t raw = 0;
+    int st = get_int(d, s, offset, &raw);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *v = (double)raw * s->scale;
+    return RR_CAN_OK;
+}
+
+/* Azimuth is periodic: [0, 2*pi) is accepted, a value rounding to 2*pi is 0. */
+static int put_azimuth(uint8_t *d, unsigned offset, double az)
+{
+    int64_t raw = 0;
+    int st;
+    if (!isfinite(az)) {
+        return RR_CAN_E_NONFINITE;
+    }
+    if (az < 0.0 || az >= RR_TWO_PI) {
+        return RR_CAN_E_RANGE;
+    }
+    st = quantise(az / SIG_AZIMUTH.scale, 0, 65536, &raw);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    if (raw == 65536) {
+        raw = 0;
+    }
+    return put_int(d, &SIG_AZIMUTH, offset, raw);
+}
+
+/* ---- Frame checks -------------------------------------------------------------- */
+static int valid_kind(int kind)
+{
+    return kind >= 0 && kind < RR_CAN_KIND_COUNT;
+}
+
+int rr_can_classify(const rr_can_frame *f, uint8_t *radar)
+{
+    int k;
+    if (f == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    if (f->flags & RR_CAN_FLAG_ERR) {
+        return RR_CAN_E_FLAGS;
+    }
+    if ((f->flags & RR_CAN_FLAG_EFF) || f->id > RR_CAN_SFF_MASK) {
+        return RR_CAN_E_ID;
+    }
+    for (k = 0; k < RR_CAN_KIND_COUNT; k++) {
+        const rr_msg_info *m = &MSGS[k];
+        uint32_t span = m->per_radar ? RR_CAN_RADARS : 1u;
+        if (f->id >= m->base_id && f->id < m->base_id + span) {
+            if (radar != NULL) {
+                *radar = (uint8_t)(f->id - m->base_id);
+            }
+            return k;
+        }
+    }
+    return RR_CAN_E_ID;
+}
+
+const char *rr_can_kind_name(int kind)
+{
+    return valid_kind(kind) ? MSGS[kind].name : "?";
+}
+
+int32_t rr_can_msg_id(int kind, unsigned radar)
+{
+    if (!valid_kind(kind) || radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    return (int32_t)(MSGS[kind].base_id + (MSGS[kind].per_radar ? radar : 0u));
+}
+
+int rr_can_msg_len(int kind)
+{
+    return valid_kind(kind) ? (int)MSGS[kind].len : RR_CAN_E_ARG;
+}
+
+/* The checks every unpack makes before looking at the payload (order as documented). */
+static int check_frame(const rr_can_frame *f, int kind, uint8_t *radar)
+{
+    const rr_msg_info *m = &MSGS[kind];
+    const uint8_t known = RR_CAN_FLAG_EFF | RR_CAN_FLAG_RTR | RR_CAN_FLAG_ERR | RR_CAN_FLAG_FD |
+                          RR_CAN_FLAG_BRS | RR_CAN_FLAG_ESI;
+    uint8_t r = 0;
+    int k = rr_can_classify(f, &r);
+    if (k < 0) {
+        return k;
+    }
+    if (k != kind) {
+        return RR_CAN_E_ID;
+    }
+    if ((f->flags & ~known) || (f->flags & RR_CAN_FLAG_RTR)) {
+        return RR_CAN_E_FLAGS;
+    }
+    if (m->is_fd) {
+        if (!(f->flags & RR_CAN_FLAG_FD)) {
+            return RR_CAN_E_FLAGS;
+        }
+    } else if (f->flags & (RR_CAN_FLAG_FD | RR_CAN_FLAG_BRS | RR_CAN_FLAG_ESI)) {
+        return RR_CAN_E_FLAGS;
+    }
+    if (f->len != m->len) {
+        return RR_CAN_E_DLC;
+    }
+    *radar = r;
+    return RR_CAN_OK;
+}
+
+static void frame_init(rr_can_frame *f, int kind, uint8_t radar)
+{
+    const rr_msg_info *m = &MSGS[kind];
+    memset(f, 0, sizeof(*f));
+    f->id = m->base_id + (m->per_radar ? radar : 0u);
+    f->len = m->len;
+    f->flags = m->is_fd ? (uint8_t)(RR_CAN_FLAG_FD | RR_CAN_FLAG_BRS) : 0u;
+}
+
+/* ---- Plots ------------------------------------------------------------------------ */
+static int pack_a_signals(uint8_t *d, uint8_t counter, uint16_t track, int64_t ts)
+{
+    int st = put_int(d, &SIG_COUNTER, 0, counter);
+    if (st == RR_CAN_OK) {
+        st = put_int(d, &SIG_TRACK, 0, track);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_int(d, &SIG_TIMESTAMP, 0, ts);
+    }
+    return st;
+}
+
+static int pack_b_signals(uint8_t *d, unsigned off, double r, double az, double el, uint8_t q)
+{
+    int st = put_phys(d, &SIG_RANGE, off, r);
+    if (st == RR_CAN_OK) {
+        st = put_azimuth(d, off, az);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_phys(d, &SIG_ELEVATION, off, el);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_int(d, &SIG_QUALITY, off, q);
+    }
+    return st;
+}
+
+static int unpack_a_signals(const uint8_t *d, uint8_t *counter, uint16_t *track, int64_t *ts)
+{
+    /* every raw value of these signals is in range */
+    *counter = (uint8_t)get_raw(d, &SIG_COUNTER, 0);
+    *track = (uint16_t)get_raw(d, &SIG_TRACK, 0);
+    *ts = get_raw(d, &SIG_TIMESTAMP, 0);
+    return RR_CAN_OK;
+}
+
+static int unpack_b_signals(const uint8_t *d, unsigned off, double *r, double *az, double *el,
+                            uint8_t *q)
+{
+    int st = get_phys(d, &SIG_RANGE, off, r);
+    if (st == RR_CAN_OK) {
+        st = get_phys(d, &SIG_AZIMUTH, off, az);
+    }
+    if (st == RR_CAN_OK) {
+        st = get_phys(d, &SIG_ELEVATION, off, el);
+    }
+    if (st == RR_CAN_OK) {
+        *q = (uint8_t)get_raw(d, &SIG_QUALITY, off);
+    }
+    return st;
+}
+
+static int plot_a_pack(int kind, const rr_can_plot_a *src, rr_can_frame *dst)
+{
+    rr_can_frame f;
+    int st;
+    if (src == NULL || dst == NULL || src->radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    frame_init(&f, kind, src->radar);
+    st = pack_a_signals(f.data, src->counter, src->track, src->timestamp_us);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = f;
+    return (int)f.len;
+}
+
+static int plot_a_unpack(int kind, const rr_can_frame *src, rr_can_plot_a *dst)
+{
+    rr_can_plot_a p;
+    int st;
+    if (src == NULL || dst == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    st = check_frame(src, kind, &p.radar);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    st = unpack_a_signals(src->data, &p.counter, &p.track, &p.timestamp_us);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = p;
+    return (int)src->len;
+}
+
+static int plot_b_pack(int kind, const rr_can_plot_b *src, rr_can_frame *dst)
+{
+    rr_can_frame f;
+    int st;
+    if (src == NULL || dst == NULL || src->radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    frame_init(&f, kind, src->radar);
+    st = put_int(f.data, &SIG_COUNTER, 0, src->counter);
+    if (st == RR_CAN_OK) {
+        st = pack_b_signals(f.data, 0, src->range_m, src->azimuth_rad, src->elevation_rad,
+                            src->quality);
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = f;
+    return (int)f.len;
+}
+
+static int plot_b_unpack(int kind, const rr_can_frame *src, rr_can_plot_b *dst)
+{
+    rr_can_plot_b p;
+    int st;
+    if (src == NULL || dst == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    st = check_frame(src, kind, &p.radar);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    p.counter = (uint8_t)get_raw(src->data, &SIG_COUNTER, 0);
+    st = unpack_b_signals(src->data, 0, &p.range_m, &p.azimuth_rad, &p.elevation_rad, &p.quality);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = p;
+    return (int)src->len;
+}
+
+static int plot_fd_pack(int kind, const rr_can_plot *src, rr_can_frame *dst)
+{
+    rr_can_frame f;
+    int st;
+    if (src == NULL || dst == NULL || src->radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    frame_init(&f, kind, src->radar);
+    st = pack_a_signals(f.data, src->counter, src->track, src->timestamp_us);
+    if (st == RR_CAN_OK) {
+        st = pack_b_signals(f.data, RR_FD_B_OFFSET, src->range_m, src->azimuth_rad,
+                            src->elevation_rad, src->quality);
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = f;
+    return (int)f.len;
+}
+
+static int plot_fd_unpack(int kind, const rr_can_frame *src, rr_can_plot *dst)
+{
+    rr_can_plot p;
+    int st;
+    if (src == NULL || dst == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    st = check_frame(src, kind, &p.radar);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    st = unpack_a_signals(src->data, &p.counter, &p.track, &p.timestamp_us);
+    if (st == RR_CAN_OK) {
+        st = unpack_b_signals(src->data, RR_FD_B_OFFSET, &p.range_m, &p.azimuth_rad,
+                              &p.elevation_rad, &p.quality);
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = p;
+    return (int)src->len;
+}
+
+int rr_can_plot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst)
+{
+    return plot_a_pack(RR_CAN_KIND_PLOT_A, src, dst);
+}
+int rr_can_plot_a_unpack(const rr_can_frame *src, rr_can_plot_a *dst)
+{
+    return plot_a_unpack(RR_CAN_KIND_PLOT_A, src, dst);
+}
+int rr_can_plot_b_pack(const rr_can_plot_b *src, rr_can_frame *dst)
+{
+    return plot_b_pack(RR_CAN_KIND_PLOT_B, src, dst);
+}
+int rr_can_plot_b_unpack(const rr_can_frame *src, rr_can_plot_b *dst)
+{
+    return plot_b_unpack(RR_CAN_KIND_PLOT_B, src, dst);
+}
+int rr_can_plot_fd_pack(const rr_can_plot *src, rr_can_frame *dst)
+{
+    return plot_fd_pack(RR_CAN_KIND_PLOT_FD, src, dst);
+}
+int rr_can_plot_fd_unpack(const rr_can_frame *src, rr_can_plot *dst)
+{
+    return plot_fd_unpack(RR_CAN_KIND_PLOT_FD, src, dst);
+}
+int rr_can_corrplot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst)
+{
+    return plot_a_pack(RR_CAN_KIND_CORR_PLOT_A, src, dst);
+}
+int rr_can_corrplot_a_unpack(const rr_can_frame *src, rr_can_plot_a *dst)
+{
+    return plot_a_unpack(RR_CAN_KIND_CORR_PLOT_A, src, dst);
+}
+int rr_can_corrplot_b_pack(const rr_can_plot_b *src, rr_can_frame *dst)
+{
+    return plot_b_pack(RR_CAN_KIND_CORR_PLOT_B, src, dst);
+}
+int rr_can_corrplot_b_unpack(const rr_can_frame *src, rr_can_plot_b *dst)
+{
+    return plot_b_unpack(RR_CAN_KIND_CORR_PLOT_B, src, dst);
+}
+int rr_can_corrplot_fd_pack(const rr_can_plot *src, rr_can_frame *dst)
+{
+    return plot_fd_pack(RR_CAN_KIND_CORR_PLOT_FD, src, dst);
+}
+int rr_can_corrplot_fd_unpack(const rr_can_frame *src, rr_can_plot *dst)
+{
+    return plot_fd_unpack(RR_CAN_KIND_CORR_PLOT_FD, src, dst);
+}
+
+int rr_can_plot_pack_parts(const rr_can_plot *src, int stream, rr_can_frame *a, rr_can_frame *b)
+{
+    rr_can_plot_a pa;
+    rr_can_plot_b pb;
+    rr_can_frame fa, fb;
+    int st;
+    if (src == NULL || a == NULL || b == NULL || a == b ||
+        (stream != RR_CAN_STREAM_PLOT && stream != RR_CAN_STREAM_CORR)) {
+        return RR_CAN_E_ARG;
+    }
+    pa.radar = src->radar;
+    pa.counter = src->counter;
+    pa.track = src->track;
+    pa.timestamp_us = src->timestamp_us;
+    pb.radar = src->radar;
+    pb.counter = src->counter;
+    pb.range_m = src->range_m;
+    pb.azimuth_rad = src->azimuth_rad;
+    pb.elevation_rad = src->elevation_rad;
+    pb.quality = src->quality;
+    st = plot_a_pack(stream == RR_CAN_STREAM_PLOT ? RR_CAN_KIND_PLOT_A : RR_CAN_KIND_CORR_PLOT_A,
+                     &pa, &fa);
+    if (st < 0) {
+        return st;
+    }
+    st = plot_b_pack(stream == RR_CAN_STREAM_PLOT ? RR_CAN_KIND_PLOT_B : RR_CAN_KIND_CORR_PLOT_B,
+                     &pb, &fb);
+    if (st < 0) {
+        return st;
+    }
+    *a = fa;
+    *b = fb;
+    return st;
+}
+
+/* ---- Bias ------------------------------------------------------------------------- */
+int rr_can_bias_pack(const rr_can_bias *src, rr_can_frame *dst)
+{
+    rr_can_frame f;
+    int st;
+    if (src == NULL || dst == NULL || src->radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    if (src->page > RR_CAN_BIAS_PAGE_STATISTICS) {
+        return RR_CAN_E_MUX;
+    }
+    frame_init(&f, RR_CAN_KIND_BIAS, src->radar);
+    st = put_int(f.data, &SIG_BIAS_PAGE, 0, src->page);
+    if (st == RR_CAN_OK) {
+        st = put_int(f.data, &SIG_BIAS_COUNTER, 0, src->counter);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_int(f.data, &SIG_BIAS_STATUS, 0, src->status);
+    }
+    if (src->page == RR_CAN_BIAS_PAGE_ESTIMATE) {
+        if (st == RR_CAN_OK) {
+            st = put_phys(f.data, &SIG_BIAS_RANGE, 0, src->bias_range_m);
+        }
+        if (st == RR_CAN_OK) {
+            st = put_phys(f.data, &SIG_BIAS_AZIMUTH, 0, src->bias_azimuth_rad);
+        }
+        if (st == RR_CAN_OK) {
+            st = put_phys(f.data, &SIG_BIAS_ELEVATION, 0, src->bias_elevation_rad);
+        }
+    } else {
+        if (st == RR_CAN_OK) {
+            st = put_int(f.data, &SIG_BIAS_ESTIMATOR, 0, src->estimator);
+        }
+        if (st == RR_CAN_OK) {
+            st = put_phys(f.data, &SIG_BIAS_QUALITY, 0, src->quality);
+        }
+        if (st == RR_CAN_OK) {
+            st = put_int(f.data, &SIG_BIAS_SAMPLES, 0, src->samples);
+        }
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = f;
+    return (int)f.len;
+}
+
+int rr_can_bias_unpack(const rr_can_frame *src, rr_can_bias *dst)
+{
+    rr_can_bias b;
+    int64_t raw = 0;
+    int st;
+    if (src == NULL || dst == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    memset(&b, 0, sizeof(b));
+    st = check_frame(src, RR_CAN_KIND_BIAS, &b.radar);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    if (get_int(src->data, &SIG_BIAS_PAGE, 0, &raw) != RR_CAN_OK) {
+        return RR_CAN_E_MUX;
+    }
+    b.page = (uint8_t)raw;
+    b.counter = (uint8_t)get_raw(src->data, &SIG_BIAS_COUNTER, 0);
+    b.status = (uint8_t)get_raw(src->data, &SIG_BIAS_STATUS, 0);
+    if (b.page == RR_CAN_BIAS_PAGE_ESTIMATE) {
+        st = get_phys(src->data, &SIG_BIAS_RANGE, 0, &b.bias_range_m);
+        if (st == RR_CAN_OK) {
+            st = get_phys(src->data, &SIG_BIAS_AZIMUTH, 0, &b.bias_azimuth_rad);
+        }
+        if (st == RR_CAN_OK) {
+            st = get_phys(src->data, &SIG_BIAS_ELEVATION, 0, &b.bias_elevation_rad);
+        }
+    } else {
+        st = get_int(src->data, &SIG_BIAS_ESTIMATOR, 0, &raw);
+        if (st == RR_CAN_OK) {
+            b.estimator = (uint8_t)raw;
+            st = get_phys(src->data, &SIG_BIAS_QUALITY, 0, &b.quality);
+        }
+        if (st == RR_CAN_OK) {
+            b.samples = (uint32_t)get_raw(src->data, &SIG_BIAS_SAMPLES, 0);
+        }
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = b;
+    return (int)src->len;
+}
+
+/* ---- Heartbeat ---------------------------------------------------------------------- */
+int rr_can_heartbeat_pack(const rr_can_heartbeat *src, rr_can_frame *dst)
+{
+    rr_can_frame f;
+    int st;
+    if (src == NULL || dst == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    if (src->page >= RR_CAN_HB_PAGE_COUNT) {
+        return RR_CAN_E_MUX;
+    }
+    frame_init(&f, RR_CAN_KIND_HEARTBEAT, 0);
+    st = put_int(f.data, &SIG_HB_PAGE, 0, src->page);
+    if (st == RR_CAN_OK) {
+        st = put_int(f.data, &SIG_HB_STATE, 0, src->state);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_int(f.data, &SIG_HB_SEQUENCE, 0, src->sequence);
+    }
+    if (src->page == RR_CAN_HB_INFO) {
+        if (st == RR_CAN_OK) {
+            st = put_int(f.data, &SIG_HB_VERSION, 0, src->protocol_version);
+        }
+        if (st == RR_CAN_OK) {
+            st = put_int(f.data, &SIG_HB_MAIN_RADAR, 0, src->main_radar);
+        }
+    } else if (st == RR_CAN_OK) {
+        st = put_int(f.data, &SIG_HB_COUNT, 0, src->count);
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = f;
+    return (int)f.len;
+}
+
+int rr_can_heartbeat_unpack(const rr_can_frame *src, rr_can_heartbeat *dst)
+{
+    rr_can_heartbeat h;
+    int64_t raw = 0;
+    uint8_t radar = 0;
+    int st;
+    if (src == NULL || dst == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    memset(&h, 0, sizeof(h));
+    st = check_frame(src, RR_CAN_KIND_HEARTBEAT, &radar);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    if (get_int(src->data, &SIG_HB_PAGE, 0, &raw) != RR_CAN_OK) {
+        return RR_CAN_E_MUX;
+    }
+    h.page = (uint8_t)raw;
+    st = get_int(src->data, &SIG_HB_STATE, 0, &raw);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    h.state = (uint8_t)raw;
+    h.sequence = (uint32_t)get_raw(src->data, &SIG_HB_SEQUENCE, 0);
+    if (h.page == RR_CAN_HB_INFO) {
+        h.protocol_version = (uint8_t)get_raw(src->data, &SIG_HB_VERSION, 0);
+        h.main_radar = (uint8_t)get_raw(src->data, &SIG_HB_MAIN_RADAR, 0);
+    } else {
+        h.count = (uint32_t)get_raw(src->data, &SIG_HB_COUNT, 0);
+    }
+    *dst = h;
+    return (int)src->len;
+}
+
+/* ---- Status strings --------------------------------------------------------------- */
+static const char *const STATUS_STR[RR_CAN_STATUS_COUNT] = {
+    "ok",
+    "bad argument",
+    "wrong or unknown CAN id",
+    "wrong payload length",
+    "wrong frame format (FD/classic, RTR, error frame)",
+    "signal out of range",
+    "value is NaN or infinite",
+    "undefined multiplexor value",
+    "not a plot frame",
+    "plot part B without part A",
+    "plot part A replaced an incomplete one",
+    "plot part counter mismatch",
+    "duplicate plot part",
+    "plot part B too late",
+    "candump line syntax",
+    "candump timestamp",
+    "candump interface name",
+    "candump CAN id",
+    "candump data",
+    "output buffer too small",
+    "line too long",
+    "I/O error",
+};
+
+const char *rr_can_status_str(int status)
+{
+    if (status > 0 || status <= -RR_CAN_STATUS_COUNT) {
+        return "unknown status";
+    }
+    return STATUS_STR[-status];
+}

@@ -1,0 +1,418 @@
+/*
+ * radreg: the CAN frame codec of the radreg protocol (drivers/can/radreg.dbc).
+ *
+ * OS-free C99: no allocation, no stdio, no libm, no global state; every
+ * function is reentrant and touches only its arguments. Builds for a
+ * microcontroller (Cortex-M4F) as well as for Linux.
+ *
+ * The DBC file drivers/can/radreg.dbc is the one source of truth; this codec
+ * implements it by hand (cantools-generated-C style) and is checked against
+ * cantools by tests/can (test vectors written by tests/can/gen_vectors.py).
+ * drivers/can/PROTOCOL.md gives the rationale and the receiver rules.
+ *
+ * Conventions of this header:
+ *  - Physical structs use double for metres and radians and integer types for
+ *    ids, counters and microseconds. Angles are radians here (the DBC shows
+ *    degrees): azimuth in [0, 2*pi), elevation in [-pi/2, pi/2], bias
+ *    angles signed.
+ *  - pack() rounds every value to its resolution (round half to even, like
+ *    cantools / Python round()) and range-checks it against the DBC minimum
+ *    and maximum (with cantools' tolerance of 1e-6 of a resolution step):
+ *    out-of-range values and NaN / infinity are rejected, never clamped.
+ *    The one exception is azimuth, which is periodic: any value in
+ *    [0, 2*pi) is accepted and a value that rounds to 2*pi is sent as 0.
+ *  - pack() returns the payload length in bytes (> 0) and fills the whole
+ *    rr_can_frame (id, len, flags, data; unused data bytes zero). unpack()
+ *    returns the payload length too. Both return a negative rr_can_status on
+ *    error and then leave the output untouched.
+ *  - unpack() checks, in this order: NULL arguments (RR_CAN_E_ARG); error
+ *    frame flag (RR_CAN_E_FLAGS); extended id or an id that is not this
+ *    message's (RR_CAN_E_ID); RTR, or FD flag not matching the message
+ *    (RR_CAN_E_FLAGS: an FD message in a classic frame is an error, and vice
+ *    versa); payload length not exactly the message's (RR_CAN_E_DLC); a raw
+ *    value outside the DBC range (RR_CAN_E_RANGE) or an undefined
+ *    multiplexor value (RR_CAN_E_MUX). BRS and ESI are ignored; reserved bits
+ *    are ignored on receive and sent as zero.
+ *  - Every function is O(1) (bounded by the 16-byte payload) and uses a few
+ *    dozen bytes of stack.
+ */
+#ifndef RADREG_CAN_CODEC_H
+#define RADREG_CAN_CODEC_H
+
+#include <stdint.h>
+
+#include "radreg/can_frame.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Version of the protocol this codec implements (Heartbeat ProtocolVersion). */
+#define RR_CAN_PROTOCOL_VERSION 1u
+
+/** Radar ids on the bus: 0 .. RR_CAN_RADARS-1, the low 3 bits of the CAN id. */
+#define RR_CAN_RADARS 8u
+
+/** Payload lengths, bytes. */
+#define RR_CAN_CLASSIC_LEN 8u  /**< every classic message */
+#define RR_CAN_PLOTFD_LEN 16u  /**< PlotFD / CorrPlotFD */
+
+/** Base ids (add the radar id 0..7 for the per-radar messages). */
+#define RR_CAN_ID_PLOT_A 0x100u
+#define RR_CAN_ID_PLOT_B 0x108u
+#define RR_CAN_ID_PLOT_FD 0x110u
+#define RR_CAN_ID_CORR_PLOT_A 0x180u
+#define RR_CAN_ID_CORR_PLOT_B 0x188u
+#define RR_CAN_ID_CORR_PLOT_FD 0x190u
+#define RR_CAN_ID_BIAS 0x200u
+#define RR_CAN_ID_HEARTBEAT 0x700u
+
+/** Signal limits that are not plain bit widths (see the DBC). */
+#define RR_CAN_COUNTER_MAX 15u                 /**< 4-bit rolling counter */
+#define RR_CAN_TRACK_MAX 4095u                 /**< 12-bit track number */
+#define RR_CAN_TIMESTAMP_MAX 0xFFFFFFFFFFFFll  /**< 48 bits of microseconds: 8.9 years */
+#define RR_CAN_RANGE_MAX_M 524287.5            /**< 20 bits of 0.5 m */
+#define RR_CAN_BIAS_RANGE_MIN_M (-5242.88)     /**< 20 bits signed of 0.01 m */
+#define RR_CAN_BIAS_RANGE_MAX_M 5242.87
+#define RR_CAN_HB_SEQUENCE_MAX 0xFFFFFFu       /**< 24 bits */
+
+/** Status codes. RR_CAN_OK is zero; errors are negative and stable. */
+typedef enum rr_can_status {
+    RR_CAN_OK = 0,
+    RR_CAN_E_ARG = -1,         /**< NULL pointer or argument outside its documented domain */
+    RR_CAN_E_ID = -2,          /**< frame id is not this message's / not in the protocol (or extended) */
+    RR_CAN_E_DLC = -3,         /**< payload length wrong for the message or the frame type */
+    RR_CAN_E_FLAGS = -4,       /**< frame format wrong: FD vs classic, RTR, error frame */
+    RR_CAN_E_RANGE = -5,       /**< a signal outside its DBC range */
+    RR_CAN_E_NONFINITE = -6,   /**< a physical value is NaN or infinite */
+    RR_CAN_E_MUX = -7,         /**< multiplexor (page) value not defined */
+    RR_CAN_E_NOT_PLOT = -8,    /**< assembler: the frame is not a plot or corrected plot */
+    RR_CAN_E_NO_A = -9,        /**< assembler: part B without a pending part A */
+    RR_CAN_E_INCOMPLETE = -10, /**< assembler: part A replaced a pending A (old one dropped) */
+    RR_CAN_E_COUNTER = -11,    /**< assembler: part B counter differs from the pending A's */
+    RR_CAN_E_DUP = -12,        /**< assembler: duplicate of the last part seen */
+    RR_CAN_E_LATE = -13,       /**< assembler: part B came more than max_gap_us after its A */
+    RR_CAN_E_SYNTAX = -14,     /**< candump: line structure not recognised */
+    RR_CAN_E_TIMESTAMP = -15,  /**< candump: timestamp malformed or out of range */
+    RR_CAN_E_IFNAME = -16,     /**< candump: interface name empty or longer than 15 */
+    RR_CAN_E_CANID = -17,      /**< candump: identifier field malformed or out of range */
+    RR_CAN_E_DATA = -18,       /**< candump: data field not pairs of hex digits */
+    RR_CAN_E_SPACE = -19,      /**< output buffer too small */
+    RR_CAN_E_TOOLONG = -20,    /**< candump reader: line longer than the caller's buffer */
+    RR_CAN_E_IO = -21          /**< candump reader / writer: stdio error */
+} rr_can_status;
+
+/** Number of status codes, for tables indexed by -status. */
+#define RR_CAN_STATUS_COUNT 22
+
+/** Message kinds of the protocol. */
+typedef enum rr_can_kind {
+    RR_CAN_KIND_PLOT_A = 0,
+    RR_CAN_KIND_PLOT_B = 1,
+    RR_CAN_KIND_PLOT_FD = 2,
+    RR_CAN_KIND_CORR_PLOT_A = 3,
+    RR_CAN_KIND_CORR_PLOT_B = 4,
+    RR_CAN_KIND_CORR_PLOT_FD = 5,
+    RR_CAN_KIND_BIAS = 6,
+    RR_CAN_KIND_HEARTBEAT = 7
+} rr_can_kind;
+#define RR_CAN_KIND_COUNT 8
+
+/** Plot streams: radar plots and the daemon's corrected plots. */
+typedef enum rr_can_stream {
+    RR_CAN_STREAM_PLOT = 0,
+    RR_CAN_STREAM_CORR = 1
+} rr_can_stream;
+#define RR_CAN_STREAM_COUNT 2
+
+/** Bias_R<n> pages (the multiplexor `Page`). */
+typedef enum rr_can_bias_page {
+    RR_CAN_BIAS_PAGE_ESTIMATE = 0,  /**< BiasRange, BiasAzimuth, BiasElevation */
+    RR_CAN_BIAS_PAGE_STATISTICS = 1 /**< Estimator, Quality, Samples */
+} rr_can_bias_page;
+
+/** Bias `Status` value table. */
+typedef enum rr_can_bias_status {
+    RR_CAN_BIAS_CONVERGING = 0,
+    RR_CAN_BIAS_VALID = 1,
+    RR_CAN_BIAS_STALE = 2,
+    RR_CAN_BIAS_RESET = 3
+} rr_can_bias_status;
+
+/** Bias `Estimator` value table (6 and 7 are reserved: out of range). */
+typedef enum rr_can_estimator {
+    RR_CAN_EST_IGMSR = 0,
+    RR_CAN_EST_MSR = 1,
+    RR_CAN_EST_LS = 2,      /**< least squares over a window (window mean) */
+    RR_CAN_EST_RLS = 3,     /**< recursive least squares with forgetting */
+    RR_CAN_EST_KF = 4,      /**< Kalman filter */
+    RR_CAN_EST_IGMSR_T = 5  /**< IGMSR, trend variant */
+} rr_can_estimator;
+#define RR_CAN_EST_MAX 5u
+
+/** Heartbeat `State` value table (4..7 reserved: out of range). */
+typedef enum rr_can_hb_state {
+    RR_CAN_HB_STARTING = 0,
+    RR_CAN_HB_RUNNING = 1,
+    RR_CAN_HB_DEGRADED = 2,
+    RR_CAN_HB_STOPPING = 3
+} rr_can_hb_state;
+
+/** Heartbeat pages (the multiplexor `Page`): 0 info, then one counter each. */
+typedef enum rr_can_hb_page {
+    RR_CAN_HB_INFO = 0,           /**< ProtocolVersion, MainRadar */
+    RR_CAN_HB_RX_FRAMES = 1,      /**< frames received */
+    RR_CAN_HB_UNKNOWN_ID = 2,     /**< rejected: id not in the protocol */
+    RR_CAN_HB_WRONG_DLC = 3,      /**< rejected: length or format */
+    RR_CAN_HB_OUT_OF_RANGE = 4,   /**< rejected: signal out of range */
+    RR_CAN_HB_UNMATCHED_PART = 5, /**< plot parts dropped (no A, incomplete, mismatch, late) */
+    RR_CAN_HB_DUPLICATE = 6,      /**< duplicates dropped */
+    RR_CAN_HB_TIME_BACKWARDS = 7, /**< plots with a timestamp not after the previous one */
+    RR_CAN_HB_ERROR_FRAMES = 8,   /**< CAN error frames */
+    RR_CAN_HB_KERNEL_DROPS = 9,   /**< frames dropped by the kernel */
+    RR_CAN_HB_TX_DROPS = 10       /**< frames regd failed to send */
+} rr_can_hb_page;
+#define RR_CAN_HB_PAGE_COUNT 11
+
+/** PlotA_R<n> / CorrPlotA_R<n>: the first part of a plot over classic CAN. */
+typedef struct rr_can_plot_a {
+    int64_t timestamp_us; /**< detection time, us on the mission clock, 0 .. RR_CAN_TIMESTAMP_MAX */
+    uint16_t track;       /**< radar's track number, 0 .. 4095 */
+    uint8_t radar;        /**< radar id 0..7 (the low 3 bits of the CAN id) */
+    uint8_t counter;      /**< rolling counter 0..15, same in part B */
+} rr_can_plot_a;
+
+/** PlotB_R<n> / CorrPlotB_R<n>: the second part. */
+typedef struct rr_can_plot_b {
+    double range_m;       /**< slant range, metres, 0 .. 524287.5, resolution 0.5 */
+    double azimuth_rad;   /**< radians, [0, 2*pi), resolution 2*pi/65536 */
+    double elevation_rad; /**< radians, [-pi/2, pi/2], resolution 0.003 degree */
+    uint8_t radar;        /**< radar id 0..7 */
+    uint8_t counter;      /**< the counter of part A */
+    uint8_t quality;      /**< radar quality / SNR figure 0..255 */
+} rr_can_plot_b;
+
+/** A whole plot: PlotFD_R<n> / CorrPlotFD_R<n>, and what the assembler returns. */
+typedef struct rr_can_plot {
+    int64_t timestamp_us; /**< as rr_can_plot_a */
+    double range_m;       /**< as rr_can_plot_b */
+    double azimuth_rad;
+    double elevation_rad;
+    uint16_t track;
+    uint8_t radar;
+    uint8_t counter;
+    uint8_t quality;
+} rr_can_plot;
+
+/** Bias_R<n>: one page of a relative bias estimate. Only the fields of `page`
+ *  are packed; unpack sets the other page's fields to zero. */
+typedef struct rr_can_bias {
+    /* page 0 (estimate) */
+    double bias_range_m;       /**< radar minus main radar, metres, -5242.88 .. 5242.87, res 0.01 */
+    double bias_azimuth_rad;   /**< radians, -13.1072 .. 13.1071 degree, res 0.0001 degree */
+    double bias_elevation_rad; /**< radians, same range and resolution */
+    /* page 1 (statistics) */
+    double quality;            /**< 0 .. 1, resolution 0.001 */
+    uint32_t samples;          /**< samples behind the estimate */
+    uint8_t estimator;         /**< rr_can_estimator, 0 .. 5 */
+    /* both pages */
+    uint8_t radar;             /**< radar id 0..7 */
+    uint8_t page;              /**< rr_can_bias_page */
+    uint8_t counter;           /**< 0..15, same in both pages of one estimate */
+    uint8_t status;            /**< rr_can_bias_status, 0..3 */
+} rr_can_bias;
+
+/** Heartbeat: one page. Only the fields of `page` are packed; unpack sets the
+ *  others to zero. */
+typedef struct rr_can_heartbeat {
+    uint32_t sequence;        /**< burst number 0 .. 2^24-1, same in all pages of a burst */
+    uint32_t count;           /**< pages 1..10: the page's counter (wraps at 2^32) */
+    uint8_t page;             /**< rr_can_hb_page, 0 .. 10 */
+    uint8_t state;            /**< rr_can_hb_state, 0..3 */
+    uint8_t protocol_version; /**< page 0 */
+    uint8_t main_radar;       /**< page 0: 0..7 */
+} rr_can_heartbeat;
+
+/**
+ * Human-readable name of a status code ("ok", "bad argument", ...).
+ * Returns a static string, never NULL ("unknown status" for other values).
+ * O(1).
+ */
+const char *rr_can_status_str(int status);
+
+/**
+ * Message name without the radar suffix ("PlotA", "CorrPlotFD", "Heartbeat").
+ * Returns a static string, never NULL ("?" for an invalid kind). O(1).
+ */
+const char *rr_can_kind_name(int kind);
+
+/**
+ * Classify a frame by its identifier.
+ * Returns the rr_can_kind (>= 0) and, if `radar` is not NULL, stores the radar
+ * id (0 for the Heartbeat). Looks at the id and the EFF/ERR flags only; the
+ * length and the FD flag are checked by unpack().
+ * Errors: RR_CAN_E_ARG if `f` is NULL; RR_CAN_E_FLAGS for an error frame;
+ * RR_CAN_E_ID for an extended id or an id outside the protocol. *radar is
+ * written only on success. O(1), no side effects.
+ */
+int rr_can_classify(const rr_can_frame *f, uint8_t *radar);
+
+/**
+ * The CAN id of message `kind` of radar `radar` (radar is ignored for the
+ * Heartbeat but must still be 0..7).
+ * Returns the id (> 0), or RR_CAN_E_ARG if kind is not an rr_can_kind or
+ * radar > 7. O(1).
+ */
+int32_t rr_can_msg_id(int kind, unsigned radar);
+
+/**
+ * Payload length of message `kind` in bytes (8, or 16 for the FD plots),
+ * or RR_CAN_E_ARG for an invalid kind. O(1).
+ */
+int rr_can_msg_len(int kind);
+
+/* ---- Plots ---------------------------------------------------------------
+ * pack errors: RR_CAN_E_ARG (NULL, radar > 7); RR_CAN_E_RANGE (counter > 15,
+ * track > 4095, timestamp outside 0 .. 2^48-1, range outside 0 .. 524287.5 m,
+ * azimuth outside [0, 2*pi), elevation outside [-pi/2, pi/2]);
+ * RR_CAN_E_NONFINITE (a NaN or infinite double).
+ * unpack errors: as in the header comment; RR_CAN_E_RANGE only for an
+ * elevation raw value beyond +-90 degrees (every other raw value is valid).
+ * PlotFD frames are sent with the FD and BRS flags set.
+ */
+int rr_can_plot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst);
+int rr_can_plot_a_unpack(const rr_can_frame *src, rr_can_plot_a *dst);
+int rr_can_plot_b_pack(const rr_can_plot_b *src, rr_can_frame *dst);
+int rr_can_plot_b_unpack(const rr_can_frame *src, rr_can_plot_b *dst);
+int rr_can_plot_fd_pack(const rr_can_plot *src, rr_can_frame *dst);
+int rr_can_plot_fd_unpack(const rr_can_frame *src, rr_can_plot *dst);
+/* The same layouts for the corrected plots (CorrPlotA/B/FD_R<n>). */
+int rr_can_corrplot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst);
+int rr_can_corrplot_a_unpack(const rr_can_frame *src, rr_can_plot_a *dst);
+int rr_can_corrplot_b_pack(const rr_can_plot_b *src, rr_can_frame *dst);
+int rr_can_corrplot_b_unpack(const rr_can_frame *src, rr_can_plot_b *dst);
+int rr_can_corrplot_fd_pack(const rr_can_plot *src, rr_can_frame *dst);
+int rr_can_corrplot_fd_unpack(const rr_can_frame *src, rr_can_plot *dst);
+
+/**
+ * Pack a whole plot as the part A and part B frames of `stream` (PlotA/PlotB
+ * or CorrPlotA/CorrPlotB), in the order they must be sent: *a first.
+ * Returns 8 (each payload's length) or the pack errors above, RR_CAN_E_ARG
+ * also for an invalid stream or a == b. Both frames are written only on
+ * success. O(1).
+ */
+int rr_can_plot_pack_parts(const rr_can_plot *src, int stream, rr_can_frame *a, rr_can_frame *b);
+
+/* ---- Bias and heartbeat --------------------------------------------------
+ * bias pack errors: RR_CAN_E_ARG (NULL, radar > 7); RR_CAN_E_MUX (page > 1);
+ * RR_CAN_E_RANGE (counter > 15, status > 3; page 0: a bias beyond its range;
+ * page 1: estimator > 5, quality outside [0, 1]); RR_CAN_E_NONFINITE.
+ * bias unpack: RR_CAN_E_MUX for page 2 or 3, RR_CAN_E_RANGE for estimator
+ * 6..7 or quality raw > 1000.
+ * heartbeat pack errors: RR_CAN_E_ARG (NULL); RR_CAN_E_MUX (page > 10);
+ * RR_CAN_E_RANGE (state > 3, sequence > 2^24-1, page 0: main_radar > 7).
+ * heartbeat unpack: RR_CAN_E_MUX for page 11..15, RR_CAN_E_RANGE for state 4..7.
+ */
+int rr_can_bias_pack(const rr_can_bias *src, rr_can_frame *dst);
+int rr_can_bias_unpack(const rr_can_frame *src, rr_can_bias *dst);
+int rr_can_heartbeat_pack(const rr_can_heartbeat *src, rr_can_frame *dst);
+int rr_can_heartbeat_unpack(const rr_can_frame *src, rr_can_heartbeat *dst);
+
+/* ---- Plot assembler ------------------------------------------------------
+ * Joins PlotA/PlotB (and CorrPlotA/CorrPlotB) parts into whole plots. One slot
+ * per (stream, radar); parts of different radars and streams may interleave
+ * freely. The rules, per slot, for a frame that unpacks cleanly:
+ *
+ *  1. Duplicate: a frame byte-identical (same kind, same payload) to the last
+ *     frame accepted in its slot is RR_CAN_E_DUP and changes nothing (a
+ *     gateway or a retransmission repeated it).
+ *  2. Part A: stored as the pending A with its receive time. If an A was
+ *     already pending, that A is dropped (its B was lost) and counted, and
+ *     RR_CAN_E_INCOMPLETE is returned (the new A is kept and waits);
+ *     otherwise RR_CAN_ASM_WAITING.
+ *  3. Part B: with no pending A, RR_CAN_E_NO_A (its A was lost). With a
+ *     pending A received more than max_gap_us earlier (max_gap_us > 0),
+ *     both are dropped: RR_CAN_E_LATE. With a pending A of another counter,
+ *     both are dropped: RR_CAN_E_COUNTER (frames of two plots were lost).
+ *     Otherwise the plot is complete: RR_CAN_ASM_COMPLETE, *out filled and
+ *     the slot is empty again.
+ *  4. PlotFD / CorrPlotFD: complete on its own (RR_CAN_ASM_COMPLETE); it
+ *     does not touch a pending A.
+ *
+ * A frame that fails unpack (id, length, flags, range) returns that error,
+ * is counted in stats.invalid and changes nothing. Any other kind of frame is
+ * RR_CAN_E_NOT_PLOT (not counted). The sender must send A then B of one plot
+ * before the next A of the same radar (see PROTOCOL.md: CAN controllers send
+ * queued frames lowest id first, so use a FIFO).
+ */
+
+/** Non-negative results of rr_can_asm_push(). */
+enum rr_can_asm_result {
+    RR_CAN_ASM_WAITING = 0, /**< part A stored, waiting for part B */
+    RR_CAN_ASM_COMPLETE = 1 /**< a whole plot is in *out */
+};
+
+/** Event counters of an assembler (each wraps at 2^32). */
+typedef struct rr_can_asm_stats {
+    uint32_t complete;   /**< plots returned */
+    uint32_t incomplete; /**< pending A dropped: another A came first, or expired */
+    uint32_t no_a;       /**< part B without a pending A */
+    uint32_t mismatch;   /**< part B with another counter (A and B dropped) */
+    uint32_t late;       /**< part B after max_gap_us (A and B dropped) */
+    uint32_t duplicate;  /**< duplicates ignored */
+    uint32_t invalid;    /**< plot frames that failed unpack */
+} rr_can_asm_stats;
+
+/** One slot; the fields are internal. */
+typedef struct rr_can_asm_slot {
+    rr_can_plot_a a;        /**< the pending part A, valid when has_a */
+    int64_t a_rx_us;        /**< its receive time */
+    uint8_t has_a;
+    uint8_t last_kind;      /**< kind of the last accepted frame + 1; 0 = none */
+    uint8_t last_len;
+    uint8_t last_data[RR_CAN_PLOTFD_LEN];
+} rr_can_asm_slot;
+
+/** Assembler state, caller-owned; about 0.7 KiB. No internal pointers. */
+typedef struct rr_can_asm {
+    rr_can_asm_slot slot[RR_CAN_STREAM_COUNT][RR_CAN_RADARS];
+    int64_t max_gap_us;     /**< 0: no limit */
+    rr_can_asm_stats stats;
+} rr_can_asm;
+
+/**
+ * Initialise (or reset) an assembler: all slots empty, statistics zero.
+ * `max_gap_us` is the longest accepted time between a part A and its B on
+ * the caller's receive clock, microseconds (0 = no limit; a value of a few
+ * milliseconds suits a bus where B follows A directly).
+ * Errors: RR_CAN_E_ARG if `as` is NULL or max_gap_us < 0. O(1) in the
+ * (fixed) slot count; no allocation.
+ */
+int rr_can_asm_init(rr_can_asm *as, int64_t max_gap_us);
+
+/**
+ * Feed one received frame. `now_us` is its receive time (caller's monotonic
+ * clock, microseconds); it is used only for the max_gap_us rule.
+ * Returns RR_CAN_ASM_WAITING, RR_CAN_ASM_COMPLETE (then *out holds the plot
+ * and, if `stream` is not NULL, *stream its rr_can_stream), or a negative
+ * rr_can_status as listed above; *out and *stream are written only on
+ * RR_CAN_ASM_COMPLETE. RR_CAN_E_ARG if `as`, `f` or `out` is NULL.
+ * O(1), no allocation.
+ */
+int rr_can_asm_push(rr_can_asm *as, const rr_can_frame *f, int64_t now_us, rr_can_plot *out,
+                    rr_can_stream *stream);
+
+/**
+ * Drop every pending part A received more than max_gap_us before `now_us`
+ * (counted in stats.incomplete), e.g. from a periodic timer so that a radar
+ * that went silent does not keep a stale A. Does nothing when max_gap_us is 0.
+ * Returns the number of parts dropped (>= 0), or RR_CAN_E_ARG if `as` is
+ * NULL. O(slots).
+ */
+int rr_can_asm_expire(rr_can_asm *as, int64_t now_us);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RADREG_CAN_CODEC_H */
