@@ -117,6 +117,10 @@ def _schedule_radar(sc: Scenario, radar: Radar, bias: BiasModel, track_max: int,
     target = np.concatenate(tgts)
     order = np.lexsort((target, t_us))
     t_us, target = t_us[order], target[order]
+    # Plot timestamps of one radar strictly increase (PROTOCOL.md: a plot not after
+    # the previous plot of its radar is rejected): two targets seen in the same
+    # microsecond are 1 us apart. Truth is evaluated at the final times.
+    t_us = _spread(t_us, 1)
     cov = np.concatenate(covered)[order]
     det = cov & (np.concatenate(draws)[order] < radar.detection_probability)
     tau = (t_us - sc.mission_start_us).astype(np.float64) * 1e-6
