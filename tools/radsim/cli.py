@@ -183,9 +183,19 @@ def build_parser() -> argparse.ArgumentParser:
     stop.add_argument("--duration", type=_positive, metavar="S", help="stop after S seconds")
     stop.add_argument("--until-idle", type=_positive, metavar="S",
                       help="stop once S seconds pass without a recorded frame")
-    r.add_argument("--fd", action="store_true", help="open the interface in CAN FD mode")
+    r.add_argument("--fd", action=argparse.BooleanOptionalAction, default=True,
+                   help="receive CAN FD frames too (socketcan CAN_RAW_FD_FRAMES; default: "
+                        "on, so FD corrected plots are recorded; classic frames are "
+                        "received either way)")
     r.add_argument("--dbc", metavar="FILE", help="DBC for the default --ids")
     r.add_argument("-q", "--quiet", action="store_true", help="print only errors")
+
+    m = sub.add_parser(
+        "summary", help="print the figures of simulated runs (Markdown tables)",
+        description="Read back DIR/scenario.json, truth.csv and plots.csv of runs made by "
+                    "`radsim simulate` and print counts, target ranges and the true "
+                    "relative-bias ranges as Markdown tables (docs/scenarios.md quotes them).")
+    m.add_argument("dirs", metavar="DIR", type=Path, nargs="+", help="output directories")
     return p
 
 
@@ -230,14 +240,19 @@ def cmd_inject(a: argparse.Namespace) -> int:
     try:
         if a.record is not None:
             ids = _resolve_ids(a.record_ids, a.dbc)
-            rbus = open_bus(a.interface, a.channel, fd)
+            rbus = open_bus(a.interface, a.channel, True)  # FD answers too
             rec_fh = open(a.record, "w", encoding="ascii", newline="\n")
             rec = Recorder(rbus, rec_fh, a.channel, ids=ids)
             rec.start()
-        stats = replay(frames, bus, speed=None if a.afap else a.speed, progress=progress)
-        if rec is not None:
-            rec.stop(tail_s=max(0.0, a.record_tail))
-            rec.bus.shutdown()
+        try:
+            stats = replay(frames, bus, speed=None if a.afap else a.speed, progress=progress)
+        except KeyboardInterrupt:
+            print("radsim inject: interrupted", file=sys.stderr)
+            return 130
+        finally:
+            if rec is not None:
+                rec.stop(tail_s=max(0.0, a.record_tail))
+                rec.bus.shutdown()
     finally:
         bus.shutdown()
         if rec_fh is not None:
@@ -287,6 +302,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return cmd_simulate(a)
     if a.command == "inject":
         return cmd_inject(a)
+    if a.command == "summary":
+        from .summary import summarize
+
+        print(summarize(a.dirs))
+        return 0
     return cmd_record(a)
 
 
