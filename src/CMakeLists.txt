@@ -2,6 +2,16 @@
 # (same objects, position independent) serves the Python bindings.
 set(RADREG_CORE_SOURCES
     status.c
+    geometry.c
+    sample.c
+    meanshift.c
+    igmsr.c
+    msr.c
+    igmsrt.c
+    ls.c
+    kf.c
+    estimator.c
+    pairing.c
 )
 list(TRANSFORM RADREG_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 
@@ -35,3 +45,10 @@ if(RADREG_BUILD_SHARED)
         target_link_libraries(radreg_shared PUBLIC ${RADREG_LIBM})
     endif()
 endif()
+
+# The mean-shift inner loops are written to vectorise (structure of arrays,
+# explicit partial-sum lanes, a polynomial exp); -O3 lets GCC do it at its
+# full cost model, and -fno-trapping-math lets it if-convert the exp's
+# underflow clamp (we never enable FP traps; values and NaN/inf handling are
+# unchanged). Never -ffast-math: it would drop the NaN/inf input checks.
+set_source_files_properties(meanshift.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

@@ -1,0 +1,70 @@
+/*
+ * IGMSR-T: our variant of IGMSR that follows a local linear trend of the
+ * bias instead of its level (not in the paper; reported as its own row).
+ *
+ * IGMSR finds the kernel-weighted level of the window; when the bias drifts,
+ * that level lags the current bias by about the window's weighted mean age
+ * times the drift rate. IGMSR-T fits, by the same robust reweighting, a line
+ * x(t) = a + c (t - t_k) through the window, with weights
+ *
+ *   w_i G_i,  w_i = lambda^(kappa |t_i - t_k|),
+ *   G_i = exp(-1/2 sum_d ((x_i,d - a_d - c_d (t_i - t_k)) / h_d)^2),
+ *
+ * i.e. the kernel measures each sample's distance to the line at its own
+ * time. Each iteration solves the 2x2 weighted least-squares system per axis
+ * (iteratively reweighted least squares with Gaussian weights: the mean-shift
+ * step of a linear model). The estimate is a, the line at the newest time:
+ * no lag for a linear drift, at the price of more variance than a level,
+ * which a longer window buys back. While fewer than 16 samples are held, or
+ * their times are too concentrated for a slope, it takes level steps.
+ *
+ * The configuration is IGMSR's (rr_igmsr_config); defaults differ (longer
+ * memory, tuned on training seeds, see README). Cost of a push: at most W*K
+ * kernel evaluations + O(W). State: all in rr_igmsrt (no heap).
+ */
+#ifndef RADREG_IGMSRT_H
+#define RADREG_IGMSRT_H
+
+#include "radreg/igmsr.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct rr_igmsrt {
+    rr_igmsr_config cfg;
+    rr_ms_core core;
+    rr_real decay2;
+    rr_real r[RR_IGMSR_MAX_WINDOW];
+    rr_real az[RR_IGMSR_MAX_WINDOW];
+    rr_real el[RR_IGMSR_MAX_WINDOW];
+    rr_real zr[RR_IGMSR_MAX_WINDOW];
+    rr_real zaz[RR_IGMSR_MAX_WINDOW];
+    rr_real zel[RR_IGMSR_MAX_WINDOW];
+    rr_real lw2[RR_IGMSR_MAX_WINDOW];
+    rr_real tau[RR_IGMSR_MAX_WINDOW];   /* t_i - t_k, seconds */
+    rr_time_us t[RR_IGMSR_MAX_WINDOW];
+} rr_igmsrt;
+
+/** IGMSR-T defaults: W = RR_IGMSR_MAX_WINDOW (at most 256), K 10,
+ *  tolerance 1e-3, lambda 0.9, kappa 0.02 /s, bandwidth
+ *  RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * sample_noise. O(1). */
+void rr_igmsrt_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise);
+/** Errors: RR_E_ARG, RR_E_CONFIG (as rr_igmsr_config_check). O(1). */
+rr_status rr_igmsrt_init(rr_igmsrt *s, const rr_igmsr_config *cfg);
+/** As rr_igmsr_push. Cost: at most W*K kernel evaluations + O(W). */
+rr_status rr_igmsrt_push(rr_igmsrt *s, const rr_sph *sample, rr_time_us t);
+/** As rr_igmsr_get; value is the trend line at the newest sample's time. */
+rr_status rr_igmsrt_get(const rr_igmsrt *s, rr_estimate *out);
+/** The fitted drift, per second (m/s, rad/s, rad/s). RR_E_EMPTY before the
+ *  first sample, RR_E_ARG for NULL. O(1). */
+rr_status rr_igmsrt_slope(const rr_igmsrt *s, rr_sph *slope);
+void rr_igmsrt_reset(rr_igmsrt *s);
+rr_status rr_igmsrt_shift_time(rr_igmsrt *s, rr_time_us delta_us);
+rr_status rr_igmsrt_check(const rr_igmsrt *s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RADREG_IGMSRT_H */

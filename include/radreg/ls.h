@@ -1,0 +1,88 @@
+/*
+ * Least-squares baselines. A bias sample is a direct observation of the
+ * relative bias plus noise, so least squares is a (weighted) mean:
+ *
+ *  - rr_ls:  the mean of the last W samples (sliding-window least squares).
+ *  - rr_rls: recursive least squares with forgetting factor mu in (0, 1]:
+ *            P <- P / mu; k = P / (P + 1); x <- x + k (y - x); P <- (1 - k) P,
+ *            an exponentially weighted mean whose memory is about
+ *            (1 + mu) / (1 - mu) samples (mu = 1: the mean of all samples).
+ *
+ * Same API shape as every estimator (radreg/estimate.h). std_error comes
+ * from the configured sample noise. quality: rr_ls, the share of the window
+ * within the chi-square gate of the mean; rr_rls, an exponential average
+ * (memory as the estimator's, at least 8 samples) of whether each innovation
+ * passed the gate.
+ */
+#ifndef RADREG_LS_H
+#define RADREG_LS_H
+
+#include "radreg/estimate.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct rr_ls_config {
+    uint32_t window; /**< 1 .. RR_IGMSR_MAX_WINDOW. Default 128 */
+    rr_sph noise;    /**< sample noise sigma per axis, > 0 */
+} rr_ls_config;
+
+typedef struct rr_ls {
+    rr_ls_config cfg;
+    rr_real r[RR_IGMSR_MAX_WINDOW];
+    rr_real az[RR_IGMSR_MAX_WINDOW];
+    rr_real el[RR_IGMSR_MAX_WINDOW];
+    rr_time_us t[RR_IGMSR_MAX_WINDOW];
+    uint32_t head, n, count;
+    rr_time_us t_latest;
+    rr_sph x;
+    rr_real quality;
+    uint32_t magic;
+} rr_ls;
+
+/** Defaults: window 128; noise = sample_noise (NULL: 141 m, 0.42 degree). O(1). */
+void rr_ls_config_default(rr_ls_config *cfg, const rr_sph *sample_noise);
+rr_status rr_ls_config_check(const rr_ls_config *cfg);
+/** Errors: RR_E_ARG, RR_E_CONFIG (state untouched). O(1). */
+rr_status rr_ls_init(rr_ls *s, const rr_ls_config *cfg);
+/** Errors (state unchanged): RR_E_ARG, RR_E_STATE, RR_E_NONFINITE, RR_E_TIME.
+ *  O(W): the mean is recomputed from the window (no drift of running sums). */
+rr_status rr_ls_push(rr_ls *s, const rr_sph *sample, rr_time_us t);
+/** RR_E_EMPTY before the first sample. O(1). */
+rr_status rr_ls_get(const rr_ls *s, rr_estimate *out);
+void rr_ls_reset(rr_ls *s);
+rr_status rr_ls_shift_time(rr_ls *s, rr_time_us delta_us);
+/** RR_OK or RR_E_STATE. O(W). */
+rr_status rr_ls_check(const rr_ls *s);
+
+typedef struct rr_rls_config {
+    rr_real forgetting; /**< mu in (0, 1]. Default 0.99 (memory about 200 samples) */
+    rr_sph noise;       /**< sample noise sigma per axis, > 0 */
+} rr_rls_config;
+
+typedef struct rr_rls {
+    rr_rls_config cfg;
+    uint32_t count;
+    rr_time_us t_latest;
+    rr_sph x;
+    rr_real p;        /* estimate variance in units of the sample variance */
+    rr_real quality;
+    uint32_t magic;
+} rr_rls;
+
+void rr_rls_config_default(rr_rls_config *cfg, const rr_sph *sample_noise);
+rr_status rr_rls_config_check(const rr_rls_config *cfg);
+rr_status rr_rls_init(rr_rls *s, const rr_rls_config *cfg);
+/** Errors as rr_ls_push. O(1). */
+rr_status rr_rls_push(rr_rls *s, const rr_sph *sample, rr_time_us t);
+rr_status rr_rls_get(const rr_rls *s, rr_estimate *out);
+void rr_rls_reset(rr_rls *s);
+rr_status rr_rls_shift_time(rr_rls *s, rr_time_us delta_us);
+rr_status rr_rls_check(const rr_rls *s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RADREG_LS_H */

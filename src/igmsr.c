@@ -1,0 +1,167 @@
+#include "radreg/igmsr.h"
+
+#include "meanshift.h"
+#include "rr_math.h"
+
+void rr_igmsr_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise)
+{
+    const rr_real scale = RR_C(RR_IGMSR_DEFAULT_BANDWIDTH_SCALE);
+    if (cfg == NULL) {
+        return;
+    }
+    cfg->window = 128u;
+    cfg->max_iterations = 10u;
+    cfg->tolerance = RR_C(1e-3);
+    cfg->lambda = RR_C(0.9);
+    cfg->kappa = RR_C(0.05);
+    if (sample_noise != NULL) {
+        cfg->noise = *sample_noise;
+    } else {
+        cfg->noise.r = RR_C(141.4213562373095);
+        cfg->noise.az = RR_C(0.4242640687119285) * RR_PI / RR_C(180.0);
+        cfg->noise.el = cfg->noise.az;
+    }
+    cfg->bandwidth.r = scale * cfg->noise.r;
+    cfg->bandwidth.az = scale * cfg->noise.az;
+    cfg->bandwidth.el = scale * cfg->noise.el;
+    cfg->adaptive = 0;
+    cfg->adaptive_scale = RR_C(1.0);
+}
+
+static int positive_sph(const rr_sph *v)
+{
+    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
+}
+
+rr_status rr_igmsr_config_check(const rr_igmsr_config *cfg)
+{
+    if (cfg == NULL) {
+        return RR_E_ARG;
+    }
+    if (cfg->window < 1u || cfg->window > (uint32_t)RR_IGMSR_MAX_WINDOW ||
+        cfg->max_iterations < 1u || cfg->max_iterations > RR_IGMSR_MAX_ITERATIONS ||
+        !(cfg->tolerance > RR_C(0)) || !RR_FINITE(cfg->tolerance) ||
+        !(cfg->lambda > RR_C(0)) || !(cfg->lambda <= RR_C(1)) ||
+        !(cfg->kappa >= RR_C(0)) || !RR_FINITE(cfg->kappa) ||
+        !positive_sph(&cfg->noise) ||
+        (cfg->adaptive != 0 && cfg->adaptive != 1) ||
+        (cfg->adaptive == 0 && !positive_sph(&cfg->bandwidth)) ||
+        !(cfg->adaptive_scale > RR_C(0)) || !RR_FINITE(cfg->adaptive_scale)) {
+        return RR_E_CONFIG;
+    }
+    return RR_OK;
+}
+
+static rr_ms_arrays arrays(rr_igmsr *s)
+{
+    rr_ms_arrays a;
+    a.r = s->r;
+    a.az = s->az;
+    a.el = s->el;
+    a.zr = s->zr;
+    a.zaz = s->zaz;
+    a.zel = s->zel;
+    a.lw2 = s->lw2;
+    a.tau = NULL;
+    a.t = s->t;
+    a.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;
+    return a;
+}
+
+static rr_ms_params params(const rr_igmsr *s)
+{
+    rr_ms_params p;
+    p.window = s->cfg.window;
+    p.max_iterations = s->cfg.max_iterations;
+    p.tolerance = s->cfg.tolerance;
+    p.decay2 = s->decay2;
+    p.noise = s->cfg.noise;
+    p.bandwidth = s->cfg.bandwidth;
+    p.adaptive = s->cfg.adaptive;
+    p.adaptive_scale = s->cfg.adaptive_scale;
+    p.trend = 0;
+    p.slope_prior = RR_C(0);
+    return p;
+}
+
+rr_status rr_igmsr_init(rr_igmsr *s, const rr_igmsr_config *cfg)
+{
+    rr_status st;
+    if (s == NULL || cfg == NULL) {
+        return RR_E_ARG;
+    }
+    st = rr_igmsr_config_check(cfg);
+    if (st != RR_OK) {
+        return st;
+    }
+    s->cfg = *cfg;
+    /* log2(lambda^(kappa dt)) = kappa log2(lambda) dt */
+    s->decay2 = cfg->kappa * RR_LOG(cfg->lambda) * RR_C(1.4426950408889634);
+    rr_igmsr_reset(s);
+    return RR_OK;
+}
+
+void rr_igmsr_reset(rr_igmsr *s)
+{
+    rr_ms_params p;
+    if (s == NULL) {
+        return;
+    }
+    p = params(s);
+    rr_ms_core_reset(&s->core, &p);
+}
+
+rr_status rr_igmsr_push(rr_igmsr *s, const rr_sph *sample, rr_time_us t)
+{
+    rr_ms_arrays a;
+    rr_ms_params p;
+    if (s == NULL || sample == NULL) {
+        return RR_E_ARG;
+    }
+    a = arrays(s);
+    p = params(s);
+    return rr_ms_push(&s->core, &a, &p, sample, t);
+}
+
+rr_status rr_igmsr_get(const rr_igmsr *s, rr_estimate *out)
+{
+    if (s == NULL || out == NULL) {
+        return RR_E_ARG;
+    }
+    rr_ms_core_get(&s->core, out);
+    return (s->core.count == 0u) ? RR_E_EMPTY : RR_OK;
+}
+
+rr_status rr_igmsr_shift_time(rr_igmsr *s, rr_time_us delta_us)
+{
+    rr_ms_arrays a;
+    if (s == NULL) {
+        return RR_E_ARG;
+    }
+    a = arrays(s);
+    rr_ms_shift_time(&s->core, &a, delta_us);
+    return RR_OK;
+}
+
+rr_status rr_igmsr_check(const rr_igmsr *s)
+{
+    rr_ms_view a;
+    rr_ms_params p;
+    if (s == NULL) {
+        return RR_E_ARG;
+    }
+    if (rr_igmsr_config_check(&s->cfg) != RR_OK || !RR_FINITE(s->decay2) ||
+        s->decay2 > RR_C(0)) {
+        return RR_E_STATE;
+    }
+    a.r = s->r;
+    a.az = s->az;
+    a.el = s->el;
+    a.zr = s->zr;
+    a.zaz = s->zaz;
+    a.zel = s->zel;
+    a.t = s->t;
+    a.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;
+    p = params(s);
+    return rr_ms_core_check(&s->core, &a, &p);
+}

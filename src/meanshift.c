@@ -1,0 +1,577 @@
+#include "meanshift.h"
+
+#include <string.h>
+
+#include "rr_math.h"
+
+/* ---- exp2 -------------------------------------------------------------
+ * 2^y = 2^k * 2^f with k = round(y), f = y - k in [-1/2, 1/2] (exact).
+ * k is rounded by adding 1.5 * 2^(mantissa bits), which leaves k in the low
+ * bits of the sum; 2^k is then built directly in the exponent field. 2^f is
+ * a near-minimax polynomial (tools/dev/exp2_coeffs.py prints the
+ * coefficients and their error: degree 7, 9.3e-11 in double; degree 5,
+ * 1.8e-7 in float). */
+#if RR_REAL_IS_FLOAT
+typedef uint32_t rr_bits;
+#define EXP2_LO RR_C(-125.0)
+#define EXP2_SHIFT RR_C(12582912.0) /* 1.5 * 2^23 */
+#define EXP2_BIAS 127u
+#define EXP2_MANT 23
+#else
+typedef uint64_t rr_bits;
+#define EXP2_LO RR_C(-1020.0)
+#define EXP2_SHIFT RR_C(6755399441055744.0) /* 1.5 * 2^52 */
+#define EXP2_BIAS 1023u
+#define EXP2_MANT 52
+#endif
+
+static inline rr_real exp2_neg(rr_real y)
+{
+    rr_real kd, f, p, scale;
+    rr_bits u;
+    y = (y > EXP2_LO) ? y : EXP2_LO;
+    kd = y + EXP2_SHIFT;
+    memcpy(&u, &kd, sizeof u);
+    kd -= EXP2_SHIFT;
+    f = y - kd;
+#if RR_REAL_IS_FLOAT
+    p = RR_C(0.001327747209473649);
+    p = p * f + RR_C(0.009675550395607897);
+    p = p * f + RR_C(0.05550710189218439);
+    p = p * f + RR_C(0.24022119498549296);
+    p = p * f + RR_C(0.6931469689414116);
+    p = p * f + RR_C(1.0);
+#else
+    p = RR_C(1.5202625512509728e-05);
+    p = p * f + RR_C(0.00015469297415878822);
+    p = p * f + RR_C(0.0013333919510220965);
+    p = p * f + RR_C(0.009618027230203576);
+    p = p * f + RR_C(0.055504103572147745);
+    p = p * f + RR_C(0.24022651198376418);
+    p = p * f + RR_C(0.6931471807273096);
+    p = p * f + RR_C(1.0);
+#endif
+    /* The low bits of u hold k (two's complement within the mantissa);
+     * shifting (u + bias) into the exponent field discards the rest. */
+    u = (rr_bits)((u + EXP2_BIAS) << EXP2_MANT);
+    memcpy(&scale, &u, sizeof scale);
+    return p * scale;
+}
+
+rr_real rr_ms_exp2_neg(rr_real y)
+{
+    return exp2_neg(y);
+}
+
+/* ---- kernels ----------------------------------------------------------
+ * Without -ffast-math the compiler may not reorder a floating-point
+ * reduction, so the loops keep RR_LANES separate accumulators explicitly;
+ * the fixed-size inner loop is then vectorised and the lanes are added up
+ * once at the end. On x86 Linux the kernels are also compiled for AVX2 and
+ * AVX-512 and the best one is picked at load time (target_clones); every
+ * clone computes the same operations in the same order. */
+#define RR_LANES 8u
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__)) && \
+    defined(__linux__) && !defined(RR_NO_TARGET_CLONES) && !defined(__clang__)
+#define RR_KERNEL __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+#else
+#define RR_KERNEL
+#endif
+
+typedef struct lane_acc {
+    rr_real v[RR_LANES];
+} lane_acc;
+
+static inline void lane_zero(lane_acc *a)
+{
+    size_t j;
+    for (j = 0; j < RR_LANES; ++j) {
+        a->v[j] = RR_C(0);
+    }
+}
+
+static inline rr_real lane_sum(const lane_acc *a)
+{
+    rr_real s = RR_C(0);
+    size_t j;
+    for (j = 0; j < RR_LANES; ++j) {
+        s += a->v[j];
+    }
+    return s;
+}
+
+#define LEVEL_TERM(i, j, LW2)                                                    \
+    do {                                                                         \
+        const rr_real d0_ = zr[i] - x0, d1_ = zaz[i] - x1, d2_ = zel[i] - x2;    \
+        const rr_real e_ = exp2_neg((LW2) - (d0_ * d0_ + d1_ * d1_ + d2_ * d2_)); \
+        s0.v[j] += e_;                                                           \
+        sa.v[j] += e_ * d0_;                                                     \
+        sb.v[j] += e_ * d1_;                                                     \
+        sc.v[j] += e_ * d2_;                                                     \
+        s00.v[j] += e_ * e_;                                                     \
+    } while (0)
+
+RR_KERNEL
+void rr_ms_level_sums(const rr_real *zr, const rr_real *zaz, const rr_real *zel,
+                      const rr_real *lw2, uint32_t n, const rr_real zx[3],
+                      rr_ms_sums *out)
+{
+    const rr_real x0 = zx[0], x1 = zx[1], x2 = zx[2];
+    lane_acc s0, sa, sb, sc, s00;
+    size_t i, j; /* size_t keeps the index arithmetic affine for the vectoriser */
+    const size_t nb = (size_t)(n - n % RR_LANES);
+    lane_zero(&s0);
+    lane_zero(&sa);
+    lane_zero(&sb);
+    lane_zero(&sc);
+    lane_zero(&s00);
+    if (lw2 != NULL) {
+        for (i = 0; i < nb; i += RR_LANES) {
+            for (j = 0; j < RR_LANES; ++j) {
+                LEVEL_TERM(i + j, j, lw2[i + j]);
+            }
+        }
+        for (i = nb; i < (size_t)n; ++i) {
+            LEVEL_TERM(i, 0, lw2[i]);
+        }
+    } else {
+        for (i = 0; i < nb; i += RR_LANES) {
+            for (j = 0; j < RR_LANES; ++j) {
+                LEVEL_TERM(i + j, j, RR_C(0));
+            }
+        }
+        for (i = nb; i < (size_t)n; ++i) {
+            LEVEL_TERM(i, 0, RR_C(0));
+        }
+    }
+    out->s0 = lane_sum(&s0);
+    out->s1[0] = lane_sum(&sa);
+    out->s1[1] = lane_sum(&sb);
+    out->s1[2] = lane_sum(&sc);
+    out->s00 = lane_sum(&s00);
+}
+
+/* Sums of the trend model x(tau) = a + c tau, in scaled coordinates. */
+typedef struct trend_sums {
+    rr_real s0, s1, s2;   /* sum e, sum e tau, sum e tau^2 */
+    rr_real y0[3], y1[3]; /* sum e res_d, sum e tau res_d */
+    rr_real q0, q1, q2;   /* sum e^2, sum e^2 tau, sum e^2 tau^2 */
+} trend_sums;
+
+#define TREND_TERM(i, j)                                                         \
+    do {                                                                         \
+        const rr_real t_ = tau[i];                                               \
+        const rr_real d0_ = zr[i] - (a0 + c0 * t_);                              \
+        const rr_real d1_ = zaz[i] - (a1 + c1 * t_);                             \
+        const rr_real d2_ = zel[i] - (a2 + c2 * t_);                             \
+        const rr_real e_ = exp2_neg(lw2[i] - (d0_ * d0_ + d1_ * d1_ + d2_ * d2_)); \
+        const rr_real et_ = e_ * t_;                                             \
+        const rr_real ee_ = e_ * e_;                                             \
+        s0.v[j] += e_;                                                           \
+        s1.v[j] += et_;                                                          \
+        s2.v[j] += et_ * t_;                                                     \
+        y00.v[j] += e_ * d0_;                                                    \
+        y01.v[j] += e_ * d1_;                                                    \
+        y02.v[j] += e_ * d2_;                                                    \
+        y10.v[j] += et_ * d0_;                                                   \
+        y11.v[j] += et_ * d1_;                                                   \
+        y12.v[j] += et_ * d2_;                                                   \
+        q0.v[j] += ee_;                                                          \
+        q1.v[j] += ee_ * t_;                                                     \
+        q2.v[j] += ee_ * t_ * t_;                                                \
+    } while (0)
+
+RR_KERNEL
+static void trend_sums_run(const rr_real *zr, const rr_real *zaz, const rr_real *zel,
+                           const rr_real *tau, const rr_real *lw2, uint32_t n,
+                           const rr_real za[3], const rr_real zc[3], trend_sums *out)
+{
+    const rr_real a0 = za[0], a1 = za[1], a2 = za[2];
+    const rr_real c0 = zc[0], c1 = zc[1], c2 = zc[2];
+    lane_acc s0, s1, s2, y00, y01, y02, y10, y11, y12, q0, q1, q2;
+    size_t i, j;
+    const size_t nb = (size_t)(n - n % RR_LANES);
+    lane_zero(&s0);
+    lane_zero(&s1);
+    lane_zero(&s2);
+    lane_zero(&y00);
+    lane_zero(&y01);
+    lane_zero(&y02);
+    lane_zero(&y10);
+    lane_zero(&y11);
+    lane_zero(&y12);
+    lane_zero(&q0);
+    lane_zero(&q1);
+    lane_zero(&q2);
+    for (i = 0; i < nb; i += RR_LANES) {
+        for (j = 0; j < RR_LANES; ++j) {
+            TREND_TERM(i + j, j);
+        }
+    }
+    for (i = nb; i < (size_t)n; ++i) {
+        TREND_TERM(i, 0);
+    }
+    out->s0 = lane_sum(&s0);
+    out->s1 = lane_sum(&s1);
+    out->s2 = lane_sum(&s2);
+    out->y0[0] = lane_sum(&y00);
+    out->y0[1] = lane_sum(&y01);
+    out->y0[2] = lane_sum(&y02);
+    out->y1[0] = lane_sum(&y10);
+    out->y1[1] = lane_sum(&y11);
+    out->y1[2] = lane_sum(&y12);
+    out->q0 = lane_sum(&q0);
+    out->q1 = lane_sum(&q1);
+    out->q2 = lane_sum(&q2);
+}
+
+/* ---- the estimator core ---------------------------------------------- */
+
+#define MS_MAGIC 0x4d534331u /* "MSC1" */
+/* Fewest samples for the trend model to fit a slope; below, level only. */
+#define TREND_MIN_SAMPLES 16u
+
+void rr_ms_core_reset(rr_ms_core *c, const rr_ms_params *p)
+{
+    c->head = 0u;
+    c->n = 0u;
+    c->count = 0u;
+    c->iterations = 0u;
+    c->t_latest = 0;
+    c->x.r = c->x.az = c->x.el = RR_C(0);
+    c->slope = c->x;
+    c->h = p->adaptive ? p->noise : p->bandwidth;
+    c->std_error = p->noise;
+    c->quality = RR_C(0);
+    c->magic = MS_MAGIC;
+}
+
+/* Time-weighted mean (weights 2^lw2, NULL: 1) of the raw samples. */
+static void weighted_mean(const rr_ms_arrays *a, uint32_t n, rr_real x[3])
+{
+    rr_real s0 = RR_C(0), sa = RR_C(0), sb = RR_C(0), sc = RR_C(0);
+    const rr_real c0 = a->r[0], c1 = a->az[0], c2 = a->el[0]; /* centred: float accuracy */
+    uint32_t i;
+    for (i = 0; i < n; ++i) {
+        const rr_real w = (a->lw2 != NULL) ? exp2_neg(a->lw2[i]) : RR_C(1);
+        s0 += w;
+        sa += w * (a->r[i] - c0);
+        sb += w * (a->az[i] - c1);
+        sc += w * (a->el[i] - c2);
+    }
+    x[0] = c0 + sa / s0; /* s0 >= 2^lw2 of the newest sample = 1 */
+    x[1] = c1 + sb / s0;
+    x[2] = c2 + sc / s0;
+}
+
+/* Silverman's rule for d = 3 with the weighted spread and effective count:
+ * h = scale * sigma_hat * (4 / (5 n_eff))^(1/7), floored at 5 % of the noise
+ * so that a window of identical samples still has a usable kernel. */
+static void adaptive_bandwidth(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p)
+{
+    rr_real m[3], s0 = RR_C(0), s00 = RR_C(0), v[3] = {RR_C(0), RR_C(0), RR_C(0)};
+    rr_real f, n_eff, h[3];
+    const rr_real noise[3] = {p->noise.r, p->noise.az, p->noise.el};
+    uint32_t i, d;
+    weighted_mean(a, c->n, m);
+    for (i = 0; i < c->n; ++i) {
+        const rr_real w = (a->lw2 != NULL) ? exp2_neg(a->lw2[i]) : RR_C(1);
+        const rr_real d0 = a->r[i] - m[0], d1 = a->az[i] - m[1], d2 = a->el[i] - m[2];
+        s0 += w;
+        s00 += w * w;
+        v[0] += w * d0 * d0;
+        v[1] += w * d1 * d1;
+        v[2] += w * d2 * d2;
+    }
+    n_eff = s0 * s0 / s00;
+    f = p->adaptive_scale * RR_POW(RR_C(4) / (RR_C(5) * n_eff), RR_C(1) / RR_C(7));
+    for (d = 0; d < 3u; ++d) {
+        h[d] = f * RR_SQRT(v[d] / s0);
+        if (!(h[d] > RR_C(0.05) * noise[d])) {
+            h[d] = RR_C(0.05) * noise[d];
+        }
+    }
+    c->h.r = h[0];
+    c->h.az = h[1];
+    c->h.el = h[2];
+}
+
+static void scale_all(const rr_ms_arrays *a, uint32_t n, const rr_real g[3])
+{
+    uint32_t i;
+    for (i = 0; i < n; ++i) {
+        a->zr[i] = a->r[i] * g[0];
+        a->zaz[i] = a->az[i] * g[1];
+        a->zel[i] = a->el[i] * g[2];
+    }
+}
+
+/* Weighted share of samples within the chi-square gate of the estimate
+ * (level, or the trend line at each sample's time). */
+static rr_real quality(const rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p)
+{
+    const rr_real i0 = RR_C(1) / p->noise.r, i1 = RR_C(1) / p->noise.az,
+                  i2 = RR_C(1) / p->noise.el;
+    const rr_real gate = RR_C(RR_QUALITY_GATE_CHI2);
+    rr_real in = RR_C(0), all = RR_C(0);
+    uint32_t i;
+    for (i = 0; i < c->n; ++i) {
+        const rr_real t = (a->tau != NULL) ? a->tau[i] : RR_C(0);
+        const rr_real u0 = (a->r[i] - (c->x.r + c->slope.r * t)) * i0;
+        const rr_real u1 = (a->az[i] - (c->x.az + c->slope.az * t)) * i1;
+        const rr_real u2 = (a->el[i] - (c->x.el + c->slope.el * t)) * i2;
+        const rr_real w = (a->lw2 != NULL) ? exp2_neg(a->lw2[i]) : RR_C(1);
+        all += w;
+        in += (u0 * u0 + u1 * u1 + u2 * u2 <= gate) ? w : RR_C(0);
+    }
+    return (all > RR_C(0)) ? in / all : RR_C(0);
+}
+
+/* Level model: at most K steps zx <- m(zx) in scaled coordinates. */
+static uint32_t iterate_level(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
+                              const rr_real g[3], rr_real zx[3], rr_real *se_factor)
+{
+    const rr_real tol = p->tolerance * RR_C(RR_MS_KSCALE); /* bandwidths -> scaled units */
+    rr_ms_sums s;
+    uint32_t it;
+    s.s0 = RR_C(0);
+    s.s00 = RR_C(0);
+    for (it = 1u; it <= p->max_iterations; ++it) {
+        rr_real d0, d1, d2;
+        rr_ms_level_sums(a->zr, a->zaz, a->zel, a->lw2, c->n, zx, &s);
+        if (!(s.s0 > RR_MS_TINY)) {
+            /* No sample within reach of the kernel: restart from the mean. */
+            rr_real m[3];
+            weighted_mean(a, c->n, m);
+            zx[0] = m[0] * g[0];
+            zx[1] = m[1] * g[1];
+            zx[2] = m[2] * g[2];
+            continue;
+        }
+        d0 = s.s1[0] / s.s0;
+        d1 = s.s1[1] / s.s0;
+        d2 = s.s1[2] / s.s0;
+        zx[0] += d0;
+        zx[1] += d1;
+        zx[2] += d2;
+        if (d0 * d0 + d1 * d1 + d2 * d2 < tol * tol) {
+            break;
+        }
+    }
+    /* Standard error factor of a weighted mean with the final weights. */
+    *se_factor = (s.s0 > RR_MS_TINY) ? RR_SQRT(s.s00) / s.s0 : RR_C(1);
+    return (it > p->max_iterations) ? p->max_iterations : it;
+}
+
+/* Trend model: iteratively reweighted local linear regression; each step
+ * solves the 2x2 weighted least-squares system per axis for the correction
+ * of (level, slope). Falls back to a level step while the window is too
+ * short or too concentrated in time for a slope. */
+static uint32_t iterate_trend(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
+                              const rr_real g[3], rr_real za[3], rr_real zc[3],
+                              rr_real *se_factor)
+{
+    const rr_real tol = p->tolerance * RR_C(RR_MS_KSCALE);
+    trend_sums s;
+    uint32_t it, d;
+    int use_slope = (c->n >= TREND_MIN_SAMPLES);
+    s.s0 = RR_C(0);
+    *se_factor = RR_C(1);
+    for (it = 1u; it <= p->max_iterations; ++it) {
+        rr_real det, step2 = RR_C(0);
+        trend_sums_run(a->zr, a->zaz, a->zel, a->tau, a->lw2, c->n, za, zc, &s);
+        if (!(s.s0 > RR_MS_TINY)) {
+            rr_real m[3];
+            weighted_mean(a, c->n, m);
+            for (d = 0; d < 3u; ++d) {
+                za[d] = m[d] * g[d];
+                zc[d] = RR_C(0);
+            }
+            continue;
+        }
+        det = s.s0 * s.s2 - s.s1 * s.s1;
+        if (use_slope && det > RR_C(1e-6) * s.s0 * s.s2) {
+            for (d = 0; d < 3u; ++d) {
+                const rr_real da = (s.s2 * s.y0[d] - s.s1 * s.y1[d]) / det;
+                const rr_real dc = (s.s0 * s.y1[d] - s.s1 * s.y0[d]) / det;
+                za[d] += da;
+                zc[d] += dc;
+                step2 += da * da;
+            }
+            /* Variance factor of the intercept: (S2^2 Q0 - 2 S2 S1 Q1 + S1^2 Q2) / det^2. */
+            {
+                rr_real v = (s.s2 * s.s2 * s.q0 - RR_C(2) * s.s2 * s.s1 * s.q1 +
+                             s.s1 * s.s1 * s.q2) / (det * det);
+                *se_factor = (v > RR_C(0)) ? RR_SQRT(v) : RR_C(0);
+            }
+        } else {
+            for (d = 0; d < 3u; ++d) {
+                const rr_real da = s.y0[d] / s.s0;
+                za[d] += da;
+                step2 += da * da;
+            }
+            *se_factor = RR_SQRT(s.q0) / s.s0;
+        }
+        if (step2 < tol * tol) {
+            break;
+        }
+    }
+    return (it > p->max_iterations) ? p->max_iterations : it;
+}
+
+rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
+                     const rr_sph *sample, rr_time_us t)
+{
+    const rr_real ks = RR_C(RR_MS_KSCALE);
+    rr_real g[3], zx[3], zc[3], se;
+    uint32_t i, slot;
+    rr_time_us t_prev;
+    int first;
+
+    if (c->magic != MS_MAGIC || p->window < 1u || p->window > a->cap ||
+        c->n > p->window || c->head >= p->window) {
+        return RR_E_STATE;
+    }
+    if (!rr_sph_finite(sample)) {
+        return RR_E_NONFINITE;
+    }
+    if (c->count > 0u && t < c->t_latest) {
+        return RR_E_TIME;
+    }
+    slot = c->head;
+    t_prev = c->t_latest;
+    first = (c->count == 0u);
+
+    a->r[slot] = sample->r;
+    a->az[slot] = sample->az;
+    a->el[slot] = sample->el;
+    a->t[slot] = t;
+    c->head = (slot + 1u == p->window) ? 0u : slot + 1u;
+    if (c->n < p->window) {
+        c->n++;
+    }
+    if (c->count < UINT32_MAX) {
+        c->count++;
+    }
+    c->t_latest = t;
+
+    /* Weights once per push (eq. 17), as base-2 logarithms. */
+    if (a->lw2 != NULL) {
+        for (i = 0; i < c->n; ++i) {
+            a->lw2[i] = p->decay2 * rr_us_to_s(t - a->t[i]);
+        }
+    }
+    if (a->tau != NULL) {
+        for (i = 0; i < c->n; ++i) {
+            a->tau[i] = rr_us_to_s(a->t[i] - t);
+        }
+    }
+    if (p->adaptive) {
+        adaptive_bandwidth(c, a, p);
+    }
+    g[0] = ks / c->h.r;
+    g[1] = ks / c->h.az;
+    g[2] = ks / c->h.el;
+    if (p->adaptive) {
+        scale_all(a, c->n, g);
+    } else {
+        a->zr[slot] = sample->r * g[0];
+        a->zaz[slot] = sample->az * g[1];
+        a->zel[slot] = sample->el * g[2];
+    }
+
+    if (first) {
+        zx[0] = sample->r * g[0]; /* first sample: start on it */
+        zx[1] = sample->az * g[1];
+        zx[2] = sample->el * g[2];
+        zc[0] = zc[1] = zc[2] = RR_C(0);
+    } else {
+        /* Warm start from the previous estimate, moved along its slope. */
+        const rr_real dt = rr_us_to_s(t - t_prev);
+        zx[0] = (c->x.r + c->slope.r * dt) * g[0];
+        zx[1] = (c->x.az + c->slope.az * dt) * g[1];
+        zx[2] = (c->x.el + c->slope.el * dt) * g[2];
+        zc[0] = c->slope.r * g[0];
+        zc[1] = c->slope.az * g[1];
+        zc[2] = c->slope.el * g[2];
+    }
+    if (p->trend) {
+        c->iterations = iterate_trend(c, a, p, g, zx, zc, &se);
+        c->slope.r = zc[0] / g[0];
+        c->slope.az = zc[1] / g[1];
+        c->slope.el = zc[2] / g[2];
+    } else {
+        c->iterations = iterate_level(c, a, p, g, zx, &se);
+    }
+    c->x.r = zx[0] / g[0];
+    c->x.az = zx[1] / g[1];
+    c->x.el = zx[2] / g[2];
+    c->std_error.r = p->noise.r * se;
+    c->std_error.az = p->noise.az * se;
+    c->std_error.el = p->noise.el * se;
+    c->quality = quality(c, a, p);
+    return RR_OK;
+}
+
+void rr_ms_core_get(const rr_ms_core *c, rr_estimate *out)
+{
+    out->value = c->x;
+    out->std_error = c->std_error;
+    out->quality = c->quality;
+    out->count = c->count;
+    out->window = c->n;
+    out->iterations = c->iterations;
+    out->t = c->t_latest;
+}
+
+void rr_ms_shift_time(rr_ms_core *c, const rr_ms_arrays *a, rr_time_us delta_us)
+{
+    uint32_t i;
+    for (i = 0; i < c->n; ++i) {
+        a->t[i] += delta_us;
+    }
+    c->t_latest += delta_us;
+}
+
+static int positive(const rr_sph *v)
+{
+    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
+}
+
+rr_status rr_ms_core_check(const rr_ms_core *c, const rr_ms_view *a,
+                           const rr_ms_params *p)
+{
+    uint32_t i;
+    const rr_real ks = RR_C(RR_MS_KSCALE);
+    rr_real g[3];
+    if (c->magic != MS_MAGIC || p->window > a->cap || c->n > p->window ||
+        c->head >= p->window || c->count < c->n ||
+        (c->n < p->window && c->head != c->n) ||
+        c->iterations > p->max_iterations ||
+        !rr_sph_finite(&c->x) || !rr_sph_finite(&c->slope) || !positive(&c->h) ||
+        !rr_sph_finite(&c->std_error) || !RR_FINITE(c->quality) ||
+        c->quality < RR_C(0) || c->quality > RR_C(1)) {
+        return RR_E_STATE;
+    }
+    if (!p->trend && (c->slope.r != RR_C(0) || c->slope.az != RR_C(0) ||
+                      c->slope.el != RR_C(0))) {
+        return RR_E_STATE;
+    }
+    if (!p->adaptive && (c->h.r != p->bandwidth.r || c->h.az != p->bandwidth.az ||
+                         c->h.el != p->bandwidth.el)) {
+        return RR_E_STATE;
+    }
+    g[0] = ks / c->h.r;
+    g[1] = ks / c->h.az;
+    g[2] = ks / c->h.el;
+    for (i = 0; i < c->n; ++i) {
+        /* The scaled copy must be the raw sample times g (same rounding). */
+        if (!RR_FINITE(a->r[i]) || !RR_FINITE(a->az[i]) || !RR_FINITE(a->el[i]) ||
+            a->t[i] > c->t_latest || a->zr[i] != a->r[i] * g[0] ||
+            a->zaz[i] != a->az[i] * g[1] || a->zel[i] != a->el[i] * g[2]) {
+            return RR_E_STATE;
+        }
+    }
+    return RR_OK;
+}

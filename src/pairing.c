@@ -1,0 +1,673 @@
+#include "radreg/pairing.h"
+
+#include "radreg/geometry.h"
+#include "rr_math.h"
+
+#define PAIRING_MAGIC 0x50414952u /* "PAIR" */
+
+/* Radar ids index 32-bit masks; track history indices are uint8_t. */
+typedef char rr_assert_radars[(RR_MAX_RADARS >= 2 && RR_MAX_RADARS <= 32) ? 1 : -1];
+typedef char rr_assert_history[(RR_TRACK_HISTORY >= 2u && RR_TRACK_HISTORY <= 255u) ? 1 : -1];
+typedef char rr_assert_pending[(RR_MAX_PENDING >= 1 && RR_MAX_TRACKS >= 1) ? 1 : -1];
+
+typedef struct event_sink {
+    rr_pair_event *buf; /* NULL: events are not reported */
+    size_t n;
+} event_sink;
+
+static int configured(const rr_pairing_config *cfg, uint8_t radar)
+{
+    return radar < (uint8_t)RR_MAX_RADARS && ((cfg->radar_mask >> radar) & 1u) != 0u;
+}
+
+static int positive_sph(const rr_sph *v)
+{
+    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
+}
+
+void rr_sample_noise(const rr_sph *a, const rr_sph *b, rr_sph *out)
+{
+    if (a == NULL || b == NULL || out == NULL) {
+        return;
+    }
+    out->r = RR_SQRT(a->r * a->r + b->r * b->r);
+    out->az = RR_SQRT(a->az * a->az + b->az * b->az);
+    out->el = RR_SQRT(a->el * a->el + b->el * b->el);
+}
+
+rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
+                                    uint8_t main_radar, const rr_vec3 *sites,
+                                    const rr_sph *noises, rr_estimator_kind kind)
+{
+    uint8_t i;
+    if (cfg == NULL || sites == NULL || noises == NULL) {
+        return RR_E_ARG;
+    }
+    if (main_radar >= (uint8_t)RR_MAX_RADARS || ((radar_mask >> main_radar) & 1u) == 0u) {
+        return RR_E_CONFIG;
+    }
+    cfg->main_radar = main_radar;
+    cfg->radar_mask = radar_mask;
+    cfg->max_gap_us = 10000000;
+    cfg->track_timeout_us = 60000000;
+    cfg->gate_chi2 = RR_C(16.266236196238129); /* chi-square(3) 99.9 % */
+    cfg->bias_prior.r = RR_C(800.0);
+    cfg->bias_prior.az = RR_C(2.0) * RR_PI / RR_C(180.0);
+    cfg->bias_prior.el = RR_C(2.0) * RR_PI / RR_C(180.0);
+    cfg->min_count_for_gate = 20u;
+    rr_sample_config_default(&cfg->sample);
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        rr_sph sn;
+        rr_status st;
+        cfg->site[i] = sites[i];
+        cfg->noise[i] = noises[i];
+        rr_sample_noise(&noises[i], &noises[main_radar], &sn);
+        st = rr_estimator_config_default(&cfg->estimator[i], kind,
+                                         positive_sph(&sn) ? &sn : NULL);
+        if (st != RR_OK) {
+            return st;
+        }
+    }
+    return RR_OK;
+}
+
+rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
+{
+    uint8_t i;
+    rr_status st;
+    if (cfg == NULL) {
+        return RR_E_ARG;
+    }
+    if (cfg->radar_mask == 0u ||
+        (cfg->radar_mask & ~(uint32_t)(((uint64_t)1u << RR_MAX_RADARS) - 1u)) != 0u ||
+        !configured(cfg, cfg->main_radar) || cfg->max_gap_us <= 0 ||
+        cfg->track_timeout_us <= 0 || !(cfg->gate_chi2 > RR_C(0)) ||
+        !RR_FINITE(cfg->gate_chi2) || !positive_sph(&cfg->bias_prior)) {
+        return RR_E_CONFIG;
+    }
+    st = rr_sample_config_check(&cfg->sample);
+    if (st != RR_OK) {
+        return st;
+    }
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        if (!configured(cfg, i)) {
+            continue;
+        }
+        if (!rr_vec3_finite(&cfg->site[i]) || !positive_sph(&cfg->noise[i])) {
+            return RR_E_CONFIG;
+        }
+        if (i != cfg->main_radar) {
+            st = rr_estimator_config_check(&cfg->estimator[i]);
+            if (st != RR_OK) {
+                return st;
+            }
+        }
+    }
+    return RR_OK;
+}
+
+rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
+{
+    rr_status st;
+    uint32_t i, k;
+    if (e == NULL || cfg == NULL) {
+        return RR_E_ARG;
+    }
+    st = rr_pairing_config_check(cfg);
+    if (st != RR_OK) {
+        return st;
+    }
+    e->cfg = *cfg;
+    for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
+        e->decided[i] = 0;
+        e->any_decided[i] = 0u;
+        e->stats.plots[i] = 0u;
+        e->stats.samples[i] = 0u;
+        e->stats.unpaired[i] = 0u;
+        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+            e->tracks[i][k].used = 0u;
+        }
+        if (configured(cfg, (uint8_t)i) && i != cfg->main_radar) {
+            st = rr_estimator_init(&e->est[i], &cfg->estimator[i]);
+            if (st != RR_OK) {
+                e->magic = 0u;
+                return st; /* cannot happen: checked above */
+            }
+        }
+    }
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        e->main[k].used = 0u;
+    }
+    for (k = 0; k < (uint32_t)RR_STATUS_COUNT; ++k) {
+        e->stats.rejected[k] = 0u;
+    }
+    e->stats.estimator_rejects = 0u;
+    e->stats.forced = 0u;
+    e->stats.track_evictions = 0u;
+    e->n_pending = 0u;
+    e->main_latest = 0;
+    e->now = 0;
+    e->any_main = 0u;
+    e->magic = PAIRING_MAGIC;
+    return RR_OK;
+}
+
+/* ---- tracks ------------------------------------------------------------ */
+
+static rr_time_us main_last_t(const rr_main_track *tr)
+{
+    return tr->t[(tr->head + tr->n - 1u) % RR_TRACK_HISTORY];
+}
+
+static rr_main_track *main_find(rr_pairing *e, uint16_t number)
+{
+    uint32_t k;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (e->main[k].used && e->main[k].number == number) {
+            return &e->main[k];
+        }
+    }
+    return NULL;
+}
+
+/* A free slot, or the stalest track's (counted as an eviction). */
+static rr_main_track *main_alloc(rr_pairing *e, uint16_t number)
+{
+    uint32_t k, best = 0u;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (!e->main[k].used) {
+            best = k;
+            break;
+        }
+        if (main_last_t(&e->main[k]) < main_last_t(&e->main[best])) {
+            best = k;
+        }
+    }
+    if (k == (uint32_t)RR_MAX_TRACKS) {
+        e->stats.track_evictions++;
+    }
+    e->main[best].used = 1u;
+    e->main[best].number = number;
+    e->main[best].head = 0u;
+    e->main[best].n = 0u;
+    return &e->main[best];
+}
+
+static rr_radar_track *radar_find(rr_pairing *e, uint8_t radar, uint16_t number)
+{
+    uint32_t k;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (e->tracks[radar][k].used && e->tracks[radar][k].number == number) {
+            return &e->tracks[radar][k];
+        }
+    }
+    return NULL;
+}
+
+static rr_radar_track *radar_alloc(rr_pairing *e, uint8_t radar, uint16_t number)
+{
+    uint32_t k, best = 0u;
+    rr_radar_track *tab = e->tracks[radar];
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (!tab[k].used) {
+            best = k;
+            break;
+        }
+        if (tab[k].t_last < tab[best].t_last) {
+            best = k;
+        }
+    }
+    if (k == (uint32_t)RR_MAX_TRACKS) {
+        e->stats.track_evictions++;
+    }
+    tab[best].used = 1u;
+    tab[best].number = number;
+    tab[best].t_last = 0;
+    return &tab[best];
+}
+
+/* Forget tracks silent for longer than the timeout. */
+static void expire_tracks(rr_pairing *e)
+{
+    const rr_time_us limit = e->now - e->cfg.track_timeout_us;
+    uint32_t i, k;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (e->main[k].used && main_last_t(&e->main[k]) < limit) {
+            e->main[k].used = 0u;
+        }
+    }
+    for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
+        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+            if (e->tracks[i][k].used && e->tracks[i][k].t_last < limit) {
+                e->tracks[i][k].used = 0u;
+            }
+        }
+    }
+}
+
+/* ---- candidates and decisions ------------------------------------------ */
+
+/* Consider main track `tr` interpolated between history entries a and b
+ * (chronological, t_a <= p.t <= t_b) as the partner of pending plot p. */
+static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint32_t a,
+                     uint32_t b)
+{
+    const uint8_t j = p->plot.radar;
+    const uint8_t m = e->cfg.main_radar;
+    const rr_time_us ta = tr->t[a], tb = tr->t[b];
+    rr_vec3 q;
+    rr_sph d, u;
+    rr_estimate est;
+    rr_real f, chi2, v;
+    rr_status st;
+
+    f = (tb > ta) ? rr_us_to_s(p->plot.t - ta) / rr_us_to_s(tb - ta) : RR_C(0);
+    q.x = tr->p[a].x + f * (tr->p[b].x - tr->p[a].x);
+    q.y = tr->p[a].y + f * (tr->p[b].y - tr->p[a].y);
+    q.z = tr->p[a].z + f * (tr->p[b].z - tr->p[a].z);
+    st = rr_bias_sample_point(&e->cfg.sample, &e->cfg.site[j], &p->plot.m, &q, &d);
+    if (st != RR_OK) {
+        p->last_reject = st;
+        return;
+    }
+    st = rr_estimator_get(&e->est[j], &est);
+    if (st != RR_OK) {
+        est.value.r = est.value.az = est.value.el = RR_C(0);
+        est.count = 0u;
+    }
+    u = (est.count >= e->cfg.min_count_for_gate) ? est.std_error : e->cfg.bias_prior;
+    v = e->cfg.noise[j].r * e->cfg.noise[j].r + e->cfg.noise[m].r * e->cfg.noise[m].r + u.r * u.r;
+    chi2 = (d.r - est.value.r) * (d.r - est.value.r) / v;
+    v = e->cfg.noise[j].az * e->cfg.noise[j].az + e->cfg.noise[m].az * e->cfg.noise[m].az +
+        u.az * u.az;
+    {
+        const rr_real daz = rr_wrap_pi(d.az - est.value.az);
+        chi2 += daz * daz / v;
+    }
+    v = e->cfg.noise[j].el * e->cfg.noise[j].el + e->cfg.noise[m].el * e->cfg.noise[m].el +
+        u.el * u.el;
+    chi2 += (d.el - est.value.el) * (d.el - est.value.el) / v;
+    if (!(chi2 <= e->cfg.gate_chi2)) {
+        p->last_reject = RR_E_NOPAIR;
+        return;
+    }
+    if (!p->has_candidate || chi2 < p->best_chi2) {
+        p->has_candidate = 1u;
+        p->best_chi2 = chi2;
+        p->best_sample = d;
+        p->best_track = tr->number;
+    }
+}
+
+/* Every consecutive pair of history entries of tr that brackets p.t within
+ * the gap (normally one). */
+static void consider_track(rr_pairing *e, rr_pending *p, const rr_main_track *tr)
+{
+    uint32_t i;
+    for (i = 0; i + 1u < tr->n; ++i) {
+        const uint32_t a = (tr->head + i) % RR_TRACK_HISTORY;
+        const uint32_t b = (tr->head + i + 1u) % RR_TRACK_HISTORY;
+        if (tr->t[a] <= p->plot.t && p->plot.t <= tr->t[b] &&
+            tr->t[b] - tr->t[a] <= e->cfg.max_gap_us) {
+            consider(e, p, tr, a, b);
+            return;
+        }
+    }
+}
+
+/* Can no main track still bracket p? */
+static int is_decidable(const rr_pairing *e, const rr_pending *p)
+{
+    uint32_t k;
+    if (!e->any_main) {
+        return 0;
+    }
+    if (e->main_latest - p->plot.t >= e->cfg.max_gap_us) {
+        return 1;
+    }
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (e->main[k].used) {
+            const rr_time_us last = main_last_t(&e->main[k]);
+            if (last < p->plot.t && last >= p->plot.t - e->cfg.max_gap_us) {
+                return 0; /* its next plot may still bracket p */
+            }
+        }
+    }
+    return 1;
+}
+
+static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *sink)
+{
+    const uint8_t j = p->plot.radar;
+    rr_pair_event ev;
+    ev.plot = p->plot;
+    ev.forced = (uint8_t)(forced ? 1u : 0u);
+    if (p->has_candidate) {
+        ev.kind = (uint8_t)RR_PAIR_SAMPLE;
+        ev.sample = p->best_sample;
+        ev.chi2 = p->best_chi2;
+        ev.main_track = p->best_track;
+        ev.status = rr_estimator_push(&e->est[j], &p->best_sample, p->plot.t);
+        if (ev.status == RR_OK) {
+            e->stats.samples[j]++;
+        } else {
+            e->stats.estimator_rejects++;
+        }
+    } else {
+        ev.kind = (uint8_t)RR_PAIR_UNPAIRED;
+        ev.sample.r = ev.sample.az = ev.sample.el = RR_C(0);
+        ev.chi2 = RR_C(0);
+        ev.main_track = 0u;
+        ev.status = p->last_reject;
+        e->stats.unpaired[j]++;
+    }
+    if (forced) {
+        e->stats.forced++;
+    }
+    if (!e->any_decided[j] || p->plot.t > e->decided[j]) {
+        e->decided[j] = p->plot.t;
+    }
+    e->any_decided[j] = 1u;
+    if (sink->buf != NULL) {
+        sink->buf[sink->n] = ev;
+    }
+    sink->n++;
+}
+
+static void remove_pending(rr_pairing *e, uint32_t i)
+{
+    for (; i + 1u < e->n_pending; ++i) {
+        e->pending[i] = e->pending[i + 1u];
+    }
+    e->n_pending--;
+}
+
+/* Decide, in time order, every pending plot that can be decided; a radar
+ * whose oldest pending plot must wait blocks its later ones, so each
+ * estimator sees its samples in time order. */
+static void decide_ready(rr_pairing *e, int force_all, event_sink *sink)
+{
+    uint32_t i = 0u, blocked = 0u;
+    while (i < e->n_pending) {
+        const rr_pending *p = &e->pending[i];
+        const uint32_t bit = 1u << p->plot.radar;
+        if ((blocked & bit) == 0u && (force_all || is_decidable(e, p))) {
+            decide(e, p, 0, sink);
+            remove_pending(e, i);
+        } else {
+            blocked |= bit;
+            ++i;
+        }
+    }
+}
+
+/* ---- push ---------------------------------------------------------------- */
+
+static rr_status validate_plot(const rr_pairing *e, const rr_plot *plot)
+{
+    if (!configured(&e->cfg, plot->radar)) {
+        return RR_E_ARG;
+    }
+    if (!rr_sph_finite(&plot->m)) {
+        return RR_E_NONFINITE;
+    }
+    if (plot->m.r <= RR_C(0)) {
+        return RR_E_RANGE;
+    }
+    if (RR_FABS(plot->m.el) > RR_HALF_PI) {
+        return RR_E_ARG;
+    }
+    return RR_OK;
+}
+
+static rr_status push_main(rr_pairing *e, const rr_plot *plot, event_sink *sink)
+{
+    rr_main_track *tr = main_find(e, plot->track);
+    rr_vec3 q;
+    uint32_t i, slot;
+    const rr_status st = rr_sph_to_enu(&e->cfg.site[e->cfg.main_radar], &plot->m, &q);
+    if (st != RR_OK) {
+        return st;
+    }
+    if (tr != NULL && tr->n > 0u && plot->t <= main_last_t(tr)) {
+        if (main_last_t(tr) - plot->t <= e->cfg.track_timeout_us) {
+            return RR_E_TIME;
+        }
+        tr->n = 0u; /* far in the past: the radar restarted its clock; restart the track */
+        tr->head = 0u;
+    }
+    if (tr == NULL) {
+        tr = main_alloc(e, plot->track);
+    }
+    if (tr->n == RR_TRACK_HISTORY) {
+        tr->head = (uint8_t)((tr->head + 1u) % RR_TRACK_HISTORY);
+        tr->n--;
+    }
+    slot = (tr->head + tr->n) % RR_TRACK_HISTORY;
+    tr->t[slot] = plot->t;
+    tr->p[slot] = q;
+    tr->n++;
+    if (!e->any_main || plot->t > e->main_latest) {
+        e->main_latest = plot->t;
+    }
+    e->any_main = 1u;
+    if (plot->t > e->now) {
+        e->now = plot->t;
+    }
+    e->stats.plots[plot->radar]++;
+    expire_tracks(e);
+    if (tr->n >= 2u) {
+        const uint32_t a = (tr->head + tr->n - 2u) % RR_TRACK_HISTORY;
+        for (i = 0; i < e->n_pending; ++i) {
+            rr_pending *p = &e->pending[i];
+            if (tr->t[a] <= p->plot.t && p->plot.t <= plot->t &&
+                plot->t - tr->t[a] <= e->cfg.max_gap_us) {
+                consider(e, p, tr, a, slot);
+            }
+        }
+    }
+    decide_ready(e, 0, sink);
+    return RR_OK;
+}
+
+static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink)
+{
+    const uint8_t j = plot->radar;
+    rr_radar_track *tr = radar_find(e, j, plot->track);
+    rr_pending *p;
+    uint32_t i, k;
+    if (tr != NULL && plot->t <= tr->t_last) {
+        return RR_E_TIME;
+    }
+    if (e->any_decided[j] && plot->t < e->decided[j]) {
+        return RR_E_TIME;
+    }
+    if (e->n_pending == (uint32_t)RR_MAX_PENDING) {
+        decide(e, &e->pending[0], 1, sink); /* make room: oldest first */
+        remove_pending(e, 0u);
+    }
+    if (tr == NULL) {
+        tr = radar_alloc(e, j, plot->track);
+    }
+    tr->t_last = plot->t;
+    /* Insert in time order (after equal times: arrival order kept). */
+    i = e->n_pending;
+    while (i > 0u && e->pending[i - 1u].plot.t > plot->t) {
+        e->pending[i] = e->pending[i - 1u];
+        --i;
+    }
+    p = &e->pending[i];
+    e->n_pending++;
+    p->plot = *plot;
+    p->has_candidate = 0u;
+    p->best_chi2 = RR_C(0);
+    p->best_track = 0u;
+    p->last_reject = RR_E_NOPAIR;
+    if (plot->t > e->now) {
+        e->now = plot->t;
+    }
+    e->stats.plots[j]++;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (e->main[k].used) {
+            consider_track(e, p, &e->main[k]);
+        }
+    }
+    expire_tracks(e);
+    decide_ready(e, 0, sink);
+    return RR_OK;
+}
+
+rr_status rr_pairing_push(rr_pairing *e, const rr_plot *plot, rr_pair_event *events,
+                          size_t capacity, size_t *n_events)
+{
+    event_sink sink;
+    rr_status st;
+    if (n_events != NULL) {
+        *n_events = 0u;
+    }
+    if (e == NULL || plot == NULL || e->magic != PAIRING_MAGIC) {
+        return RR_E_ARG;
+    }
+    if (events != NULL && capacity < RR_PAIRING_MAX_EVENTS) {
+        return RR_E_ARG;
+    }
+    sink.buf = events;
+    sink.n = 0u;
+    st = validate_plot(e, plot);
+    if (st == RR_OK) {
+        st = (plot->radar == e->cfg.main_radar) ? push_main(e, plot, &sink)
+                                                 : push_other(e, plot, &sink);
+    }
+    if (st != RR_OK) {
+        e->stats.rejected[-(int)st]++;
+    }
+    if (n_events != NULL) {
+        *n_events = sink.n;
+    }
+    return st;
+}
+
+rr_status rr_pairing_flush(rr_pairing *e, rr_pair_event *events, size_t capacity,
+                           size_t *n_events)
+{
+    event_sink sink;
+    if (n_events != NULL) {
+        *n_events = 0u;
+    }
+    if (e == NULL || e->magic != PAIRING_MAGIC ||
+        (events != NULL && capacity < RR_PAIRING_MAX_EVENTS)) {
+        return RR_E_ARG;
+    }
+    sink.buf = events;
+    sink.n = 0u;
+    decide_ready(e, 1, &sink);
+    if (n_events != NULL) {
+        *n_events = sink.n;
+    }
+    return RR_OK;
+}
+
+/* ---- estimates and correction ------------------------------------------- */
+
+static int is_registered(const rr_pairing *e, uint8_t radar)
+{
+    return e->magic == PAIRING_MAGIC && configured(&e->cfg, radar) &&
+           radar != e->cfg.main_radar;
+}
+
+rr_status rr_pairing_correct(const rr_pairing *e, const rr_plot *in, rr_plot *out)
+{
+    rr_estimate est;
+    rr_status st;
+    rr_plot res;
+    if (e == NULL || in == NULL || out == NULL || e->magic != PAIRING_MAGIC ||
+        !configured(&e->cfg, in->radar)) {
+        return RR_E_ARG;
+    }
+    res = *in;
+    if (in->radar == e->cfg.main_radar) {
+        *out = res;
+        return RR_OK;
+    }
+    st = rr_estimator_get(&e->est[in->radar], &est);
+    if (st != RR_OK) {
+        *out = res;
+        return st;
+    }
+    res.m.r = in->m.r - est.value.r;
+    res.m.az = rr_wrap_2pi(in->m.az - est.value.az);
+    res.m.el = in->m.el - est.value.el;
+    if (res.m.el > RR_HALF_PI) {
+        res.m.el = RR_HALF_PI;
+    }
+    if (res.m.el < -RR_HALF_PI) {
+        res.m.el = -RR_HALF_PI;
+    }
+    if (!(res.m.r > RR_C(0))) {
+        *out = *in;
+        return RR_E_RANGE;
+    }
+    *out = res;
+    return RR_OK;
+}
+
+rr_status rr_pairing_estimate(const rr_pairing *e, uint8_t radar, rr_estimate *out)
+{
+    if (e == NULL || out == NULL || !is_registered(e, radar)) {
+        return RR_E_ARG;
+    }
+    return rr_estimator_get(&e->est[radar], out);
+}
+
+const rr_estimator *rr_pairing_estimator(const rr_pairing *e, uint8_t radar)
+{
+    if (e == NULL || !is_registered(e, radar)) {
+        return NULL;
+    }
+    return &e->est[radar];
+}
+
+rr_status rr_pairing_restore_estimator(rr_pairing *e, uint8_t radar, const rr_estimator *state)
+{
+    if (e == NULL || state == NULL || !is_registered(e, radar)) {
+        return RR_E_ARG;
+    }
+    if (state->kind != e->cfg.estimator[radar].kind || rr_estimator_check(state) != RR_OK) {
+        return RR_E_STATE;
+    }
+    e->est[radar] = *state;
+    return RR_OK;
+}
+
+const rr_pairing_stats *rr_pairing_get_stats(const rr_pairing *e)
+{
+    return (e != NULL) ? &e->stats : NULL;
+}
+
+rr_status rr_pairing_shift_time(rr_pairing *e, rr_time_us delta_us)
+{
+    uint32_t i, k, h;
+    if (e == NULL || e->magic != PAIRING_MAGIC) {
+        return RR_E_ARG;
+    }
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        for (h = 0; h < RR_TRACK_HISTORY; ++h) {
+            e->main[k].t[h] += delta_us;
+        }
+    }
+    for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
+        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+            e->tracks[i][k].t_last += delta_us;
+        }
+        e->decided[i] += delta_us;
+        if (is_registered(e, (uint8_t)i)) {
+            (void)rr_estimator_shift_time(&e->est[i], delta_us);
+        }
+    }
+    for (k = 0; k < e->n_pending; ++k) {
+        e->pending[k].plot.t += delta_us;
+    }
+    e->main_latest += delta_us;
+    e->now += delta_us;
+    return RR_OK;
+}

@@ -1,0 +1,63 @@
+/* Internal: precision-generic maths for libradreg (not installed).
+ * Every literal goes through RR_C so that a float build does no double
+ * arithmetic by accident (-Wdouble-promotion is on in float builds). */
+#ifndef RADREG_RR_MATH_H
+#define RADREG_RR_MATH_H
+
+#include <math.h>
+
+#include "radreg/types.h"
+
+#define RR_C(x) ((rr_real)(x))
+
+#if RR_REAL_IS_FLOAT
+#define RR_SIN sinf
+#define RR_COS cosf
+#define RR_ATAN2 atan2f
+#define RR_SQRT sqrtf
+#define RR_EXP expf
+#define RR_LOG logf
+#define RR_FABS fabsf
+#define RR_FLOOR floorf
+#define RR_POW powf
+#define RR_REAL_MAX 3.402823466e+38F
+#define RR_REAL_EPS 1.1920929e-7F
+#else
+#define RR_SIN sin
+#define RR_COS cos
+#define RR_ATAN2 atan2
+#define RR_SQRT sqrt
+#define RR_EXP exp
+#define RR_LOG log
+#define RR_FABS fabs
+#define RR_FLOOR floor
+#define RR_POW pow
+#define RR_REAL_MAX 1.7976931348623157e+308
+#define RR_REAL_EPS 2.220446049250313e-16
+#endif
+
+#define RR_PI RR_C(3.14159265358979323846)
+#define RR_TWO_PI RR_C(6.28318530717958647692)
+#define RR_HALF_PI RR_C(1.57079632679489661923)
+
+/* isfinite is a C99 type-generic macro: no promotion. */
+#define RR_FINITE(x) (isfinite(x))
+
+static inline int rr_sph_finite(const rr_sph *s)
+{
+    return RR_FINITE(s->r) && RR_FINITE(s->az) && RR_FINITE(s->el);
+}
+
+static inline int rr_vec3_finite(const rr_vec3 *v)
+{
+    return RR_FINITE(v->x) && RR_FINITE(v->y) && RR_FINITE(v->z);
+}
+
+/* Seconds from a microsecond difference. Converts straight to rr_real so a
+ * float build does no double arithmetic (relative rounding 6e-8 in float). */
+static inline rr_real rr_us_to_s(rr_time_us dt)
+{
+    return (rr_real)dt * RR_C(1e-6);
+}
+
+#endif
