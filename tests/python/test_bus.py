@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -63,3 +64,28 @@ def test_frames_of_different_radars_interleave(tmp_path: Path, dbc) -> None:
     assert len(set(radars)) == 3
     switches = sum(1 for a, b in zip(radars, radars[1:]) if a != b)
     assert switches > len(radars) // 4
+
+
+def test_azimuth_that_rounds_to_360_is_sent_as_zero(dbc) -> None:
+    from radsim.codec import PlotCodec
+
+    codec = PlotCodec(dbc)
+    step = dbc.get_message_by_name("PlotB_R1").get_signal_by_name("Azimuth").scale
+    for az_deg, raw_want in ((360.0 - 0.4 * step, 0), (360.0 - 0.6 * step, 65535),
+                             (0.4 * step, 0), (180.0, 32768)):
+        frames = codec.encode(1, 0, 7, 1_000_000_000, 1000.0, math.radians(az_deg), 0.01,
+                              9, fd=False)
+        b = dbc.get_message_by_name("PlotB_R1").decode(frames[1].data, scaling=False)
+        assert b["Azimuth"] == raw_want, az_deg
+
+
+def test_values_outside_the_dbc_are_refused_not_clamped(dbc) -> None:
+    import cantools
+
+    from radsim.codec import PlotCodec
+
+    codec = PlotCodec(dbc)
+    with pytest.raises(cantools.database.EncodeError):
+        codec.encode(1, 0, 7, 1_000_000_000, -5.0, 0.1, 0.01, 9, fd=False)
+    with pytest.raises(cantools.database.EncodeError):
+        codec.encode(1, 0, 7, 1_000_000_000, 1000.0, 0.1, math.radians(91.0), 9, fd=True)

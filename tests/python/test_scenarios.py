@@ -208,3 +208,21 @@ def test_bad_toml_is_a_scenario_error(tmp_path: Path) -> None:
     p.write_text("[scenario\n")
     with pytest.raises(ScenarioError):
         load_scenario(p)
+
+
+@pytest.mark.parametrize("name, kind", [("paper", "true"), ("platform", "nominal")])
+def test_scenario_json_tells_the_estimator_its_sites(name: str, kind: str,
+                                                     tmp_path: Path) -> None:
+    run = simulate(name, tmp_path, "--duration", "10")
+    toml = {r["id"]: r for r in load_toml(name)["radar"]}
+    for r in run.scenario["radars"]:
+        nominal = np.asarray(toml[r["id"]]["site_m"])
+        true = nominal - np.asarray(toml[r["id"]]["position_error_m"])
+        assert r["estimator_site"] == kind
+        assert np.allclose(r["site_estimator_m"], true if kind == "true" else nominal)
+        assert np.allclose(r["site_true_m"], true)
+        assert r["noise"]["range_m"] == toml[r["id"]]["sigma_range_m"]
+        assert math.isclose(r["noise"]["azimuth_rad"],
+                            math.radians(toml[r["id"]]["sigma_azimuth_deg"]))
+    assert run.scenario["main_radar"] == 2
+    assert run.scenario["files"]["plots_log"] == "plots.log"

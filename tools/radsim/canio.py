@@ -15,7 +15,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any, Callable, Iterable, Protocol, Sequence
+from typing import IO, Any, Callable, Iterable, Protocol, Sequence, cast
 
 import can
 
@@ -152,7 +152,7 @@ class Recorder:
         self._thread: threading.Thread | None = None
         self.error: BaseException | None = None
         if ids is not None:
-            bus.set_filters(id_filters(ids))
+            bus.set_filters(cast(Any, id_filters(ids)))
 
     def _wanted(self, msg: can.Message) -> bool:
         # Also filtered in software: not every interface filters in hardware.

@@ -61,6 +61,13 @@ class PlotValues:
     quality: int
 
 
+def _limit(v: float | None) -> float:
+    """A signal's minimum / maximum; the radreg DBC gives every plot signal both."""
+    if v is None:
+        raise ValueError("drivers/can/radreg.dbc: a plot signal has no min/max")
+    return float(v)
+
+
 def _brs(db: Database, msg: Message) -> bool:
     """Bit-rate switch for an FD message: the message's CANFD_BRS attribute, else the
     DBC's default for it, else on."""
@@ -85,16 +92,15 @@ class PlotCodec:
             self._fd[rid] = self.db.get_message_by_name(f"PlotFD_R{rid}")
         sig = self._b[0].get_signal_by_name
         self.az_scale_deg = float(sig("Azimuth").scale)
-        self.az_max_deg = float(sig("Azimuth").maximum)
+        self.az_max_deg = _limit(sig("Azimuth").maximum)
         self.range_step_m = float(sig("Range").scale)
         self.el_step_deg = float(sig("Elevation").scale)
-        self.el_min_deg = float(sig("Elevation").minimum)
-        self.el_max_deg = float(sig("Elevation").maximum)
-        self.range_min_m = float(sig("Range").minimum)
-        self.range_max_m = float(sig("Range").maximum)
-        tr = self._a[0].get_signal_by_name("Track")
-        self.track_max = int(tr.maximum)
-        self.counter_modulus = int(self._a[0].get_signal_by_name("Counter").maximum) + 1
+        self.el_min_deg = _limit(sig("Elevation").minimum)
+        self.el_max_deg = _limit(sig("Elevation").maximum)
+        self.range_min_m = _limit(sig("Range").minimum)
+        self.range_max_m = _limit(sig("Range").maximum)
+        self.track_max = int(_limit(self._a[0].get_signal_by_name("Track").maximum))
+        self.counter_modulus = int(_limit(self._a[0].get_signal_by_name("Counter").maximum)) + 1
         self.brs = {rid: _brs(self.db, self._fd[rid]) for rid in range(8)}
 
     # ---- quantisation helpers ------------------------------------------
@@ -140,7 +146,9 @@ class PlotCodec:
     def decode(self, can_id: int, data: bytes) -> tuple[str, dict[str, Any]]:
         """(message name, physical signal values) of one frame (cantools)."""
         m = self.db.get_message_by_frame_id(can_id)
-        return m.name, dict(m.decode(data, decode_choices=False, scaling=True))
+        decoded = m.decode(data, decode_choices=False, scaling=True)
+        assert isinstance(decoded, dict)
+        return m.name, dict(decoded)
 
 
 def plot_from_signals(a: dict[str, Any], b: dict[str, Any]) -> PlotValues:

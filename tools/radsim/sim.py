@@ -216,9 +216,9 @@ def simulate(sc: Scenario, *, noise_free: bool = False, codec: PlotCodec | None 
         lat = sc.bus.latency_us + rng_for(sc.seed, "latency", ev.radar).integers(
             -j, j + 1, idx.size)
         desired = _spread(ev.t_us[idx] + lat, frames_per_plot * gap)
-        for part in range(frames_per_plot):
-            sched.append((desired + part * gap, np.full(idx.size, ev.radar),
-                          np.arange(idx.size), np.full(idx.size, part)))
+        for k in range(frames_per_plot):
+            sched.append((desired + k * gap, np.full(idx.size, ev.radar),
+                          np.arange(idx.size), np.full(idx.size, k)))
     want = np.concatenate([s[0] for s in sched])
     rad = np.concatenate([s[1] for s in sched])
     seq = np.concatenate([s[2] for s in sched])

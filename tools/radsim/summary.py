@@ -7,11 +7,12 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 
-def _load(out: Path) -> tuple[dict, np.ndarray, np.ndarray]:
+def _load(out: Path) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
     sj = json.loads((out / "scenario.json").read_text())
     truth = np.genfromtxt(out / sj["files"]["truth_csv"], delimiter=",", names=True)
     plots = np.atleast_1d(np.genfromtxt(out / sj["files"]["plots_csv"], delimiter=",",
