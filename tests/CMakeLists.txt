@@ -10,6 +10,8 @@ function(radreg_check_test name)
     target_link_libraries(${name} PRIVATE ${A_LIBS} PkgConfig::CHECK)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     radreg_strict(${name})
+    # Tests compute their references in double on purpose, also in float builds.
+    target_compile_options(${name} PRIVATE -Wno-double-promotion -Wno-float-conversion)
     add_test(NAME ${name} COMMAND ${name})
     # CK_FORK=no keeps sanitizer reports in the test's own output.
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "CK_FORK=no")

@@ -187,7 +187,7 @@ START_TEST(window_eviction)
             if (kinds[k] == RR_EST_IGMSR) {
                 ck_close(e.value.r, A.r, 1e-3); /* B is 50 bandwidths away */
             } else {
-                ck_close(e.value.r, A.r + (B.r - A.r) * (i - 15) / 16.0, TOL(1e-8, 1e-2));
+                ck_close(e.value.r, (double)A.r + ((double)B.r - A.r) * (i - 15) / 16.0, TOL(1e-8, 1e-2));
             }
         }
         ck_assert_int_eq(rr_estimator_push(&est, &B, 31), RR_OK);
@@ -214,13 +214,13 @@ START_TEST(iteration_bound)
         ck_assert_int_eq(rr_estimator_config_default(&cfg, (rr_estimator_kind)kinds[k], &n),
                          RR_OK);
         ck_assert_int_eq(rr_estimator_config_set(&cfg, "iterations", 7), RR_OK);
-        ck_assert_int_eq(rr_estimator_config_set(&cfg, "tolerance", 1e-30), RR_OK);
+        ck_assert_int_eq(rr_estimator_config_set(&cfg, "tolerance", 1e-15), RR_OK);
         ck_assert_int_eq(rr_estimator_init(&est, &cfg), RR_OK);
         for (i = 0; i < 300; ++i) {
             const rr_sph s = noisy(&g, &truth, 0);
             ck_assert_int_eq(rr_estimator_push(&est, &s, (rr_time_us)i * 1000000), RR_OK);
             ck_assert_int_eq(rr_estimator_get(&est, &e), RR_OK);
-            ck_assert_uint_eq(e.iterations, i == 0 ? 1u : 7u); /* one sample: exact at once */
+            ck_assert_uint_eq(e.iterations, (i == 0 ? 1u : 7u)); /* one sample: exact at once */
         }
         ck_assert_int_eq(rr_estimator_config_set(&cfg, "tolerance", 1e6), RR_OK);
         ck_assert_int_eq(rr_estimator_init(&est, &cfg), RR_OK);

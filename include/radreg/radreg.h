@@ -1,0 +1,24 @@
+/*
+ * radreg: radar bias registration for shipborne sensor fusion.
+ * Umbrella header of the core library (libradreg). Conventions (frames,
+ * angles, units, status codes) are stated once, in radreg/types.h.
+ *
+ *   geometry.h   spherical <-> ENU, the Jacobian C(k)
+ *   sample.h     bias samples (linearised, exact)
+ *   igmsr.h      IGMSR, the paper's estimator
+ *   msr.h ls.h kf.h   the baselines: MSR, LS / RLS, KF
+ *   igmsrt.h     IGMSR-T, our trend-following variant
+ *   estimator.h  any of them behind one interface
+ *   pairing.h    the plot pairing engine (time alignment, association,
+ *                correction)
+ */
+#ifndef RADREG_RADREG_H
+#define RADREG_RADREG_H
+
+#include "radreg/estimator.h"
+#include "radreg/geometry.h"
+#include "radreg/pairing.h"
+#include "radreg/sample.h"
+#include "radreg/types.h"
+
+#endif
