@@ -1,0 +1,53 @@
+# tests/can: the CAN codec, assembler and candump codec (Check), their
+# agreement with cantools (vectors from tests/can/gen_vectors.py) and the DBC
+# checks (pytest, tests/can/test_dbc.py).
+
+# Python with cantools (and pytest). No silent pass without it: the tests that
+# need it fail with a message saying so.
+if(EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+    set(_radreg_python_default ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+else()
+    set(_radreg_python_default "")
+endif()
+set(RADREG_PYTHON "${_radreg_python_default}" CACHE FILEPATH
+    "Python with cantools and pytest for the CAN tests (default: .venv/bin/python)")
+
+radreg_check_test(test_can_codec SOURCES test_codec.c LIBS radreg::can)
+radreg_check_test(test_can_assembler SOURCES test_assembler.c LIBS radreg::can)
+radreg_check_test(test_can_candump SOURCES test_candump.c LIBS radreg::canio)
+target_compile_definitions(test_can_candump PRIVATE
+    RADREG_CAN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+radreg_check_test(test_can_vectors SOURCES test_vectors.c LIBS radreg::can)
+
+add_executable(can_write_log write_log.c)
+target_link_libraries(can_write_log PRIVATE radreg::canio)
+radreg_strict(can_write_log)
+
+set(_vectors ${CMAKE_CURRENT_BINARY_DIR}/vectors.txt)
+set(_c_log ${CMAKE_CURRENT_BINARY_DIR}/c_frames.log)
+set(_c_expect ${CMAKE_CURRENT_BINARY_DIR}/c_frames.expect)
+
+if(RADREG_PYTHON)
+    add_test(NAME can_gen_vectors
+        COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen_vectors.py ${_vectors})
+    add_test(NAME can_dbc_py
+        COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_dbc.py)
+else()
+    set(_msg "RADREG_PYTHON is not set and ${PROJECT_SOURCE_DIR}/.venv/bin/python does not exist: "
+             "run tools/bootstrap.sh or pass -DRADREG_PYTHON=/path/to/python (with cantools)")
+    string(CONCAT _msg ${_msg})
+    add_test(NAME can_gen_vectors COMMAND ${CMAKE_COMMAND} "-DMSG=${_msg}"
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/fail.cmake)
+    add_test(NAME can_dbc_py COMMAND ${CMAKE_COMMAND} "-DMSG=${_msg}"
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/fail.cmake)
+endif()
+set_tests_properties(can_gen_vectors PROPERTIES FIXTURES_SETUP can_vectors)
+set_tests_properties(test_can_vectors PROPERTIES
+    FIXTURES_REQUIRED can_vectors
+    ENVIRONMENT "CK_FORK=no;RADREG_CAN_VECTORS=${_vectors}")
+
+add_test(NAME can_write_log COMMAND can_write_log ${_c_log} ${_c_expect})
+set_tests_properties(can_write_log PROPERTIES FIXTURES_SETUP can_c_log)
+set_tests_properties(can_dbc_py PROPERTIES
+    FIXTURES_REQUIRED can_c_log
+    ENVIRONMENT "RADREG_C_LOG=${_c_log};RADREG_C_EXPECT=${_c_expect}")

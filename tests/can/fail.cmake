@@ -1,0 +1,2 @@
+# Used by tests/can/CMakeLists.txt: fail a ctest test with a message.
+message(FATAL_ERROR "${MSG}")
