@@ -46,8 +46,16 @@ static void remember(rr_can_asm_slot *s, int kind, const rr_can_frame *f)
 
 static int is_duplicate(const rr_can_asm_slot *s, int kind, const rr_can_frame *f)
 {
-    return s->last_kind == (uint8_t)(kind + 1) && s->last_len == f->len &&
-           memcmp(s->last_data, f->data, f->len) == 0;
+    uint8_t i;
+    if (s->last_kind != (uint8_t)(kind + 1) || s->last_len != f->len) {
+        return 0;
+    }
+    for (i = 0; i < f->len; i++) {
+        if (s->last_data[i] != f->data[i]) {
+            return 0;
+        }
+    }
+    return 1;
 }
 
 static void join(const rr_can_plot_a *a, const rr_can_plot_b *b, rr_can_plot *out)

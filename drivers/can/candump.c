@@ -188,7 +188,12 @@ int rr_candump_parse(const char *line, size_t len, rr_candump_rec *out)
     if (i == len || line[i] == '#') {
         return RR_CANDUMP_SKIP;
     }
-    if (memchr(line, '\0', len) != NULL || line[0] != '(') {
+    for (start = 0; start < len; start++) {
+        if (line[start] == '\0') {
+            return RR_CAN_E_SYNTAX; /* a NUL byte is not a shorter line */
+        }
+    }
+    if (line[0] != '(') {
         return RR_CAN_E_SYNTAX;
     }
     memset(&rec, 0, sizeof(rec));

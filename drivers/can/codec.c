@@ -97,7 +97,7 @@ static uint64_t get_bits(const uint8_t *d, unsigned start, unsigned len)
     unsigned i;
     for (i = 0; i < len; i++) {
         unsigned bit = start + i;
-        v |= (uint64_t)((d[bit >> 3] >> (bit & 7u)) & 1u) << i;
+        v |= (uint64_t)(((unsigned)d[bit >> 3] >> (bit & 7u)) & 1u) << i;
     }
     return v;
 }

@@ -33,8 +33,10 @@
  *    value outside the DBC range (RR_CAN_E_RANGE) or an undefined
  *    multiplexor value (RR_CAN_E_MUX). BRS and ESI are ignored; reserved bits
  *    are ignored on receive and sent as zero.
- *  - Every function is O(1) (bounded by the 16-byte payload) and uses a few
- *    dozen bytes of stack.
+ *  - Every function is O(1) (bounded by the 16-byte payload), not recursive,
+ *    and needs well under 0.5 KiB of stack: the largest worst case is
+ *    rr_can_plot_pack_parts() with 424 bytes on x86-64 with gcc -O2 (the
+ *    ctest test can_no_recursion prints every function's figure).
  */
 #ifndef RADREG_CAN_CODEC_H
 #define RADREG_CAN_CODEC_H

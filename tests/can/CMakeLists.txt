@@ -51,3 +51,26 @@ set_tests_properties(can_write_log PROPERTIES FIXTURES_SETUP can_c_log)
 set_tests_properties(can_dbc_py PROPERTIES
     FIXTURES_REQUIRED can_c_log
     ENVIRONMENT "RADREG_C_LOG=${_c_log};RADREG_C_EXPECT=${_c_expect}")
+
+# What the header promises, proven on the built archive and sources, with the
+# same tools as the core: no allocator / I/O / OS symbol in radreg_can
+# (tests/core/check_symbols.cmake) and no recursion, no VLA / alloca and a
+# bounded worst-case stack (tools/dev/callgraph.py, GCC call graphs).
+if(EXISTS ${PROJECT_SOURCE_DIR}/tests/core/check_symbols.cmake)
+    add_test(NAME can_symbols_allow_list
+        COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:radreg_can>
+                -P ${PROJECT_SOURCE_DIR}/tests/core/check_symbols.cmake)
+endif()
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND CMAKE_C_COMPILER_VERSION VERSION_GREATER_EQUAL 10
+   AND EXISTS ${PROJECT_SOURCE_DIR}/tools/dev/callgraph.py)
+    find_package(Python3 COMPONENTS Interpreter REQUIRED)
+    add_library(radreg_can_callgraph OBJECT
+        ${PROJECT_SOURCE_DIR}/drivers/can/codec.c
+        ${PROJECT_SOURCE_DIR}/drivers/can/assembler.c
+        ${PROJECT_SOURCE_DIR}/drivers/can/candump.c)
+    target_include_directories(radreg_can_callgraph PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_compile_options(radreg_can_callgraph PRIVATE -fcallgraph-info=su)
+    add_test(NAME can_no_recursion
+        COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/dev/callgraph.py
+                ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/radreg_can_callgraph.dir --max-stack 1024)
+endif()
