@@ -1,5 +1,7 @@
 #include "radreg/pairing.h"
 
+#include <string.h>
+
 #include "radreg/geometry.h"
 #include "rr_math.h"
 
@@ -98,6 +100,82 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
         }
         if (i != cfg->main_radar) {
             st = rr_estimator_config_check(&cfg->estimator[i]);
+            if (st != RR_OK) {
+                return st;
+            }
+        }
+    }
+    return RR_OK;
+}
+
+rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double value)
+{
+    if (cfg == NULL || key == NULL) {
+        return RR_E_ARG;
+    }
+    if (value != value) {
+        return RR_E_CONFIG;
+    }
+    if (strcmp(key, "max_gap_s") == 0 || strcmp(key, "track_timeout_s") == 0) {
+        const double us = value * 1e6;
+        if (!(us >= 0.0) || !(us < 9.2e18)) {
+            return RR_E_CONFIG;
+        }
+        if (key[0] == 'm') {
+            cfg->max_gap_us = (rr_time_us)(us + 0.5);
+        } else {
+            cfg->track_timeout_us = (rr_time_us)(us + 0.5);
+        }
+        return RR_OK;
+    }
+    if (strcmp(key, "gate_chi2") == 0) {
+        cfg->gate_chi2 = (rr_real)value;
+    } else if (strcmp(key, "bias_prior_r") == 0) {
+        cfg->bias_prior.r = (rr_real)value;
+    } else if (strcmp(key, "bias_prior_az") == 0) {
+        cfg->bias_prior.az = (rr_real)value;
+    } else if (strcmp(key, "bias_prior_el") == 0) {
+        cfg->bias_prior.el = (rr_real)value;
+    } else if (strcmp(key, "min_count_for_gate") == 0) {
+        if (!(value >= 0.0) || !(value < 4294967296.0) || value != (double)(uint32_t)value) {
+            return RR_E_CONFIG;
+        }
+        cfg->min_count_for_gate = (uint32_t)value;
+    } else if (strcmp(key, "sample_method") == 0) {
+        if (value != 0.0 && value != 1.0) {
+            return RR_E_CONFIG;
+        }
+        cfg->sample.method = (value == 0.0) ? RR_SAMPLE_LINEARISED : RR_SAMPLE_EXACT;
+    } else if (strcmp(key, "min_cos_el") == 0) {
+        cfg->sample.min_cos_el = (rr_real)value;
+    } else if (strcmp(key, "max_abs_r") == 0) {
+        cfg->sample.max_abs.r = (rr_real)value;
+    } else if (strcmp(key, "max_abs_az") == 0) {
+        cfg->sample.max_abs.az = (rr_real)value;
+    } else if (strcmp(key, "max_abs_el") == 0) {
+        cfg->sample.max_abs.el = (rr_real)value;
+    } else {
+        return RR_E_CONFIG;
+    }
+    return RR_OK;
+}
+
+rr_status rr_pairing_config_set_estimator(rr_pairing_config *cfg, uint8_t radar,
+                                          const char *key, double value)
+{
+    uint8_t i;
+    if (cfg == NULL || key == NULL) {
+        return RR_E_ARG;
+    }
+    if (radar != RR_ALL_RADARS) {
+        if (radar >= (uint8_t)RR_MAX_RADARS) {
+            return RR_E_ARG;
+        }
+        return rr_estimator_config_set(&cfg->estimator[radar], key, value);
+    }
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        if (configured(cfg, i) && i != cfg->main_radar) {
+            const rr_status st = rr_estimator_config_set(&cfg->estimator[i], key, value);
             if (st != RR_OK) {
                 return st;
             }

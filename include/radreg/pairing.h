@@ -82,6 +82,27 @@ rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
 /** RR_OK, RR_E_ARG or RR_E_CONFIG (with the first offending field's cause). */
 rr_status rr_pairing_config_check(const rr_pairing_config *cfg);
 
+/**
+ * Set one engine parameter by name, in SI units, as a configuration file or
+ * a binding would: max_gap_s, track_timeout_s (seconds), gate_chi2,
+ * bias_prior_r, bias_prior_az, bias_prior_el, min_count_for_gate,
+ * sample_method (0 linearised, 1 exact), min_cos_el, max_abs_r, max_abs_az,
+ * max_abs_el. RR_E_ARG for NULL; RR_E_CONFIG for an unknown key, NaN, or a
+ * non-integer where an integer is needed. Ranges are checked by
+ * rr_pairing_config_check / rr_pairing_init. O(number of keys).
+ */
+rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double value);
+
+/**
+ * Set an estimator parameter (rr_estimator_config_set keys) for radar
+ * `radar`, or for every non-main configured radar when radar is
+ * RR_ALL_RADARS. Errors as rr_estimator_config_set; RR_E_ARG for a radar
+ * out of range.
+ */
+rr_status rr_pairing_config_set_estimator(rr_pairing_config *cfg, uint8_t radar,
+                                          const char *key, double value);
+#define RR_ALL_RADARS 0xFFu
+
 typedef enum rr_pair_event_kind {
     RR_PAIR_SAMPLE = 0,   /**< the plot was paired; sample pushed to its estimator */
     RR_PAIR_UNPAIRED = 1  /**< no partner within the gate and the gap */

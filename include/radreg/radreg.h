@@ -11,10 +11,12 @@
  *   estimator.h  any of them behind one interface
  *   pairing.h    the plot pairing engine (time alignment, association,
  *                correction)
+ *   abi.h        version, precision and type sizes at run time
  */
 #ifndef RADREG_RADREG_H
 #define RADREG_RADREG_H
 
+#include "radreg/abi.h"
 #include "radreg/estimator.h"
 #include "radreg/geometry.h"
 #include "radreg/pairing.h"
