@@ -1,0 +1,43 @@
+# tests/fuzz: libFuzzer targets for the CAN frame decoder and the candump line
+# parser. Built only with -DRADREG_FUZZ=ON and clang:
+#   cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DRADREG_FUZZ=ON
+#   cmake --build build-fuzz --target fuzz_can_frame fuzz_candump
+#   ctest --test-dir build-fuzz -R '^fuzz_'
+# Each ctest run is short (RADREG_FUZZ_SECONDS, default 20 s); for a long run
+# call the binary directly, e.g.
+#   build-fuzz/tests/fuzz/fuzz_candump -max_total_time=3600 /tmp/corpus tests/fuzz/corpus/candump
+# The seed corpora in corpus/ are written by make_seeds.py.
+if(NOT RADREG_FUZZ)
+    return()
+endif()
+if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RADREG_FUZZ=ON needs clang (libFuzzer): -DCMAKE_C_COMPILER=clang")
+endif()
+
+set(RADREG_FUZZ_SECONDS 20 CACHE STRING "Seconds per fuzz target in the ctest run")
+set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+                -fno-omit-frame-pointer -g)
+set(_can ${PROJECT_SOURCE_DIR}/drivers/can)
+
+# The library sources are compiled into each target so that they carry the
+# coverage instrumentation libFuzzer needs (the radreg_can archive does not).
+function(radreg_fuzz_target name)
+    add_executable(${name} ${name}.c ${ARGN})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_compile_options(${name} PRIVATE ${_fuzz_flags})
+    target_link_options(${name} PRIVATE ${_fuzz_flags})
+    radreg_strict(${name})
+    set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
+    file(MAKE_DIRECTORY ${work})
+    # The first corpus directory is the writable one (in the build tree); the
+    # committed seeds are read only.
+    add_test(NAME ${name}
+        COMMAND ${name} -max_total_time=${RADREG_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+                -print_final_stats=1 -dict=${CMAKE_CURRENT_SOURCE_DIR}/${name}.dict
+                -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}-
+                ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 120)
+endfunction()
+
+radreg_fuzz_target(fuzz_can_frame ${_can}/codec.c ${_can}/assembler.c)
+radreg_fuzz_target(fuzz_candump ${_can}/codec.c ${_can}/candump.c)
