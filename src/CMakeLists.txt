@@ -53,4 +53,4 @@ endif()
 # full cost model, and -fno-trapping-math lets it if-convert the exp's
 # underflow clamp (we never enable FP traps; values and NaN/inf handling are
 # unchanged). Never -ffast-math: it would drop the NaN/inf input checks.
-set_source_files_properties(meanshift.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+set_source_files_properties(meanshift.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math;-ffp-contract=fast")

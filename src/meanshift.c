@@ -70,7 +70,9 @@ rr_real rr_ms_exp2_neg(rr_real y)
  * once at the end. On x86 Linux the kernels are also compiled for AVX2 and
  * AVX-512 and the best one is picked at load time (target_clones); every
  * clone computes the same operations in the same order. */
-#define RR_LANES 8u
+#ifndef RR_LANES
+#define RR_LANES 16u
+#endif
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__)) && \
     defined(__linux__) && !defined(RR_NO_TARGET_CLONES) && !defined(__clang__)
@@ -308,24 +310,63 @@ static void scale_all(const rr_ms_arrays *a, uint32_t n, const rr_real g[3])
 }
 
 /* Weighted share of samples within the chi-square gate of the estimate
- * (level, or the trend line at each sample's time). */
+ * (level, or the trend line at each sample's time). Vectorised like the
+ * kernels: one O(W) pass per push. */
+#define QUALITY_TERM(i, j, W)                                                    \
+    do {                                                                         \
+        const rr_real t_ = (tau != NULL) ? tau[i] : RR_C(0);                     \
+        const rr_real u0_ = (r[i] - (x0 + c0 * t_)) * i0;                        \
+        const rr_real u1_ = (az[i] - (x1 + c1 * t_)) * i1;                       \
+        const rr_real u2_ = (el[i] - (x2 + c2 * t_)) * i2;                       \
+        const rr_real w_ = (W);                                                  \
+        all.v[j] += w_;                                                          \
+        in.v[j] += (u0_ * u0_ + u1_ * u1_ + u2_ * u2_ <= gate) ? w_ : RR_C(0);   \
+    } while (0)
+
+RR_KERNEL
+static rr_real quality_run(const rr_real *r, const rr_real *az, const rr_real *el,
+                           const rr_real *tau, const rr_real *lw2, uint32_t n,
+                           const rr_real x[3], const rr_real c[3], const rr_real isig[3])
+{
+    const rr_real x0 = x[0], x1 = x[1], x2 = x[2], c0 = c[0], c1 = c[1], c2 = c[2];
+    const rr_real i0 = isig[0], i1 = isig[1], i2 = isig[2];
+    const rr_real gate = RR_C(RR_QUALITY_GATE_CHI2);
+    lane_acc in, all;
+    size_t i, j;
+    const size_t nb = (size_t)(n - n % RR_LANES);
+    rr_real total;
+    lane_zero(&in);
+    lane_zero(&all);
+    if (lw2 != NULL) {
+        for (i = 0; i < nb; i += RR_LANES) {
+            for (j = 0; j < RR_LANES; ++j) {
+                QUALITY_TERM(i + j, j, exp2_neg(lw2[i + j]));
+            }
+        }
+        for (i = nb; i < (size_t)n; ++i) {
+            QUALITY_TERM(i, 0, exp2_neg(lw2[i]));
+        }
+    } else {
+        for (i = 0; i < nb; i += RR_LANES) {
+            for (j = 0; j < RR_LANES; ++j) {
+                QUALITY_TERM(i + j, j, RR_C(1));
+            }
+        }
+        for (i = nb; i < (size_t)n; ++i) {
+            QUALITY_TERM(i, 0, RR_C(1));
+        }
+    }
+    total = lane_sum(&all);
+    return (total > RR_C(0)) ? lane_sum(&in) / total : RR_C(0);
+}
+
 static rr_real quality(const rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p)
 {
-    const rr_real i0 = RR_C(1) / p->noise.r, i1 = RR_C(1) / p->noise.az,
-                  i2 = RR_C(1) / p->noise.el;
-    const rr_real gate = RR_C(RR_QUALITY_GATE_CHI2);
-    rr_real in = RR_C(0), all = RR_C(0);
-    uint32_t i;
-    for (i = 0; i < c->n; ++i) {
-        const rr_real t = (a->tau != NULL) ? a->tau[i] : RR_C(0);
-        const rr_real u0 = (a->r[i] - (c->x.r + c->slope.r * t)) * i0;
-        const rr_real u1 = (a->az[i] - (c->x.az + c->slope.az * t)) * i1;
-        const rr_real u2 = (a->el[i] - (c->x.el + c->slope.el * t)) * i2;
-        const rr_real w = (a->lw2 != NULL) ? exp2_neg(a->lw2[i]) : RR_C(1);
-        all += w;
-        in += (u0 * u0 + u1 * u1 + u2 * u2 <= gate) ? w : RR_C(0);
-    }
-    return (all > RR_C(0)) ? in / all : RR_C(0);
+    const rr_real x[3] = {c->x.r, c->x.az, c->x.el};
+    const rr_real sl[3] = {c->slope.r, c->slope.az, c->slope.el};
+    const rr_real isig[3] = {RR_C(1) / p->noise.r, RR_C(1) / p->noise.az,
+                             RR_C(1) / p->noise.el};
+    return quality_run(a->r, a->az, a->el, a->tau, a->lw2, c->n, x, sl, isig);
 }
 
 /* Level model: at most K steps zx <- m(zx) in scaled coordinates. */

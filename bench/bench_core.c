@@ -1,0 +1,261 @@
+/*
+ * bench_core: times one estimator update (push) and one pairing-engine plot,
+ * and prints one JSON object per line:
+ *
+ *   {"bench":"igmsr_push","window":128,"iterations":10,"real":"double",
+ *    "case":"worst","median_ns":...,"p90_ns":...,"runs":...,"isa":"..."}
+ *
+ * Cases: "worst" runs all K iterations (tolerance never met); "typical" is
+ * the warm-started update of a steady stream with the default tolerance.
+ * The samples of each (window, case) are written with --dump DIR, so the
+ * NumPy reference (bench/bench_core.py) times identical work.
+ *
+ *   bench_core [--runs N] [--dump DIR]
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "radreg/radreg.h"
+
+#define MAX_RUNS 20001
+
+static rr_estimator est;
+static rr_pairing eng;
+static double timings[MAX_RUNS];
+
+static double now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double percentile(double *v, int n, double p)
+{
+    qsort(v, (size_t)n, sizeof v[0], cmp_double);
+    return v[(int)(p * (n - 1))];
+}
+
+/* Deterministic stream: a slowly drifting bias with Gaussian noise. */
+static unsigned long long rng_state = 88172645463325252ull;
+static double uniform(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return (double)(rng_state >> 11) * (1.0 / 9007199254740992.0);
+}
+static double normal(void)
+{
+    double u = uniform();
+    if (u < 1e-300) {
+        u = 1e-300;
+    }
+    return sqrt(-2.0 * log(u)) * cos(6.283185307179586 * uniform());
+}
+
+static const double noise_r = 141.42, noise_a = 0.0074;
+
+static rr_sph stream_sample(long i)
+{
+    rr_sph s;
+    s.r = (rr_real)(300.0 + 0.1 * (double)i * 0.5 + noise_r * normal());
+    s.az = (rr_real)(0.017 + noise_a * normal());
+    s.el = (rr_real)(-0.012 + noise_a * normal());
+    return s;
+}
+
+static const char *isa(void)
+{
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f")) {
+        return "x86-64-v4 (AVX-512)";
+    }
+    if (__builtin_cpu_supports("avx2")) {
+        return "x86-64-v3 (AVX2)";
+    }
+    return "x86-64 (SSE2)";
+#else
+    return "generic";
+#endif
+}
+
+static void bench_estimator(rr_estimator_kind kind, const char *name, uint32_t window,
+                            uint32_t k, int worst, int runs, const char *dump_dir)
+{
+    rr_estimator_config cfg;
+    const rr_sph n = {(rr_real)noise_r, (rr_real)noise_a, (rr_real)noise_a};
+    FILE *dump = NULL;
+    long i;
+    int r;
+    rr_estimator_config_default(&cfg, kind, &n);
+    if (kind != RR_EST_LS && kind != RR_EST_RLS && kind != RR_EST_KF) {
+        rr_estimator_config_set(&cfg, "window", window);
+        rr_estimator_config_set(&cfg, "iterations", k);
+        if (worst) {
+            rr_estimator_config_set(&cfg, "tolerance", 1e-15);
+        }
+    } else if (kind == RR_EST_LS) {
+        rr_estimator_config_set(&cfg, "window", window);
+    }
+    if (rr_estimator_init(&est, &cfg) != RR_OK) {
+        fprintf(stderr, "bench_core: init %s W=%u K=%u failed\n", name, window, k);
+        exit(1);
+    }
+    if (dump_dir != NULL) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s_w%u_k%u_%s.csv", dump_dir, name, window, k,
+                 worst ? "worst" : "typical");
+        dump = fopen(path, "w");
+        if (dump == NULL) {
+            perror(path);
+            exit(1);
+        }
+        fprintf(dump, "t_us,r,az,el,x_r,x_az,x_el,iterations,timed\n");
+    }
+    /* Fill the window first, then time `runs` pushes (each a full update). */
+    for (i = 0; i < (long)window + 50; ++i) {
+        const rr_sph s = stream_sample(i);
+        rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
+        if (dump != NULL) {
+            fprintf(dump, "%ld,%.17g,%.17g,%.17g,0,0,0,0,0\n", i * 500000L, (double)s.r,
+                    (double)s.az, (double)s.el);
+        }
+    }
+    for (r = 0; r < runs; ++r, ++i) {
+        const rr_sph s = stream_sample(i);
+        rr_estimate before, after;
+        double t0, t1;
+        if (dump != NULL) {
+            rr_estimator_get(&est, &before);
+        }
+        t0 = now_ns();
+        rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
+        t1 = now_ns();
+        timings[r] = t1 - t0;
+        if (dump != NULL && r < 200) {
+            rr_estimator_get(&est, &after);
+            /* the sample and the estimate before it: the reference starts there */
+            fprintf(dump, "%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,1\n", i * 500000L,
+                    (double)s.r, (double)s.az, (double)s.el, (double)before.value.r,
+                    (double)before.value.az, (double)before.value.el, after.iterations);
+        }
+    }
+    if (dump != NULL) {
+        fclose(dump);
+    }
+    {
+        const double med = percentile(timings, runs, 0.5);
+        const double p90 = percentile(timings, runs, 0.9);
+        printf("{\"bench\":\"%s_push\",\"window\":%u,\"iterations\":%u,\"real\":\"%s\","
+               "\"case\":\"%s\",\"median_ns\":%.1f,\"p90_ns\":%.1f,\"runs\":%d,\"isa\":\"%s\"}\n",
+               name, window, k, RR_REAL_IS_FLOAT ? "float" : "double", worst ? "worst" : "typical",
+               med, p90, runs, isa());
+    }
+}
+
+/* Pairing engine: two radars at the paper's sites, 8 targets, asynchronous
+ * scans; the time of one rr_pairing_push, over main and registered plots. */
+static void bench_pairing(int runs)
+{
+    rr_pairing_config cfg;
+    rr_vec3 sites[RR_MAX_RADARS];
+    rr_sph noises[RR_MAX_RADARS];
+    static rr_pair_event events[RR_PAIRING_MAX_EVENTS];
+    int i, r = 0;
+    size_t n;
+    memset(sites, 0, sizeof sites);
+    for (i = 0; i < RR_MAX_RADARS; ++i) {
+        noises[i].r = (rr_real)100;
+        noises[i].az = noises[i].el = (rr_real)0.0052;
+    }
+    sites[1].x = sites[1].y = (rr_real)10;
+    sites[2].x = sites[2].y = (rr_real)45;
+    rr_pairing_config_default(&cfg, 0x6u, 2u, sites, noises, RR_EST_IGMSR);
+    if (rr_pairing_init(&eng, &cfg) != RR_OK) {
+        fprintf(stderr, "bench_core: pairing init failed\n");
+        exit(1);
+    }
+    for (i = 0; r < runs; ++i) {
+        /* radar 2 (main) every 3 s, radar 1 every 2 s; targets spread in azimuth */
+        const int radar = (i % 5 < 2) ? 2 : 1;
+        const int target = i % 8;
+        const double t = (double)i * 0.25;
+        const double az = 0.785 * target + 0.0005 * t;
+        rr_plot p;
+        double t0, t1;
+        p.t = (rr_time_us)(t * 1e6);
+        p.m.r = (rr_real)(15000 + 2000 * target + (radar == 1 ? 300 : 0) + noise_r * 0.7 * normal());
+        p.m.az = (rr_real)(az + (radar == 1 ? 0.017 : 0.0) + 0.005 * normal());
+        p.m.el = (rr_real)(0.05 + 0.005 * normal());
+        p.track = (uint16_t)(radar * 100 + target);
+        p.radar = (uint8_t)radar;
+        p.quality = 0;
+        t0 = now_ns();
+        rr_pairing_push(&eng, &p, events, RR_PAIRING_MAX_EVENTS, &n);
+        t1 = now_ns();
+        if (i > 2000) {
+            timings[r++] = t1 - t0;
+        }
+    }
+    printf("{\"bench\":\"pairing_push\",\"window\":128,\"iterations\":10,\"real\":\"%s\","
+           "\"case\":\"typical\",\"median_ns\":%.1f,\"p90_ns\":%.1f,\"runs\":%d,\"isa\":\"%s\","
+           "\"samples\":%u}\n",
+           RR_REAL_IS_FLOAT ? "float" : "double", percentile(timings, runs, 0.5),
+           percentile(timings, runs, 0.9), runs, isa(), eng.stats.samples[1]);
+}
+
+int main(int argc, char **argv)
+{
+    static const uint32_t windows[] = {32, 64, 128, 256};
+    static const uint32_t iters[] = {5, 10, 20};
+    const char *dump = NULL;
+    int runs = 2001, a;
+    size_t w, k;
+    for (a = 1; a < argc; ++a) {
+        if (strcmp(argv[a], "--runs") == 0 && a + 1 < argc) {
+            runs = atoi(argv[++a]);
+        } else if (strcmp(argv[a], "--dump") == 0 && a + 1 < argc) {
+            dump = argv[++a];
+        } else {
+            fprintf(stderr,
+                    "usage: bench_core [--runs N] [--dump DIR]\n"
+                    "  times estimator updates and pairing pushes; JSON lines on stdout\n");
+            return 2;
+        }
+    }
+    if (runs < 11 || runs > MAX_RUNS) {
+        fprintf(stderr, "bench_core: --runs must be in 11..%d\n", MAX_RUNS);
+        return 2;
+    }
+    for (w = 0; w < sizeof windows / sizeof windows[0]; ++w) {
+        if (windows[w] > RR_IGMSR_MAX_WINDOW) {
+            continue;
+        }
+        for (k = 0; k < sizeof iters / sizeof iters[0]; ++k) {
+            bench_estimator(RR_EST_IGMSR, "igmsr", windows[w], iters[k], 1, runs, dump);
+            bench_estimator(RR_EST_IGMSR, "igmsr", windows[w], iters[k], 0, runs, dump);
+        }
+        bench_estimator(RR_EST_IGMSRT, "igmsrt", windows[w], 10, 1, runs, NULL);
+    }
+    bench_estimator(RR_EST_MSR, "msr", RR_MSR_MAX_WINDOW, 10, 1, runs, NULL);
+    bench_estimator(RR_EST_LS, "ls", 128, 1, 0, runs, NULL);
+    bench_estimator(RR_EST_KF, "kf", 1, 1, 0, runs, NULL);
+    bench_pairing(runs);
+    printf("{\"bench\":\"sizeof\",\"real\":\"%s\",\"rr_igmsr\":%zu,\"rr_estimator\":%zu,"
+           "\"rr_pairing\":%zu,\"igmsr_max_window\":%d}\n",
+           RR_REAL_IS_FLOAT ? "float" : "double", sizeof(rr_igmsr), sizeof(rr_estimator),
+           sizeof(rr_pairing), RR_IGMSR_MAX_WINDOW);
+    return 0;
+}

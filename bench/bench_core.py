@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""Core benchmark driver: runs bench_core of one or more builds (e.g. double
+and float), times the NumPy reference IGMSR update (radsim.reference) on the
+identical samples, start points and iteration counts, and prints JSON lines:
+the C lines as bench_core printed them, then one "numpy_reference" line and
+one "c_vs_numpy" line (ratio = NumPy median / C median, same run) per
+(window, iterations, case, real).
+
+    .venv/bin/python bench/bench_core.py BUILD_DIR [BUILD_DIR ...] [--runs N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+from radsim.reference import igmsr_iterate  # noqa: E402
+
+NOISE = np.array([141.42, 0.0074, 0.0074])
+H = 2.0 * NOISE  # the default bandwidth: RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * noise
+LAMBDA, KAPPA = 0.9, 0.05
+
+
+def time_numpy(csv: Path, window: int) -> tuple[float, int]:
+    """Median time of the reference update on each timed sample, running
+    exactly as many iterations as the C core did there (identical work)."""
+    data = np.genfromtxt(csv, delimiter=",", names=True)
+    t = data["t_us"].astype(np.int64)
+    x = np.stack([data["r"], data["az"], data["el"]], axis=1)
+    timings = []
+    for i in np.flatnonzero(data["timed"] == 1):
+        lo = max(0, i - window + 1)
+        x0 = np.array([data["x_r"][i], data["x_az"][i], data["x_el"][i]])
+        t0 = time.perf_counter_ns()
+        dt = (t[i] - t[lo:i + 1]) * 1e-6  # the weights, once per update, as in C
+        logw = KAPPA * np.log(LAMBDA) * dt
+        _, iters = igmsr_iterate(x[lo:i + 1], logw, x0, H, int(data["iterations"][i]), -1.0)
+        timings.append(time.perf_counter_ns() - t0)
+    return float(np.median(timings)), len(timings)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("builds", nargs="+", type=Path)
+    ap.add_argument("--runs", type=int, default=2001)
+    args = ap.parse_args()
+    for build in args.builds:
+        exe = build / "bench" / "bench_core"
+        with tempfile.TemporaryDirectory() as tmp:
+            out = subprocess.run([str(exe), "--runs", str(args.runs), "--dump", tmp],
+                                 check=True, capture_output=True, text=True).stdout
+            for line in out.splitlines():
+                print(line, flush=True)
+                rec = json.loads(line)
+                if rec["bench"] != "igmsr_push":
+                    continue
+                w, k, case = rec["window"], rec["iterations"], rec["case"]
+                csv = Path(tmp) / f"igmsr_w{w}_k{k}_{case}.csv"
+                med, n = time_numpy(csv, w)
+                print(json.dumps({"bench": "numpy_reference", "window": w, "iterations": k,
+                                  "real": "double", "case": case, "median_ns": round(med, 1),
+                                  "runs": n, "numpy": np.__version__}), flush=True)
+                print(json.dumps({"bench": "c_vs_numpy", "window": w, "iterations": k,
+                                  "real": rec["real"], "case": case,
+                                  "median_ns": rec["median_ns"], "numpy_median_ns": round(med, 1),
+                                  "ratio": round(med / rec["median_ns"], 1)}), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
