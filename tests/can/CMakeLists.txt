@@ -56,12 +56,14 @@ set_tests_properties(can_dbc_py PROPERTIES
 # same tools as the core: no allocator / I/O / OS symbol in radreg_can
 # (tests/core/check_symbols.cmake) and no recursion, no VLA / alloca and a
 # bounded worst-case stack (tools/dev/callgraph.py, GCC call graphs).
-if(EXISTS ${PROJECT_SOURCE_DIR}/tests/core/check_symbols.cmake)
+# Not with RADREG_SANITIZE: the instrumented archive calls the sanitizer runtime.
+if(NOT RADREG_SANITIZE AND EXISTS ${PROJECT_SOURCE_DIR}/tests/core/check_symbols.cmake)
     add_test(NAME can_symbols_allow_list
         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:radreg_can>
                 -P ${PROJECT_SOURCE_DIR}/tests/core/check_symbols.cmake)
 endif()
-if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND CMAKE_C_COMPILER_VERSION VERSION_GREATER_EQUAL 10
+if(NOT RADREG_SANITIZE AND CMAKE_C_COMPILER_ID STREQUAL "GNU"
+   AND CMAKE_C_COMPILER_VERSION VERSION_GREATER_EQUAL 10
    AND EXISTS ${PROJECT_SOURCE_DIR}/tools/dev/callgraph.py)
     find_package(Python3 COMPONENTS Interpreter REQUIRED)
     add_library(radreg_can_callgraph OBJECT
