@@ -33,9 +33,9 @@ if(RADREG_PYTHON)
     add_test(NAME can_dbc_py
         COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_dbc.py)
 else()
-    set(_msg "RADREG_PYTHON is not set and ${PROJECT_SOURCE_DIR}/.venv/bin/python does not exist: "
-             "run tools/bootstrap.sh or pass -DRADREG_PYTHON=/path/to/python (with cantools)")
-    string(CONCAT _msg ${_msg})
+    string(CONCAT _msg "No Python for the cantools checks: RADREG_PYTHON is empty (its default, "
+        "${PROJECT_SOURCE_DIR}/.venv/bin/python, did not exist at configure time). Run "
+        "tools/bootstrap.sh and reconfigure, or pass -DRADREG_PYTHON=/path/to/python (with cantools).")
     add_test(NAME can_gen_vectors COMMAND ${CMAKE_COMMAND} "-DMSG=${_msg}"
         -P ${CMAKE_CURRENT_SOURCE_DIR}/fail.cmake)
     add_test(NAME can_dbc_py COMMAND ${CMAKE_COMMAND} "-DMSG=${_msg}"
