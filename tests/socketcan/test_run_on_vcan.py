@@ -155,7 +155,7 @@ class RunOnVcan(unittest.TestCase):
             self.assertEqual(got["netdevs"], ["lo", "vcan0", "vcan1"])
 
     def test_fd_python_can_and_timeout_concurrently(self) -> None:
-        """--fd sets MTU 72; python-can works; --timeout gives 124; runs overlap."""
+        """--fd sets MTU 72; host path (nested); python-can; --timeout gives 124; runs overlap."""
         results: dict[str, object] = {}
 
         def timeout_run() -> None:
@@ -168,15 +168,31 @@ class RunOnVcan(unittest.TestCase):
         script = self.tmp / "pycan.py"
         script.write_text(PYCAN)
         py = str(VENV_PY) if VENV_PY.exists() else None
-        inner = ("for n in vcan0 vcan1; do printf '%s=%s\\n' $n $(cat /sys/class/net/$n/mtu); done; "
-                 + (f"exec {shlex.quote(py)} {shlex.quote(str(script))}" if py
-                    else "echo PYCAN-SKIPPED"))
+        tool = shlex.quote(str(TOOL))
+        mtus_sh = self.tmp / "mtus.sh"
+        mtus_sh.write_text("for n in $(ls /sys/class/net | grep vcan); do "
+                           "printf '%s=%s ' $n $(cat /sys/class/net/$n/mtu); done\n")
+        mtus = f"sh {shlex.quote(str(mtus_sh))}"
+        nested = 'echo "nested: $(' + mtus + ')"; exit 3'
+        inner = "\n".join([
+            f"echo \"before: $({mtus})\"",
+            # Inside the VM, root with vcan: a nested run takes the host path. It
+            # reconfigures vcan0 (FD -> classic), creates vcan5, and undoes both.
+            f"echo \"nested-mode: $({tool} --print-mode)\"",
+            f"{tool} --ifaces vcan0,vcan5 -- sh -c {shlex.quote(nested)}",
+            "echo \"nested-status: $?\"",
+            f"echo \"after: $({mtus})\"",
+            f"exec {shlex.quote(py)} {shlex.quote(str(script))}" if py else "echo PYCAN-SKIPPED"])
         r = run_tool("--fd", "--ifaces", "vcan0,vcan1", "--", "sh", "-c", inner)
         th.join()
         self.assertEqual(r.returncode, 0, r.stderr.decode(errors="replace"))
         out = r.stdout.decode()
-        self.assertIn("vcan0=72\n", out)
-        self.assertIn("vcan1=72\n", out)
+        self.assertIn("before: vcan0=72 vcan1=72 \n", out)
+        if MODE == "vm":
+            self.assertIn("nested-mode: host\n", out)
+            self.assertIn("nested: vcan0=16 vcan1=72 vcan5=16 \n", out)
+            self.assertIn("nested-status: 3\n", out)
+            self.assertIn("after: vcan0=72 vcan1=72 \n", out)
         if py:
             self.assertIn("PYCAN-OK", out)
         else:
