@@ -31,8 +31,9 @@
  *    (RR_CAN_E_FLAGS: an FD message in a classic frame is an error, and vice
  *    versa); payload length not exactly the message's (RR_CAN_E_DLC); a raw
  *    value outside the DBC range (RR_CAN_E_RANGE) or an undefined
- *    multiplexor value (RR_CAN_E_MUX). BRS and ESI are ignored; reserved bits
- *    are ignored on receive and sent as zero.
+ *    multiplexor value (RR_CAN_E_MUX). On an FD frame BRS and ESI are
+ *    ignored; on a classic frame they, like any unknown flag bit, are
+ *    RR_CAN_E_FLAGS. Reserved bits are ignored on receive and sent as zero.
  *  - Every function is O(1) (bounded by the 16-byte payload), not recursive,
  *    and needs well under 0.5 KiB of stack: the largest worst case is
  *    rr_can_plot_pack_parts() with 424 bytes on x86-64 with gcc -O2 (the
@@ -375,7 +376,7 @@ typedef struct rr_can_asm_slot {
     uint8_t last_data[RR_CAN_PLOTFD_LEN];
 } rr_can_asm_slot;
 
-/** Assembler state, caller-owned; about 0.7 KiB. No internal pointers. */
+/** Assembler state, caller-owned; 808 bytes (x86-64 and Cortex-M4). No internal pointers. */
 typedef struct rr_can_asm {
     rr_can_asm_slot slot[RR_CAN_STREAM_COUNT][RR_CAN_RADARS];
     int64_t max_gap_us;     /**< 0: no limit */
