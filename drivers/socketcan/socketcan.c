@@ -313,7 +313,7 @@ static int link_kind(int ifindex, char *kind, size_t kind_size)
     } req;
     union {
         struct nlmsghdr align;
-        unsigned char b[16384];
+        unsigned char b[8192]; /* an RTM_NEWLINK of a CAN link is under 2 KiB */
     } resp;
     struct timeval tv;
     ssize_t n;
