@@ -666,6 +666,8 @@ static int service_links(rr_sc_bus *bus, int64_t now, rr_sc_event *ev)
                 f->next_check_us = now + (int64_t)f->cfg.reopen_ms * 1000;
                 if (open_socket(bus, f, idx) == RR_SC_OK) {
                     f->reopens++;
+                    /* Back but maybe still down: poll it at the link rate. */
+                    f->next_check_us = now + (int64_t)f->cfg.link_poll_ms * 1000;
                 }
                 bus->last_errno = keep_errno; /* a failed attempt is expected, not news */
             } else {
