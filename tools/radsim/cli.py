@@ -1,4 +1,5 @@
-"""The radsim command line: simulate, inject, record.
+"""The radsim command line: simulate, inject, record, summary, evaluate,
+reproduce, tune.
 
 Run `radsim --help` or `radsim COMMAND --help`.
 """
@@ -49,7 +50,67 @@ Without --duration or --until-idle it records until interrupted (Ctrl-C).
 """
 
 
+EXAMPLES_EVALUATE = """\
+examples:
+  radsim evaluate scenarios/paper.toml --seeds 50 --jobs 2 --markdown out/paper.md
+  radsim evaluate scenarios/step.toml --seed-list 0,3,7..9 --figures out/fig
+  radsim evaluate scenarios/paper.toml --estimators igmsr,msr --param igmsr.window=64
+  radsim evaluate --from-log out/paper/regd.log --truth out/paper
+  radsim evaluate --from-json out/paper/estimates.jsonl --truth out/paper
+
+In-process it simulates every seed, pairs the plots with one libradreg pairing
+engine (primary IGMSR) and feeds the identical samples to every estimator.
+From regd's output it decodes the Bias_R<n> frames of a candump log (DBC,
+cantools) or the JSON lines, and scores them against DIR's truth (the run the
+log was made from). Metrics: docs/metrics.md. Seeds 0..N-1 are the reported
+seeds; `radsim tune` uses 1000 and up.
+"""
+
+EXAMPLES_TUNE = """\
+examples:
+  radsim tune scenarios/paper.toml --grid igmsr.window=64,128,256 --grid igmsr.kappa=0.02,0.05,0.1
+  radsim tune scenarios/paper.toml --train-seeds 1000..1019 --grid ls.window=64,128,256
+  radsim tune scenarios/constant.toml --grid rls.forgetting=0.98,0.99,0.995 --objective rmse
+
+Grids of one estimator are searched as their Cartesian product; grids of
+different estimators are searched independently (they see identical samples).
+Training seeds must be >= 1000, never the reported seeds 0..N-1.
+"""
+
 ALL_IDS = "all"
+
+
+def seed_list(text: str) -> list[int]:
+    """'0,3,7..9' -> [0, 3, 7, 8, 9] (ranges inclusive)."""
+    out: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        try:
+            if ".." in part:
+                lo, hi = (int(x) for x in part.split("..", 1))
+                if hi < lo:
+                    raise ValueError
+                out.extend(range(lo, hi + 1))
+            else:
+                out.append(int(part))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"bad seed or range: {part!r}") from None
+    if not out or any(s < 0 for s in out):
+        raise argparse.ArgumentTypeError("seeds must be integers >= 0")
+    return out
+
+
+def _estimators(text: str) -> list[str]:
+    from .evaluate import KINDS
+
+    out = [k.strip().lower() for k in text.split(",") if k.strip()]
+    bad = [k for k in out if k not in KINDS]
+    if bad or not out:
+        raise argparse.ArgumentTypeError(
+            f"unknown estimator(s) {', '.join(bad) or '(none)'}; choose from {', '.join(KINDS)}")
+    return out
 
 
 def _ids(text: str) -> list[int] | str:
@@ -196,6 +257,110 @@ def build_parser() -> argparse.ArgumentParser:
                     "`radsim simulate` and print counts, target ranges and the true "
                     "relative-bias ranges as Markdown tables (docs/scenarios.md quotes them).")
     m.add_argument("dirs", metavar="DIR", type=Path, nargs="+", help="output directories")
+
+    e = sub.add_parser(
+        "evaluate", help="score the estimators on a scenario (Monte Carlo) or regd's output",
+        description="Score bias estimators against the truth: accuracy per axis (the "
+                    "paper's Table 1), bias removed, RMSE, RMSE over the Cramer-Rao bound, "
+                    "convergence times; mean and standard deviation over seeds. Prints the "
+                    "tables (Markdown) and the wall time.",
+        epilog=EXAMPLES_EVALUATE, formatter_class=argparse.RawDescriptionHelpFormatter)
+    e.add_argument("scenario", metavar="SCENARIO.toml", type=Path, nargs="?",
+                   help="scenario to simulate and evaluate in-process")
+    seeds = e.add_mutually_exclusive_group()
+    seeds.add_argument("--seeds", type=int, metavar="N", default=None,
+                       help="evaluate seeds 0..N-1 (default: 10)")
+    seeds.add_argument("--seed-list", type=seed_list, metavar="LIST",
+                       help="explicit seeds, e.g. 0,3,7..9")
+    e.add_argument("--duration", type=_positive, metavar="S",
+                   help="override the scenario's duration, seconds")
+    e.add_argument("--estimators", type=_estimators, metavar="LIST",
+                   help="comma list of estimators (default: igmsr,msr,ls,rls,kf,igmsr-t)")
+    e.add_argument("--param", action="append", default=[], metavar="KIND.KEY=VALUE",
+                   help="estimator parameter (rr_estimator_config_set key, SI units), e.g. "
+                        "igmsr.window=64, kf.q_r=4; `pairing.KEY=VALUE` for the pairing "
+                        "engine (rr_pairing_config_set). igmsr.* also configures the engine's "
+                        "primary estimator. Repeatable")
+    e.add_argument("--figures", type=Path, metavar="DIR",
+                   help="write one PNG per registered radar and axis (estimate and truth "
+                        "over time) for one seed")
+    e.add_argument("--figure-seed", type=int, metavar="N",
+                   help="the seed of the figures (default: the first seed)")
+    e.add_argument("--markdown", type=Path, metavar="FILE", help="also write the tables here")
+    e.add_argument("--json", type=Path, metavar="FILE",
+                   help="write every seed's metrics and the aggregate as JSON")
+    e.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="worker processes (default: 2, or fewer CPUs)")
+    e.add_argument("--band-sigma", type=_positive, default=None, metavar="K",
+                   help="convergence band: K times the window bound's standard deviation "
+                        "(default 5)")
+    e.add_argument("--band-fraction", type=_positive, default=None, metavar="F",
+                   help="convergence band: or F times the true bias (default 0.1)")
+    e.add_argument("--from-log", type=Path, metavar="LOG",
+                   help="score the Bias_R<n> frames of a candump log (regd --replay-out or "
+                        "`radsim record`) instead of running the estimators")
+    e.add_argument("--from-json", type=Path, metavar="FILE",
+                   help="score regd's --estimates-out JSON lines")
+    e.add_argument("--truth", type=Path, metavar="DIR",
+                   help="with --from-log/--from-json: the `radsim simulate` output the log "
+                        "was produced from")
+    e.add_argument("--clock", default="auto", metavar="CLOCK",
+                   help="with --from-log: mission time of a bias frame: corrplot (newest "
+                        "corrected-plot Timestamp before it), epoch (log time - the scenario's "
+                        "bus epoch), offset:US (log time - US), auto (corrplot if the log has "
+                        "corrected plots, else epoch; default)")
+    e.add_argument("--status", choices=("all", "valid"), default="all",
+                   help="with --from-log/--from-json: score every published estimate "
+                        "(default) or only those with Status Valid")
+    e.add_argument("--dbc", metavar="FILE", help="DBC (default: $RADREG_DBC or the repo's)")
+    e.add_argument("-q", "--quiet", action="store_true", help="print only the timing line")
+
+    rp = sub.add_parser(
+        "reproduce", help="regenerate docs/results.md (every scenario, many seeds)",
+        description="Evaluate every scenario in scenarios/ with seeds 0..N-1 and the "
+                    "library defaults, and write docs/results.md: the command, the machine, "
+                    "the date, the seeds, the tables, the figures (docs/figures/), the "
+                    "targets and the comparison with the paper.")
+    rp.add_argument("--seeds", type=int, default=50, metavar="N", help="seeds 0..N-1 (default 50)")
+    rp.add_argument("--jobs", type=int, default=None, metavar="N",
+                    help="worker processes (default: 2, or fewer CPUs)")
+    rp.add_argument("--out", type=Path, default=None, metavar="FILE",
+                    help="output Markdown (default: docs/results.md in the repository)")
+    rp.add_argument("--figures", type=Path, default=None, metavar="DIR",
+                    help="figure directory (default: figures/ next to --out)")
+    rp.add_argument("--scenarios", type=Path, nargs="*", metavar="SCENARIO.toml",
+                    help="only these scenarios (default: scenarios/*.toml)")
+    rp.add_argument("--duration", type=_positive, metavar="S",
+                    help="override every scenario's duration (for a quick look; the "
+                         "document says so)")
+    rp.add_argument("--param", action="append", default=[], metavar="KIND.KEY=VALUE",
+                    help="as for evaluate; the document lists them (default: none, the "
+                         "library defaults)")
+    rp.add_argument("--tuning", type=Path, metavar="FILE",
+                    help="a `radsim tune --markdown` output to include in the document")
+
+    tu = sub.add_parser(
+        "tune", help="grid search of estimator parameters on training seeds",
+        description="Evaluate every combination of a grid on training seeds (1000 and up, "
+                    "never the reported seeds) and print the settings ranked by the "
+                    "objective, best first.",
+        epilog=EXAMPLES_TUNE, formatter_class=argparse.RawDescriptionHelpFormatter)
+    tu.add_argument("scenario", metavar="SCENARIO.toml", type=Path)
+    tu.add_argument("--train-seeds", type=seed_list, default=None, metavar="LIST",
+                    help="training seeds (default 1000..1019; each must be >= 1000)")
+    tu.add_argument("--grid", action="append", default=[], required=True,
+                    metavar="KIND.KEY=V1,V2,...", help="values to try; repeatable")
+    tu.add_argument("--objective", choices=("accuracy", "rmse", "removed"), default="accuracy",
+                    help="accuracy: mean over seeds and axes of the accuracy (default); "
+                         "rmse: mean over axes of RMSE / window bound (lower is better); "
+                         "removed: mean share of the bias removed")
+    tu.add_argument("--param", action="append", default=[], metavar="KIND.KEY=VALUE",
+                    help="fixed parameters besides the grid")
+    tu.add_argument("--duration", type=_positive, metavar="S", help="override the duration")
+    tu.add_argument("--jobs", type=int, default=None, metavar="N", help="worker processes")
+    tu.add_argument("--top", type=int, default=5, metavar="N",
+                    help="settings to print per estimator (default 5)")
+    tu.add_argument("--markdown", type=Path, metavar="FILE", help="also write the ranking here")
     return p
 
 
@@ -295,6 +460,149 @@ def cmd_record(a: argparse.Namespace) -> int:
     return 0
 
 
+def _write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text, encoding="utf-8")
+
+
+def cmd_evaluate(a: argparse.Namespace) -> int:
+    import json as _json
+
+    from . import evaluate as ev
+    from .report import figures, tables
+
+    prog = "radsim evaluate"
+    kinds = tuple(a.estimators or ev.KINDS)
+    try:
+        params = ev.parse_params(a.param)
+    except ValueError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return 2
+    k_sigma = a.band_sigma if a.band_sigma is not None else ev.DEFAULT_K_SIGMA
+    frac = a.band_fraction if a.band_fraction is not None else ev.DEFAULT_FRACTION
+    jobs = a.jobs if a.jobs is not None else ev.default_jobs()
+    from_output = a.from_log is not None or a.from_json is not None
+    if a.from_log is not None and a.from_json is not None:
+        print(f"{prog}: give --from-log or --from-json, not both", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    if from_output:
+        if a.truth is None:
+            print(f"{prog}: --from-log/--from-json need --truth DIR", file=sys.stderr)
+            return 2
+        if a.scenario is not None or a.seeds is not None or a.seed_list is not None:
+            print(f"{prog}: a scenario or seeds make no sense with --from-log/--from-json "
+                  f"(the truth is DIR's)", file=sys.stderr)
+            return 2
+        try:
+            run = ev.load_run(a.truth)
+            extra = ""
+            if a.from_log is not None:
+                clock, offset = a.clock, 0
+                if clock.startswith("offset:"):
+                    clock, offset = "offset", int(a.clock.split(":", 1)[1])
+                dec = ev.decode_bias_log(a.from_log, run, a.dbc, clock, offset)
+                pub = dec.published
+                extra = (f"{dec.frames} frames, {dec.bias_pages} bias pages, clock {dec.clock}, "
+                         f"{dec.unpaired_pages} unpaired pages, {dec.undecodable} undecodable, "
+                         f"{dec.no_clock} before the first corrected plot")
+                src = str(a.from_log)
+            else:
+                pub = ev.decode_json(a.from_json)
+                src = str(a.from_json)
+            pub = {k: v for k, v in pub.items() if k[1] in kinds}
+            statuses = None if a.status == "all" else [1]
+            scores, series = ev.score_published(run, pub, params, statuses, k_sigma, frac)
+        except (ev.EvaluationError, ValueError, OSError) as e:
+            print(f"{prog}: {e}", file=sys.stderr)
+            return 2
+        res = ev.SeedResult(int(run.scenario["seed"]), str(run.scenario["name"]), scores, {}, {})
+        agg = ev.aggregate([res])
+        title = f"{run.scenario['name']} (seed {run.scenario['seed']}), from {src}"
+        text = tables(agg, title)
+        if not a.quiet:
+            print(text)
+            if extra:
+                print(extra)
+        if a.markdown:
+            _write(a.markdown, text + "\n")
+        if a.figures:
+            figures(series, run.t_s(), run.relbias, run.start_us, a.figures,
+                    f"{run.scenario['name']}_log", title)
+        if a.json:
+            _write(a.json, _json.dumps({"source": src, "scores": _jsonable(scores),
+                                        "aggregate": _jsonable(agg)}, indent=1) + "\n")
+        print(f"scored {sum(len(v) for v in series.values())} series in "
+              f"{time.perf_counter() - t0:.2f} s")
+        return 0
+    if a.scenario is None:
+        print(f"{prog}: give SCENARIO.toml, or --from-log/--from-json with --truth",
+              file=sys.stderr)
+        return 2
+    seeds = a.seed_list if a.seed_list is not None else list(range(a.seeds if a.seeds else 10))
+    fig_seed = a.figure_seed if a.figure_seed is not None else seeds[0]
+    if a.figures and fig_seed not in seeds:
+        seeds = seeds + [fig_seed]
+    spec = ev.EvalSpec(a.scenario, kinds, params, a.duration, a.dbc, False, k_sigma, frac)
+    try:
+        from .scenario import ScenarioError, load_scenario
+
+        load_scenario(a.scenario)
+        results = ev.evaluate_seeds(spec, seeds, jobs, fig_seed if a.figures else None)
+    except (ScenarioError, OSError, ev.EvaluationError) as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # a RadregError (bad --param value) from the library
+        from .core import RadregError
+
+        if isinstance(e, RadregError):
+            print(f"{prog}: {e}", file=sys.stderr)
+            return 2
+        raise
+    wall = time.perf_counter() - t0
+    agg = ev.aggregate(results)
+    name = results[0].scenario
+    title = f"{name}"
+    text = tables(agg, title)
+    if not a.quiet:
+        print(text)
+    if a.markdown:
+        _write(a.markdown, text + "\n")
+    if a.figures:
+        r = next(x for x in results if x.series is not None)
+        assert r.truth_t_s is not None and r.truth_rel is not None
+        start = int(load_scenario(a.scenario).mission_start_us)
+        figures(r.series, r.truth_t_s, r.truth_rel, start, a.figures, name,
+                f"{name}, seed {r.seed}")
+    if a.json:
+        _write(a.json, _json.dumps({"scenario": str(a.scenario), "seeds": seeds,
+                                    "params": params,
+                                    "per_seed": [{"seed": r.seed, "scores": _jsonable(r.scores),
+                                                  "timing_s": r.timing_s, "counts": r.counts}
+                                                 for r in results],
+                                    "aggregate": _jsonable(agg)}, indent=1) + "\n")
+    per = {k: sum(r.timing_s[k] for r in results) / len(results)
+           for k in ("simulate", "pairing", "estimators", "scoring", "total")}
+    print(f"evaluated {len(results)} seed(s) x {len(kinds)} estimators in {wall:.2f} s wall "
+          f"({jobs} job(s)); per seed: simulate {per['simulate']:.2f} s, pairing "
+          f"{per['pairing']:.2f} s, estimators {per['estimators']:.2f} s, scoring "
+          f"{per['scoring']:.2f} s, total {per['total']:.2f} s")
+    return 0
+
+
+def _jsonable(x: object) -> object:
+    """NaN/inf -> None and int keys -> str, for json.dumps."""
+    import math as _m
+
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, float) and not _m.isfinite(x):
+        return None
+    return x
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     a = build_parser().parse_args(argv)
@@ -307,6 +615,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         print(summarize(a.dirs))
         return 0
+    if a.command == "evaluate":
+        return cmd_evaluate(a)
+    if a.command == "reproduce":
+        from .reproduce import reproduce_main
+
+        return reproduce_main(a)
+    if a.command == "tune":
+        from .tune import tune_main
+
+        return tune_main(a)
     return cmd_record(a)
 
 
