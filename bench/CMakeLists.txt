@@ -3,3 +3,7 @@
 add_executable(bench_core bench_core.c)
 target_link_libraries(bench_core PRIVATE radreg)
 radreg_strict(bench_core)
+
+add_executable(rr_sizes rr_sizes.c)
+target_link_libraries(rr_sizes PRIVATE radreg)
+radreg_strict(rr_sizes)

@@ -21,27 +21,30 @@ if [ "${RADREG_NO_APT:-0}" != 1 ]; then
     for p in "${apt_packages[@]}"; do
         dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
     done
-    if [ ${#missing[@]} -gt 0 ]; then
-        echo "bootstrap: installing ${missing[*]}" >&2
+    # tools/vcan/run-on-vcan downloads a Debian kernel with apt: it needs the
+    # package lists even when every package is already installed.
+    lists_empty=1
+    ls /var/lib/apt/lists/*_Packages >/dev/null 2>&1 && lists_empty=0
+    if [ ${#missing[@]} -gt 0 ] || [ $lists_empty = 1 ]; then
+        [ ${#missing[@]} -gt 0 ] && echo "bootstrap: installing ${missing[*]}" >&2
         sudo_cmd=()
         [ "$(id -u)" = 0 ] || sudo_cmd=(sudo)
         "${sudo_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-        "${sudo_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+        if [ ${#missing[@]} -gt 0 ]; then
+            "${sudo_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+                --no-install-recommends "${missing[@]}" >/dev/null
+        fi
     fi
 fi
 
 venv="$top/.venv"
 req="$top/tools/requirements.txt"
 stamp="$venv/.requirements.sha256"
-want=$(cat "$req" "$top/tools/pyproject.toml" 2>/dev/null | sha256sum | cut -d' ' -f1)
+want=$(cat "$req" "$top/tools/pyproject.toml" | sha256sum | cut -d' ' -f1)
 if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "bootstrap: creating Python environment in $venv" >&2
     python3 -m venv "$venv"
-    "$venv/bin/python" -m pip install -q --upgrade pip >/dev/null
     "$venv/bin/python" -m pip install -q -r "$req"
-    if [ -f "$top/tools/pyproject.toml" ]; then
-        "$venv/bin/python" -m pip install -q --no-deps --no-build-isolation -e "$top/tools" 2>/dev/null \
-            || "$venv/bin/python" -m pip install -q --no-deps -e "$top/tools"
-    fi
+    "$venv/bin/python" -m pip install -q --no-deps -e "$top/tools"
     echo "$want" > "$stamp"
 fi

@@ -5,13 +5,17 @@ endforeach()
 
 # The allocation claim, proven on the built archive: no allocator, no I/O,
 # no OS call among libradreg's undefined symbols.
-add_test(NAME core_symbols_allow_list
-    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:radreg>
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+# Not with RADREG_SANITIZE: the instrumented archive calls the sanitizer runtime.
+if(NOT RADREG_SANITIZE)
+    add_test(NAME core_symbols_allow_list
+        COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:radreg>
+                -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+endif()
 
 # No recursion, no VLA/alloca, and the worst-case stack of every public
 # function, from GCC's call-graph output of the same sources.
-if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND CMAKE_C_COMPILER_VERSION VERSION_GREATER_EQUAL 10)
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND CMAKE_C_COMPILER_VERSION VERSION_GREATER_EQUAL 10
+   AND NOT RADREG_SANITIZE)
     find_package(Python3 COMPONENTS Interpreter REQUIRED)
     add_library(radreg_callgraph OBJECT ${RADREG_CORE_SOURCES})
     target_include_directories(radreg_callgraph PRIVATE

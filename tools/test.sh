@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# Set up a fresh machine and run every test of radreg:
+#   tools/test.sh            # everything (what CI runs, via .ci/run)
+#   RADREG_TEST_QUICK=1 tools/test.sh   # main build and Python tests only
+#
+# Stages (each prints its name and time):
+#   setup      apt packages + .venv (tools/bootstrap.sh)
+#   main       gcc, double: Check tests, build checks, vcan tests in a VM, packaging
+#   python     pytest tests/python against build/src/libradreg.so
+#   float      gcc, rr_real = float: the Check tests again
+#   asan       gcc + AddressSanitizer + UBSan: the Check tests again
+#   clang      clang, double: -Werror build and the Check tests
+#   m32        -m32: libraries build; an installed-style consumer runs
+#   m4f        arm-none-eabi-gcc, Cortex-M4F, float: the OS-free libraries compile
+#   fuzz       clang libFuzzer: frame decoder and candump parser, short runs
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+cd "$top"
+export CK_FORK=no
+jobs=$(nproc 2>/dev/null || echo 2)
+py="$top/.venv/bin/python"
+t_all=$(date +%s)
+
+stage() {
+    printf '\n==== %s\n' "$*"
+    t_stage=$(date +%s)
+}
+done_stage() {
+    printf '==== done in %ss\n' "$(( $(date +%s) - t_stage ))"
+}
+configure_build() { # dir, cmake args...
+    local dir=$1; shift
+    cmake -S "$top" -B "$dir" -G Ninja -DRADREG_PYTHON="$py" "$@" >"$dir.configure.log" 2>&1 \
+        || { cat "$dir.configure.log"; return 1; }
+    cmake --build "$dir" -j "$jobs"
+}
+
+stage setup
+"$top/tools/bootstrap.sh"
+# The vcan VM's kernel and initramfs (cached in .cache/vcan): fails loudly here
+# if a package is missing, rather than in the middle of a test.
+"$top/tools/vcan/run-on-vcan" --prepare
+done_stage
+
+stage "main (gcc, double)"
+mkdir -p build
+configure_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
+ctest --test-dir build --output-on-failure -j "$jobs"
+done_stage
+
+stage "python (pytest tests/python)"
+RADREG_LIB="$top/build/src/libradreg.so" "$py" -m pytest -q -p no:cacheprovider tests/python
+done_stage
+
+if [ "${RADREG_TEST_QUICK:-0}" = 1 ]; then
+    echo "RADREG_TEST_QUICK=1: skipping the variant builds"
+    exit 0
+fi
+
+# The variants rerun the unit tests; the VM-based tests ran once above.
+novm='vcan'
+
+stage "float (gcc, rr_real = float)"
+configure_build build-float -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRADREG_REAL_FLOAT=ON
+ctest --test-dir build-float --output-on-failure -j "$jobs" -E "$novm"
+done_stage
+
+stage "asan (gcc, AddressSanitizer + UBSan)"
+configure_build build-asan -DCMAKE_BUILD_TYPE=Debug -DRADREG_SANITIZE=ON
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$novm|install_consumer"
+done_stage
+
+stage "clang (double)"
+CC=clang configure_build build-clang -DCMAKE_BUILD_TYPE=RelWithDebInfo
+ctest --test-dir build-clang --output-on-failure -j "$jobs" -E "$novm"
+done_stage
+
+stage "m32 (gcc -m32)"
+configure_build build-m32 -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS=-m32 \
+    -DRADREG_BUILD_TESTS=OFF -DRADREG_BUILD_SHARED=OFF -DRADREG_BUILD_DAEMON=OFF -DRADREG_BUILD_BENCH=OFF
+cmake --install build-m32 --prefix build-m32/prefix >/dev/null
+gcc -m32 -std=c99 -Wall -Wextra -Werror -pedantic -Ibuild-m32/prefix/include \
+    -o build-m32/consumer tests/consumer/main.c build-m32/prefix/lib/libradreg.a -lm
+build-m32/consumer
+file build-m32/consumer | grep -q "32-bit" || { echo "m32: consumer is not a 32-bit program"; exit 1; }
+done_stage
+
+stage "m4f (arm-none-eabi-gcc, Cortex-M4F, float, compile only)"
+configure_build build-m4f -DCMAKE_TOOLCHAIN_FILE="$top/cmake/arm-none-eabi-cortex-m4f.cmake" \
+    -DRADREG_REAL_FLOAT=ON -DCMAKE_BUILD_TYPE=MinSizeRel
+arm-none-eabi-size -t build-m4f/src/libradreg.a | tail -1
+done_stage
+
+stage "fuzz (clang libFuzzer, short runs)"
+CC=clang configure_build build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRADREG_FUZZ=ON \
+    -DRADREG_FUZZ_SECONDS="${RADREG_FUZZ_SECONDS:-20}"
+ctest --test-dir build-fuzz --output-on-failure -R '^fuzz_'
+done_stage
+
+printf '\nall tests passed in %ss\n' "$(( $(date +%s) - t_all ))"
