@@ -544,6 +544,7 @@ def aggregate(results: Sequence[SeedResult]) -> dict[int, dict[str, dict[str, An
             agg["warmup_samples"] = rows[0]["warmup_samples"]
             agg["crb_window_size"] = rows[0]["crb_window_size"]
             agg["samples"] = _stats(np.array([[row["samples"]] for row in rows], dtype=float))
+            agg["samples_min"] = int(min(row["samples"] for row in rows))
             out[rid][kind] = agg
     return out
 
@@ -649,7 +650,7 @@ def decode_bias_log(path: str | Path, run: RunData, dbc: str | None = None,
     if clock not in ("corrplot", "epoch", "offset"):
         raise EvaluationError(f"unknown clock {clock!r}")
     epoch_us = int(run.scenario["bus"]["epoch_s"]) * 1_000_000
-    pending: dict[int, tuple[int, int, int, tuple[float, float, float]]] = {}
+    pending: dict[int, tuple[int, int, int | None, tuple[float, float, float]]] = {}
     pub: dict[tuple[int, str], Published] = {}
     latest_plot: int | None = None
     n_bias = unpaired = bad = no_clock = 0
@@ -678,11 +679,10 @@ def decode_bias_log(path: str | Path, run: RunData, dbc: str | None = None,
         if page == 0:
             if f.can_id in pending:
                 unpaired += 1
+            t: int | None
             if clock == "corrplot":
                 if latest_plot is None:
-                    no_clock += 1
-                    pending.pop(f.can_id, None)
-                    continue
+                    no_clock += 1  # joined with its page 1 below, then dropped
                 t = latest_plot
             elif clock == "epoch":
                 t = f.timestamp_us - epoch_us
@@ -699,6 +699,8 @@ def decode_bias_log(path: str | Path, run: RunData, dbc: str | None = None,
             kind = ESTIMATOR_IDS.get(int(sig["Estimator"]))
             if kind is None:
                 bad += 1
+                continue
+            if p0[2] is None:
                 continue
             rec = pub.setdefault((bias_ids[f.can_id], kind), Published())
             rec.t_us.append(p0[2])

@@ -57,10 +57,10 @@ def error_table(agg: Mapping[str, Mapping[str, Any]]) -> str:
     """Bias removed, RMSE, RMSE over the bounds and convergence times."""
     any_k = next(iter(agg.values()))
     steps = any_k["changes_s"]
-    head = ("| Algorithm | Bias removed % (r / az / el) | RMSE range m | RMSE azimuth deg "
+    head = ("| Algorithm | Samples (min) | Bias removed % (r / az / el) | RMSE range m | RMSE azimuth deg "
             "| RMSE elevation deg | RMSE / CRB window (r / az / el) | RMSE / CRB full "
             "(r / az / el) | Convergence s |")
-    sep = "|---|---|---|---|---|---|---|---|"
+    sep = "|---|---|---|---|---|---|---|---|---|"
     for t in steps:
         head += f" after the change at {t:g} s |"
         sep += "---|"
@@ -68,7 +68,8 @@ def error_table(agg: Mapping[str, Mapping[str, Any]]) -> str:
     for k in _order(list(agg)):
         a = agg[k]
         n = a["seeds"]
-        row = (f"| {LABELS[k]} | {_triple(a['removed'], 1)} | {_pm(a['rmse'], 0, 1)} | "
+        row = (f"| {LABELS[k]} | {a['samples']['mean'][0]:.0f} ({a['samples_min']:.0f}) | "
+               f"{_triple(a['removed'], 1)} | {_pm(a['rmse'], 0, 1)} | "
                f"{_pm(a['rmse'], 1, 4, DEG)} | {_pm(a['rmse'], 2, 4, DEG)} | "
                f"{_triple(a['ratio_window'], 2)} | {_triple(a['ratio_full'], 2)} | "
                f"{_pm(a['conv_start'], 0, 0, seeds=n)} |")
