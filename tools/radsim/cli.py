@@ -352,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                     metavar="KIND.KEY=V1,V2,...", help="values to try; repeatable")
     tu.add_argument("--objective", choices=("accuracy", "rmse", "removed"), default="accuracy",
                     help="accuracy: mean over seeds and axes of the accuracy (default); "
-                         "rmse: mean over axes of RMSE / window bound (lower is better); "
+                         "rmse: mean over axes of RMSE / full-history bound (lower is better); "
                          "removed: mean share of the bias removed")
     tu.add_argument("--param", action="append", default=[], metavar="KIND.KEY=VALUE",
                     help="fixed parameters besides the grid")

@@ -1,0 +1,289 @@
+"""`radsim reproduce`: evaluate every scenario with seeds 0..N-1 and write
+docs/results.md (tables, figures, targets, the comparison with the paper),
+with the command, the machine, the date and the seeds that produced it.
+
+The library defaults are used unless --param is given (the document lists
+any). Tuning never happens here: `radsim tune` uses seeds 1000 and up.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import evaluate as ev
+from .report import DEG, figures, tables
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER = {"igmsr": (91.2, 92.3, 88.6), "msr": (70.5, 71.3, 64.1)}
+ORDER = ("paper", "constant", "step", "outliers", "platform", "async", "many")
+
+
+def _scenarios(given: Sequence[Path] | None) -> list[Path]:
+    if given:
+        return list(given)
+    found = {p.stem: p for p in sorted((REPO / "scenarios").glob("*.toml"))}
+    return [found[n] for n in ORDER if n in found] + [p for n, p in found.items()
+                                                      if n not in ORDER]
+
+
+def _git() -> str:
+    try:
+        head = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short=12", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--",
+                                "src", "include", "tools/radsim", "scenarios"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        return head + (" (with uncommitted changes in src/include/tools/radsim/scenarios)"
+                       if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def _machine() -> str:
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        for ln in Path("/proc/cpuinfo").read_text().splitlines():
+            if ln.startswith("model name"):
+                cpu = ln.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    osname = platform.platform()
+    try:
+        for ln in Path("/etc/os-release").read_text().splitlines():
+            if ln.startswith("PRETTY_NAME="):
+                osname = ln.split("=", 1)[1].strip('"')
+    except OSError:
+        pass
+    from . import core
+
+    lib = core.load()
+    return (f"{cpu}, {os.cpu_count()} CPUs visible, {osname}, Python "
+            f"{platform.python_version()}, NumPy {np.__version__}, libradreg {lib.version} "
+            f"({'float' if lib.is_float else 'double'} rr_real, {lib.path})")
+
+
+def _acc(agg: dict[str, Any], kind: str) -> list[float]:
+    return list(agg[kind]["accuracy"]["mean"])
+
+
+def _fmt3(v: Sequence[float], d: int = 1) -> str:
+    return " / ".join("n/a" if not math.isfinite(x) else f"{x:.{d}f}" for x in v)
+
+
+def _ok(b: bool) -> str:
+    return "met" if b else "**not met**"
+
+
+def _best(agg: dict[str, Any]) -> str:
+    """The estimator with the highest worst-axis accuracy."""
+    return max(agg, key=lambda k: min(agg[k]["accuracy"]["mean"]))
+
+
+def targets_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
+    out = ["## Targets", "",
+           "| target | result | |", "|---|---|---|"]
+    if "paper" in res:
+        a = res["paper"][1]
+        ig = _acc(a, "igmsr")
+        out.append(f"| paper.toml: IGMSR at least the paper's 91.2 / 92.3 / 88.6 % | "
+                   f"{_fmt3(ig)} % | {_ok(all(x >= p for x, p in zip(ig, PAPER['igmsr'])))} |")
+        b = _best(a)
+        out.append(f"| paper.toml: our best estimator at least 95 % on every axis | "
+                   f"{ev.LABELS[b]}: {_fmt3(_acc(a, b))} % | {_ok(min(_acc(a, b)) >= 95.0)} |")
+    if "constant" in res:
+        a = res["constant"][1]
+        for k in ("igmsr", _best(a)):
+            acc = _acc(a, k)
+            out.append(f"| constant.toml: {ev.LABELS[k]} at least 97 % on every axis | "
+                       f"{_fmt3(acc)} % | {_ok(min(acc) >= 97.0)} |")
+            if k == "igmsr":
+                r = a[k]["ratio_window"]["mean"]
+                rf = a[k]["ratio_full"]["mean"]
+                out.append(f"| constant.toml: IGMSR RMSE within 1.5 x the bound of its window "
+                           f"({a[k]['crb_window_size']} pairs) | RMSE / CRB window "
+                           f"{_fmt3(r, 2)}; RMSE / CRB full history {_fmt3(rf, 2)} | "
+                           f"{_ok(max(r) <= 1.5)} |")
+            if k == "igmsr" and _best(a) == "igmsr":
+                break
+    if "paper" in res and "outliers" in res:
+        p, o = _acc(res["paper"][1], "igmsr"), _acc(res["outliers"][1], "igmsr")
+        drop = [x - y for x, y in zip(p, o)]
+        out.append(f"| IGMSR drops at most 2 points from paper.toml to outliers.toml | "
+                   f"drop {_fmt3(drop, 2)} points | {_ok(max(drop) <= 2.0)} |")
+    out.append("")
+    return out
+
+
+def paper_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
+    if "paper" not in res:
+        return []
+    a = res["paper"][1]
+    ig, ms = _acc(a, "igmsr"), _acc(a, "msr")
+    lines = ["## Against the paper's Table 1", "",
+             "| Algorithm | paper: range / azimuth / elevation % | here (paper.toml, mean over "
+             "seeds) % |", "|---|---|---|",
+             f"| IGMSR | 91.2 / 92.3 / 88.6 | {_fmt3(ig)} |",
+             f"| MSR | 70.5 / 71.3 / 64.1 | {_fmt3(ms)} |", ""]
+    dig = [x - p for x, p in zip(ig, PAPER["igmsr"])]
+    dms = [x - p for x, p in zip(ms, PAPER["msr"])]
+    lines += [
+        f"Differences from the paper's figures (here minus paper, points): IGMSR "
+        f"{_fmt3(dig)}, MSR {_fmt3(dms)}. "
+        + ("The ordering is the paper's: IGMSR ahead of MSR on every axis. "
+           if all(x > y for x, y in zip(ig, ms)) else
+           "The ordering differs from the paper's on at least one axis. ")
+        + "The levels cannot be expected to match, because the paper does not give what "
+          "they depend on:",
+        "",
+        "- **The bias laws.** The paper says only that the biases change slowly; "
+        "paper.toml's sums of 20- to 60-minute sinusoids and a drift are our choice "
+        "(docs/scenarios.md). An estimator's lag error is the drift rate times its memory, "
+        "so the accuracy of every estimator, and MSR's most of all, scales with how fast "
+        "the chosen law moves relative to its size.",
+        "- **MSR's memory.** The paper's MSR weighs every sample since the start equally; "
+        "ours does the same up to the build's buffer of RR_MSR_MAX_WINDOW = 1024 samples "
+        "(about 19 minutes of pairs here), after which it is a 1024-sample sliding window. "
+        "Over the 30-minute run that is close to 'all samples' in the first two thirds and "
+        "somewhat shorter memory in the last third, which helps MSR a little against the "
+        "paper's version.",
+        "- **The parameters.** W, K, lambda, kappa and the bandwidth are not in the paper; "
+        "the library defaults (W 128, K 10, lambda 0.9, kappa 0.05 /s, h = 2 sigma of the "
+        "sample) are used for every number here (see `radsim tune` below for what the "
+        "training seeds prefer).",
+        "- **The samples.** Our bias samples are exact (the main radar's point re-expressed "
+        "in radar 1's spherical coordinates), not the first-order eq. 11, and the two "
+        "radars' plots are aligned in time by interpolating the main track; the paper does "
+        "not say how it pairs asynchronous plots.",
+        "- **The accuracy average.** We average 100 (1 - |error| / |bias|), floored at 0, "
+        "over the truth grid (every 0.5 s) from the first full window; the paper's exact "
+        "averaging is not stated. Both variants (from the first full window, from the "
+        "first estimate) are in the tables and differ little.",
+        "",
+    ]
+    return lines
+
+
+def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: Path,
+              fig_dir: Path, params: ev.Params, duration_s: float | None, argv: Sequence[str],
+              tuning: Path | None = None) -> dict[str, Any]:
+    t_all = time.perf_counter()
+    res: dict[str, dict[int, dict[str, Any]]] = {}
+    sections: list[str] = []
+    timing: list[str] = []
+    for path in scenarios:
+        from .scenario import load_scenario
+
+        sc = load_scenario(path)
+        t0 = time.perf_counter()
+        spec = ev.EvalSpec(path, ev.KINDS, params, duration_s)
+        results = ev.evaluate_seeds(spec, seeds, jobs, series_seed=seeds[0])
+        wall = time.perf_counter() - t0
+        agg = ev.aggregate(results)
+        res[sc.name] = agg
+        r0 = next(r for r in results if r.series is not None)
+        assert r0.series is not None and r0.truth_t_s is not None and r0.truth_rel is not None
+        pngs = figures(r0.series, r0.truth_t_s, r0.truth_rel, sc.mission_start_us, fig_dir,
+                       sc.name, f"{sc.name}, seed {r0.seed}")
+        per = {k: float(np.mean([r.timing_s[k] for r in results]))
+               for k in ("simulate", "pairing", "estimators", "scoring", "total")}
+        plots = float(np.mean([r.counts["plots"] for r in results]))
+        timing.append(f"| {sc.name} | {len(results)} | {plots:.0f} | {per['simulate']:.2f} | "
+                      f"{per['pairing']:.2f} | {per['estimators']:.2f} | {per['scoring']:.2f} "
+                      f"| {per['total']:.2f} | {wall:.1f} |")
+        dur = duration_s if duration_s is not None else sc.duration_s
+        sections += [f"### {sc.name}.toml", "", f"{sc.description} ({dur:g} s per run).", "",
+                     tables(agg, sc.name), ""]
+        rel = os.path.relpath(fig_dir, out.parent)
+        sections += [f"Seed {r0.seed}, estimate and truth over time (one line per "
+                     f"algorithm):", ""]
+        sections += [f"![{p.stem}]({rel}/{p.name})" for p in pngs]
+        sections.append("")
+        print(f"{sc.name}: {len(results)} seeds in {wall:.1f} s", file=sys.stderr)
+    total = time.perf_counter() - t_all
+    cmd = "radsim " + " ".join(shlex.quote(x) for x in argv)
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    seeds_txt = (f"{seeds[0]}..{seeds[-1]} ({len(seeds)} seeds)"
+                 if list(seeds) == list(range(seeds[0], seeds[0] + len(seeds)))
+                 else ", ".join(map(str, seeds)))
+    ptxt = ", ".join(f"{k}.{kk}={v:g}" for k, d in params.items() for kk, v in d.items())
+    doc = [
+        "# Results: the estimators on every scenario",
+        "",
+        "Generated; do not edit by hand. Regenerate with",
+        "",
+        "```sh",
+        f".venv/bin/{cmd}",
+        "```",
+        "",
+        f"- date: {now}",
+        f"- commit: {_git()}",
+        f"- machine: {_machine()}",
+        f"- seeds: {seeds_txt} for every scenario (the scenario files' own seeds are not used; "
+        f"tuning uses seeds 1000 and up, never these)",
+        f"- parameters: {ptxt or 'the library defaults (no --param)'}",
+        "- duration: " + (f"{duration_s:g} s (overridden with --duration)" if duration_s
+                          else "each scenario file's duration_s"),
+        f"- wall time: {total:.0f} s for everything",
+        "",
+        "Metrics, the Cramér-Rao bound and the conventions (when scoring starts, the "
+        "convergence band) are defined in [metrics.md](metrics.md). In short: accuracy = "
+        "mean over the truth grid (0.5 s) of max(0, 100 (1 - |b_est - b| / |b|)), time steps "
+        "with |b| below the detection noise left out, from the moment the estimator's first "
+        "window is full (and, in the last column, from its first estimate); bias removed = "
+        "100 (1 - RMS error / RMS bias); RMSE / CRB = RMSE over the RMS of the bound (window: "
+        "the newest W = IGMSR's window pairs; full: every pair so far); convergence = first "
+        "time after which every axis stays within max(5 sigma_CRB(W), 10 % of |b|) until the "
+        "next change of the bias or the end. Every estimator sees the identical samples. "
+        "Mean ± standard deviation over the seeds; 'never (k/N)' counts the seeds that "
+        "converged.",
+        "",
+    ]
+    doc += targets_section(res)
+    doc += paper_section(res)
+    doc += ["## Per scenario", ""] + sections
+    doc += ["## Timing", "",
+            f"Per seed (one process), mean over the seeds, seconds; wall = the whole scenario "
+            f"with {jobs} worker process(es).", "",
+            "| scenario | seeds | plots | simulate | pairing | 6 estimators | scoring | total "
+            "| wall |", "|---|---|---|---|---|---|---|---|---|"] + timing + [""]
+    if tuning is not None:
+        doc += ["## Tuning (training seeds, not the seeds above)", "",
+                tuning.read_text(encoding="utf-8").strip(), ""]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(doc) + "\n", encoding="utf-8")
+    return res
+
+
+def reproduce_main(a: argparse.Namespace) -> int:
+    prog = "radsim reproduce"
+    try:
+        params = ev.parse_params(a.param)
+    except ValueError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return 2
+    if a.seeds < 1:
+        print(f"{prog}: --seeds must be >= 1", file=sys.stderr)
+        return 2
+    out = a.out if a.out is not None else REPO / "docs" / "results.md"
+    fig = a.figures if a.figures is not None else out.parent / "figures"
+    jobs = a.jobs if a.jobs is not None else ev.default_jobs()
+    argv = ["reproduce"] + sys.argv[2:] if len(sys.argv) > 1 and sys.argv[1] == "reproduce" \
+        else ["reproduce", "--seeds", str(a.seeds), "--jobs", str(jobs)]
+    t0 = time.perf_counter()
+    reproduce(_scenarios(a.scenarios), list(range(a.seeds)), jobs, out, fig, params,
+              a.duration, argv, a.tuning)
+    print(f"wrote {out} and its figures in {fig} in {time.perf_counter() - t0:.0f} s")
+    return 0
