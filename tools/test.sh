@@ -12,6 +12,7 @@
 #   clang      clang, double: -Werror build and the Check tests
 #   m32        -m32: libraries build; an installed-style consumer runs
 #   m4f        arm-none-eabi-gcc, Cortex-M4F, float: the OS-free libraries compile
+#   sizes      the memory figures quoted in README.md, from W = 128 builds
 #   fuzz       clang libFuzzer: frame decoder and candump parser, short runs
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -90,6 +91,22 @@ stage "m4f (arm-none-eabi-gcc, Cortex-M4F, float, compile only)"
 configure_build build-m4f -DCMAKE_TOOLCHAIN_FILE="$top/cmake/arm-none-eabi-cortex-m4f.cmake" \
     -DRADREG_REAL_FLOAT=ON -DCMAKE_BUILD_TYPE=MinSizeRel
 arm-none-eabi-size -t build-m4f/src/libradreg.a | tail -1
+done_stage
+
+stage "sizes (README's memory table, W = 128 builds)"
+for prec in double float; do
+    flag=OFF; [ $prec = float ] && flag=ON
+    configure_build build-w128-$prec -DRADREG_IGMSR_MAX_WINDOW=128 -DRADREG_MSR_MAX_WINDOW=128 \
+        -DRADREG_REAL_FLOAT=$flag -DRADREG_BUILD_TESTS=OFF -DRADREG_BUILD_SHARED=OFF \
+        -DRADREG_BUILD_DAEMON=OFF >/dev/null
+    col=2; [ $prec = float ] && col=3
+    for st in rr_igmsr rr_pairing; do
+        got=$(build-w128-$prec/bench/rr_sizes | awk -v s=$st '$1 == s {print $2}')
+        readme=$(grep -E "^\| \`$st\`" README.md | awk -F'|' -v c=$((col + 1)) '{print $c}' | tr -dc 0-9)
+        [ "$got" = "$readme" ] || { echo "README says sizeof($st) = $readme ($prec), the build says $got"; exit 1; }
+        echo "sizeof($st) = $got bytes ($prec, W = 128): matches README.md"
+    done
+done
 done_stage
 
 stage "fuzz (clang libFuzzer, short runs)"
