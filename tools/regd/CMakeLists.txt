@@ -1,0 +1,30 @@
+# regd: the registration daemon (Linux). Everything but main.c is a static
+# library, regd_lib, so that tests/regd can test the config loader, the state
+# file and the pipeline directly.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+
+add_library(regd_lib STATIC
+    config.c
+    control.c
+    help.c
+    live.c
+    log.c
+    pipeline.c
+    replay.c
+    sig.c
+    state.c
+    stats.c
+)
+target_include_directories(regd_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(regd_lib PUBLIC radreg radreg_can radreg_socketcan PkgConfig::INIH)
+radreg_strict(regd_lib)
+
+add_executable(regd main.c)
+target_link_libraries(regd PRIVATE regd_lib)
+radreg_strict(regd)
+
+include(GNUInstallDirs)
+install(TARGETS regd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES regd.ini DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/regd)
+install(FILES regd.service DESTINATION lib/systemd/system)

@@ -1,0 +1,201 @@
+/*
+ * regd: the radar bias registration daemon. Entry point: options, the
+ * configuration, the state file, then the live loop (live.c) or the replay
+ * loop (replay.c). The per-frame work is in pipeline.c.
+ */
+#define _GNU_SOURCE 1
+
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sysexits.h>
+
+#include "app.h"
+#include "help.h"
+#include "live.h"
+#include "log.h"
+#include "radreg/can_codec.h"
+#include "replay.h"
+#include "sig.h"
+#include "state.h"
+#include "stats.h"
+
+static regd_app g_app;
+static char g_err[REGD_ERR_SIZE];
+static char g_text[4096];
+static char g_est_buf[1u << 16];
+static char g_out_buf[1u << 16];
+
+static int usage_error(const char *msg)
+{
+    (void)fprintf(stderr, "regd: error: %s (regd --help for usage)\n", msg);
+    return EX_USAGE;
+}
+
+static int parse_options(int argc, char **argv, regd_options *o)
+{
+    static const struct option longs[] = {
+        {"config", required_argument, NULL, 'c'},
+        {"replay", required_argument, NULL, 'r'},
+        {"replay-out", required_argument, NULL, 'o'},
+        {"estimates-out", required_argument, NULL, 'e'},
+        {"state", required_argument, NULL, 's'},
+        {"no-state", no_argument, NULL, 'N'},
+        {"check-config", no_argument, NULL, 'C'},
+        {"stats", no_argument, NULL, 'S'},
+        {"syslog", no_argument, NULL, 'L'},
+        {"verbose", no_argument, NULL, 'v'},
+        {"quiet", no_argument, NULL, 'q'},
+        {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, 'V'},
+        {NULL, 0, NULL, 0},
+    };
+    int c;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":c:r:o:e:s:vqhV", longs, NULL)) != -1) {
+        switch (c) {
+        case 'c': o->config_path = optarg; break;
+        case 'r': o->replay_path = optarg; break;
+        case 'o': o->replay_out = optarg; break;
+        case 'e': o->estimates_out = optarg; break;
+        case 's': o->state_path = optarg; break;
+        case 'N': o->no_state = 1; break;
+        case 'C': o->check_config = 1; break;
+        case 'S': o->stats = 1; break;
+        case 'L': o->use_syslog = 1; break;
+        case 'v': o->verbosity++; break;
+        case 'q': o->verbosity--; break;
+        case 'h': regd_print_help(); return -1;
+        case 'V':
+            (void)printf("regd %s (radreg %s, rr_real %s, CAN protocol %u)\n", RR_VERSION_STRING,
+                         rr_version(), rr_real_is_float() ? "float" : "double",
+                         (unsigned)RR_CAN_PROTOCOL_VERSION);
+            return -1;
+        case ':':
+            (void)snprintf(g_text, sizeof g_text, "option %s needs an argument", argv[optind - 1]);
+            return usage_error(g_text);
+        default:
+            (void)snprintf(g_text, sizeof g_text, "unknown option %s", argv[optind - 1]);
+            return usage_error(g_text);
+        }
+    }
+    if (optind < argc) {
+        (void)snprintf(g_text, sizeof g_text, "unexpected argument '%s'", argv[optind]);
+        return usage_error(g_text);
+    }
+    if (o->config_path == NULL) {
+        return usage_error("--config FILE is required");
+    }
+    if (o->replay_out != NULL && o->replay_path == NULL) {
+        return usage_error("--replay-out needs --replay (live, frames go to the bus)");
+    }
+    if (o->no_state && o->state_path != NULL) {
+        return usage_error("--state and --no-state exclude each other");
+    }
+    return 0;
+}
+
+static FILE *open_output(const char *path, char *buf, size_t size)
+{
+    FILE *fp = (strcmp(path, "-") == 0) ? stdout : fopen(path, "w");
+    if (fp == NULL) {
+        regd_error("%s: cannot create: %s", path, strerror(errno));
+        return NULL;
+    }
+    (void)setvbuf(fp, buf, _IOFBF, size);
+    return fp;
+}
+
+int main(int argc, char **argv)
+{
+    regd_app *app = &g_app;
+    regd_config *cfg = &app->cfg[0];
+    FILE *replay_out = NULL;
+    regd_sink sink = {NULL, NULL};
+    char state_path[REGD_PATH_SIZE];
+    char *line, *save = NULL;
+    int status, rc = parse_options(argc, argv, &app->opt);
+    if (rc != 0) {
+        return rc < 0 ? EX_OK : rc;
+    }
+    regd_log_open(app->opt.use_syslog, REGD_LOG_INFO);
+    if (regd_config_load(cfg, app->opt.config_path, g_err, sizeof g_err) != 0) {
+        for (line = strtok_r(g_err, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
+            regd_error("%s", line);
+        }
+        regd_error("invalid configuration: not started");
+        return EX_CONFIG;
+    }
+    app->cur = 0;
+    regd_app_apply_log_level(app);
+    if (app->opt.check_config) {
+        (void)fputs(regd_config_summary(cfg, g_text, sizeof g_text), stdout);
+        (void)printf("%s: ok\n", app->opt.config_path);
+        return EX_OK;
+    }
+    for (line = strtok_r(regd_config_summary(cfg, g_text, sizeof g_text) == g_text ? g_text : NULL,
+                         "\n", &save);
+         line != NULL; line = strtok_r(NULL, "\n", &save)) {
+        regd_info("%s", line);
+    }
+    if (regd_signals_install() != 0) {
+        regd_error("cannot install signal handlers: %s", strerror(errno));
+        return EX_OSERR;
+    }
+    if (app->opt.estimates_out != NULL) {
+        app->estimates = open_output(app->opt.estimates_out, g_est_buf, sizeof g_est_buf);
+        if (app->estimates == NULL) {
+            return EX_CANTCREAT;
+        }
+    }
+    if (app->opt.replay_out != NULL) {
+        replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf);
+        if (replay_out == NULL) {
+            return EX_CANTCREAT;
+        }
+    }
+    if (app->opt.replay_path != NULL) {
+        (void)regd_replay_sink(app, &sink, replay_out);
+    }
+    regd_app_state_path(app, cfg, state_path, sizeof state_path);
+    if (regd_daemon_init(&app->d, cfg, state_path, sink, app->estimates) != 0) {
+        return EX_SOFTWARE;
+    }
+    if (state_path[0] != '\0') {
+        (void)regd_state_load(&app->d, state_path, NULL, 0u, NULL);
+    } else {
+        regd_info("no state file: cold start, nothing will be saved");
+    }
+
+    if (app->opt.replay_path != NULL) {
+        status = regd_run_replay(app);
+    } else {
+        app->run_start_ns = regd_mono_ns();
+        status = regd_run_live(app);
+        app->run_end_ns = regd_mono_ns();
+    }
+
+    regd_info("%s", regd_daemon_status_line(&app->d, g_text, sizeof g_text));
+    if (app->estimates != NULL && (fflush(app->estimates) != 0 || ferror(app->estimates))) {
+        regd_error("%s: write error", app->opt.estimates_out);
+        status = status == EX_OK ? EX_IOERR : status;
+    }
+    if (replay_out != NULL && (fflush(replay_out) != 0 || ferror(replay_out))) {
+        regd_error("%s: write error", app->opt.replay_out);
+        status = status == EX_OK ? EX_IOERR : status;
+    }
+    if (app->opt.stats) {
+        regd_app_print_stats(app, app->opt.replay_path != NULL ? "replay" : "live");
+    }
+    if (app->estimates != NULL && app->estimates != stdout) {
+        (void)fclose(app->estimates);
+    }
+    if (replay_out != NULL && replay_out != stdout) {
+        (void)fclose(replay_out);
+    }
+    regd_info("stopped (exit status %d)", status);
+    regd_log_close();
+    return status;
+}
