@@ -246,17 +246,31 @@ def test_log_path_scores_the_same_as_in_process(inproc: tuple, tmp_path: Path,
 
 
 def test_json_path_scores_exactly_as_in_process(inproc: tuple, tmp_path: Path) -> None:
+    """regd's --estimates-out lines (the keys of `regd --help`, ESTIMATES), with
+    a reset and a reload event and an estimator without samples mixed in."""
     run, scores, series, _samples = inproc
     p = tmp_path / "est.jsonl"
     with open(p, "w") as fh:
+        fh.write(json.dumps({"event": "update", "rx_us": 5, "t_us": run.start_us, "radar": 1,
+                             "estimator": "msr", "primary": False, "status": "converging",
+                             "bias_range_m": None, "bias_azimuth_rad": None,
+                             "bias_elevation_rad": None, "samples": 0}) + "\n")
         for rid, by_kind in series.items():
             for kind, s in by_kind.items():
                 for t, x, c in zip(s.t_us, s.x, s.count):
-                    fh.write(json.dumps({"t_us": int(t), "radar": rid, "estimator": kind,
-                                         "bias": {"range_m": x[0], "azimuth_rad": x[1],
-                                                  "elevation_rad": x[2]},
-                                         "samples": int(c), "status": "valid"}) + "\n")
-    got, _ = ev.score_published(run, ev.decode_json(p), {})
+                    fh.write(json.dumps({"event": "update", "rx_us": int(t) + 7, "t_us": int(t),
+                                         "radar": rid, "estimator": kind,
+                                         "primary": kind == "igmsr", "status": "valid",
+                                         "bias_range_m": x[0], "bias_azimuth_rad": x[1],
+                                         "bias_elevation_rad": x[2], "std_range_m": 1.0,
+                                         "quality": 0.9, "samples": int(c), "window": 5,
+                                         "iterations": 1}) + "\n")
+        fh.write(json.dumps({"event": "reload", "t_us": run.start_us, "radar": 1,
+                             "estimator": "ls", "bias_range_m": 1e6, "bias_azimuth_rad": 1.0,
+                             "bias_elevation_rad": 1.0, "samples": 3}) + "\n")
+    pub = ev.decode_json(p)
+    assert sorted(pub) == sorted((1, k) for k in ev.KINDS)
+    got, _ = ev.score_published(run, pub, {})
     for kind in ev.KINDS:
         a, b = got[1][kind], scores[1][kind]
         for key in ("accuracy", "accuracy_start", "removed", "rmse", "ratio_window"):

@@ -569,6 +569,7 @@ def _stats(a: np.ndarray) -> dict[str, list[float]]:
 
 ESTIMATOR_IDS = {0: "igmsr", 1: "msr", 2: "ls", 3: "rls", 4: "kf", 5: "igmsr-t"}
 STATUS_NAMES = {0: "converging", 1: "valid", 2: "stale", 3: "reset"}
+STATUS_RESET = 3
 
 
 def kind_name(v: Any) -> str:
@@ -702,6 +703,8 @@ def decode_bias_log(path: str | Path, run: RunData, dbc: str | None = None,
                 continue
             if p0[2] is None:
                 continue
+            if int(sig["Samples"]) == 0 or p0[1] == STATUS_RESET:
+                continue  # no estimate behind it
             rec = pub.setdefault((bias_ids[f.can_id], kind), Published())
             rec.t_us.append(p0[2])
             rec.x.append(p0[3])
@@ -726,9 +729,9 @@ def _value3(d: Mapping[str, Any]) -> tuple[float, float, float] | None:
         if isinstance(src, (list, tuple)) and len(src) == 3:
             return (float(src[0]), float(src[1]), float(src[2]))
         if isinstance(src, Mapping):
-            r = _first(src, "range_m", "r_m", "range")
-            az = _first(src, "azimuth_rad", "az_rad")
-            el = _first(src, "elevation_rad", "el_rad")
+            r = _first(src, "bias_range_m", "range_m", "r_m", "range")
+            az = _first(src, "bias_azimuth_rad", "azimuth_rad", "az_rad")
+            el = _first(src, "bias_elevation_rad", "elevation_rad", "el_rad")
             if az is None and _first(src, "azimuth_deg", "az_deg") is not None:
                 az = math.radians(float(_first(src, "azimuth_deg", "az_deg")))
             if el is None and _first(src, "elevation_deg", "el_deg") is not None:
@@ -741,11 +744,18 @@ def _value3(d: Mapping[str, Any]) -> tuple[float, float, float] | None:
 STATUS_BY_NAME = {v: k for k, v in STATUS_NAMES.items()}
 
 
+SCORED_EVENTS = ("update", "restored")
+
+
 def decode_json(path: str | Path) -> dict[tuple[int, str], Published]:
     """regd's --estimates-out JSON lines: one object per estimate update with
     the mission time in microseconds (t_us, time_us or mission_time_us), radar,
-    estimator (name or bus id), the three values (see _value3), the sample count
-    (samples or count) and optionally status (name or bus value)."""
+    estimator (name or bus id), the three values (bias_range_m,
+    bias_azimuth_rad, bias_elevation_rad as regd writes them; see _value3 for
+    the other spellings accepted), the sample count (samples or count) and
+    optionally status (name or bus value) and event. Lines whose event is not
+    an estimate (regd's reset, reload) and lines without an estimate yet
+    (0 samples, null values) are skipped."""
     pub: dict[tuple[int, str], Published] = {}
     try:
         lines = Path(path).read_text(encoding="utf-8").splitlines()
@@ -760,14 +770,20 @@ def decode_json(path: str | Path) -> dict[tuple[int, str], Published]:
             raise EvaluationError(f"{path}:{n}: not JSON ({e.msg})") from None
         if not isinstance(d, dict):
             raise EvaluationError(f"{path}:{n}: not a JSON object")
+        if "event" in d and d["event"] not in SCORED_EVENTS:
+            continue
+        cnt = _first(d, "samples", "count")
+        if cnt is not None and int(cnt) == 0:
+            continue
         t = _first(d, "t_us", "time_us", "mission_time_us")
         rid = _first(d, "radar")
         kind = _first(d, "estimator", "kind")
         val = _value3(d)
+        if val is None and "bias_range_m" in d:
+            continue  # null values: no estimate
         if t is None or rid is None or kind is None or val is None:
             raise EvaluationError(f"{path}:{n}: want t_us, radar, estimator and the three "
                                   f"bias values")
-        cnt = _first(d, "samples", "count")
         st = _first(d, "status")
         if isinstance(st, str):
             st = STATUS_BY_NAME.get(st.strip().lower(), -1)

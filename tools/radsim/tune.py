@@ -194,6 +194,11 @@ def tune_main(a: argparse.Namespace) -> int:
     title = (f"radsim tune {a.scenario.name}: {n} settings on training seeds "
              f"{seeds[0]}..{seeds[-1]} ({len(seeds)} seeds)")
     text = format_ranking(ranked, a.objective, a.top, title)
+    argv = sys.argv[1:] if len(sys.argv) > 1 and sys.argv[1] == "tune" else []
+    if argv:
+        import shlex
+
+        text = (f"Command: `radsim {' '.join(shlex.quote(x) for x in argv)}`\n\n" + text)
     print(text)
     if a.markdown:
         a.markdown.parent.mkdir(parents=True, exist_ok=True)
