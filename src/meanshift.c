@@ -267,6 +267,66 @@ static void weighted_mean(const rr_ms_arrays *a, uint32_t n, rr_real x[3])
     x[2] = c2 + sc / s0;
 }
 
+/* Median of one axis by bisection on the value: RR_MS_MEDIAN_STEPS passes of
+ * O(n), no scratch memory, no sort. Precise to the value range / 2^steps,
+ * which is all a starting point for the mean shift needs. */
+#define RR_MS_MEDIAN_STEPS 24
+static rr_real median_axis(const rr_real *v, uint32_t n)
+{
+    rr_real lo = v[0], hi = v[0];
+    uint32_t i, k;
+    const uint32_t half = (n + 1u) / 2u; /* at least half the samples <= the median */
+    for (i = 1; i < n; ++i) {
+        lo = (v[i] < lo) ? v[i] : lo;
+        hi = (v[i] > hi) ? v[i] : hi;
+    }
+    for (k = 0; k < RR_MS_MEDIAN_STEPS; ++k) {
+        const rr_real mid = lo + RR_C(0.5) * (hi - lo);
+        uint32_t below = 0u;
+        for (i = 0; i < n; ++i) {
+            below += (v[i] <= mid) ? 1u : 0u;
+        }
+        if (below >= half) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    return hi;
+}
+
+/* The restart point: the coordinate-wise median of the window, robust to a
+ * minority of outliers wherever they are. */
+static void restart_point(const rr_ms_arrays *a, uint32_t n, rr_real m[3])
+{
+    m[0] = median_axis(a->r, n);
+    m[1] = median_axis(a->az, n);
+    m[2] = median_axis(a->el, n);
+}
+
+/* Sum of the time weights 2^lw2 (NULL: all 1). */
+RR_KERNEL
+static rr_real weight_sum(const rr_ms_arrays *a, uint32_t n)
+{
+    lane_acc acc;
+    size_t i, j;
+    const size_t nb = (size_t)(n - n % RR_LANES);
+    const rr_real *lw2 = a->lw2;
+    if (lw2 == NULL) {
+        return (rr_real)n;
+    }
+    lane_zero(&acc);
+    for (i = 0; i < nb; i += RR_LANES) {
+        for (j = 0; j < RR_LANES; ++j) {
+            acc.v[j] += exp2_neg(lw2[i + j]);
+        }
+    }
+    for (i = nb; i < (size_t)n; ++i) {
+        acc.v[0] += exp2_neg(lw2[i]);
+    }
+    return lane_sum(&acc);
+}
+
 /* Silverman's rule for d = 3 with the weighted spread and effective count:
  * h = scale * sigma_hat * (4 / (5 n_eff))^(1/7), floored at 5 % of the noise
  * so that a window of identical samples still has a usable kernel. */
@@ -371,7 +431,8 @@ static rr_real quality(const rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_p
 
 /* Level model: at most K steps zx <- m(zx) in scaled coordinates. */
 static uint32_t iterate_level(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
-                              const rr_real g[3], rr_real zx[3], rr_real *se_factor)
+                              const rr_real g[3], rr_real min_s0, rr_real zx[3],
+                              rr_real *se_factor)
 {
     const rr_real tol = p->tolerance * RR_C(RR_MS_KSCALE); /* bandwidths -> scaled units */
     rr_ms_sums s;
@@ -381,10 +442,12 @@ static uint32_t iterate_level(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_
     for (it = 1u; it <= p->max_iterations; ++it) {
         rr_real d0, d1, d2;
         rr_ms_level_sums(a->zr, a->zaz, a->zel, a->lw2, c->n, zx, &s);
-        if (!(s.s0 > RR_MS_TINY)) {
-            /* No sample within reach of the kernel: restart from the mean. */
+        if (!(s.s0 > RR_MS_TINY) || (it == 1u && s.s0 < min_s0)) {
+            /* The warm start has lost the data (no sample within reach of the
+             * kernel, or too little of the window's weight near it): restart
+             * from the median of the window. */
             rr_real m[3];
-            weighted_mean(a, c->n, m);
+            restart_point(a, c->n, m);
             zx[0] = m[0] * g[0];
             zx[1] = m[1] * g[1];
             zx[2] = m[2] * g[2];
@@ -410,7 +473,7 @@ static uint32_t iterate_level(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_
  * of (level, slope). Falls back to a level step while the window is too
  * short or too concentrated in time for a slope. */
 static uint32_t iterate_trend(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
-                              const rr_real g[3], rr_real za[3], rr_real zc[3],
+                              const rr_real g[3], rr_real min_s0, rr_real za[3], rr_real zc[3],
                               rr_real *se_factor)
 {
     const rr_real tol = p->tolerance * RR_C(RR_MS_KSCALE);
@@ -422,9 +485,9 @@ static uint32_t iterate_trend(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_
     for (it = 1u; it <= p->max_iterations; ++it) {
         rr_real det, step2 = RR_C(0);
         trend_sums_run(a->zr, a->zaz, a->zel, a->tau, a->lw2, c->n, za, zc, &s);
-        if (!(s.s0 > RR_MS_TINY)) {
+        if (!(s.s0 > RR_MS_TINY) || (it == 1u && s.s0 < min_s0)) {
             rr_real m[3];
-            weighted_mean(a, c->n, m);
+            restart_point(a, c->n, m);
             for (d = 0; d < 3u; ++d) {
                 za[d] = m[d] * g[d];
                 zc[d] = RR_C(0);
@@ -465,7 +528,7 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
                      const rr_sph *sample, rr_time_us t)
 {
     const rr_real ks = RR_C(RR_MS_KSCALE);
-    rr_real g[3], zx[3], zc[3], se;
+    rr_real g[3], zx[3], zc[3], se, min_s0;
     uint32_t i, slot;
     rr_time_us t_prev;
     int first;
@@ -537,13 +600,23 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
         zc[1] = c->slope.az * g[1];
         zc[2] = c->slope.el * g[2];
     }
+    /* Least kernel mass near the warm start for it to be kept: a fraction of
+     * the mass that Gaussian samples of the configured noise would put there,
+     * prod_d (1 + sigma_d^2 / h_d^2)^(-1/2) of the window's weight. */
+    {
+        const rr_real q0 = p->noise.r / c->h.r, q1 = p->noise.az / c->h.az,
+                      q2 = p->noise.el / c->h.el;
+        const rr_real expected = RR_C(1) / RR_SQRT((RR_C(1) + q0 * q0) * (RR_C(1) + q1 * q1) *
+                                                   (RR_C(1) + q2 * q2));
+        min_s0 = RR_C(RR_MS_MIN_SUPPORT) * expected * weight_sum(a, c->n);
+    }
     if (p->trend) {
-        c->iterations = iterate_trend(c, a, p, g, zx, zc, &se);
+        c->iterations = iterate_trend(c, a, p, g, min_s0, zx, zc, &se);
         c->slope.r = zc[0] / g[0];
         c->slope.az = zc[1] / g[1];
         c->slope.el = zc[2] / g[2];
     } else {
-        c->iterations = iterate_level(c, a, p, g, zx, &se);
+        c->iterations = iterate_level(c, a, p, g, min_s0, zx, &se);
     }
     c->x.r = zx[0] / g[0];
     c->x.az = zx[1] / g[1];

@@ -55,6 +55,10 @@ typedef struct rr_ms_params {
  * in double, 2e-7 in float. */
 rr_real rr_ms_exp2_neg(rr_real y);
 
+/* The warm start is abandoned for the weighted mean when the kernel mass
+ * near it is below this fraction of what the configured noise predicts. */
+#define RR_MS_MIN_SUPPORT 0.25
+
 /* Kernel sums below this are treated as an underflow. */
 #if RR_REAL_IS_FLOAT
 #define RR_MS_TINY 1e-30F

@@ -57,6 +57,7 @@ rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
     cfg->bias_prior.az = RR_C(2.0) * RR_PI / RR_C(180.0);
     cfg->bias_prior.el = RR_C(2.0) * RR_PI / RR_C(180.0);
     cfg->min_count_for_gate = 20u;
+    cfg->reacquire_after = 10u;
     rr_sample_config_default(&cfg->sample);
     for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
         rr_sph sn;
@@ -83,7 +84,7 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
     if (cfg->radar_mask == 0u ||
         (cfg->radar_mask & ~(uint32_t)(((uint64_t)1u << RR_MAX_RADARS) - 1u)) != 0u ||
         !configured(cfg, cfg->main_radar) || cfg->max_gap_us <= 0 ||
-        cfg->track_timeout_us <= 0 || !(cfg->gate_chi2 > RR_C(0)) ||
+        cfg->track_timeout_us <= 0 || !(cfg->gate_chi2 > RR_C(0)) || cfg->reacquire_after < 1u ||
         !RR_FINITE(cfg->gate_chi2) || !positive_sph(&cfg->bias_prior)) {
         return RR_E_CONFIG;
     }
@@ -136,11 +137,15 @@ rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double 
         cfg->bias_prior.az = (rr_real)value;
     } else if (strcmp(key, "bias_prior_el") == 0) {
         cfg->bias_prior.el = (rr_real)value;
-    } else if (strcmp(key, "min_count_for_gate") == 0) {
+    } else if (strcmp(key, "min_count_for_gate") == 0 || strcmp(key, "reacquire_after") == 0) {
         if (!(value >= 0.0) || !(value < 4294967296.0) || value != (double)(uint32_t)value) {
             return RR_E_CONFIG;
         }
-        cfg->min_count_for_gate = (uint32_t)value;
+        if (key[0] == 'm') {
+            cfg->min_count_for_gate = (uint32_t)value;
+        } else {
+            cfg->reacquire_after = (uint32_t)value;
+        }
     } else if (strcmp(key, "sample_method") == 0) {
         if (value != 0.0 && value != 1.0) {
             return RR_E_CONFIG;
@@ -199,6 +204,9 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
     for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
         e->decided[i] = 0;
         e->any_decided[i] = 0u;
+        e->reacquiring[i] = 0u;
+        e->starved[i] = 0u;
+        e->reacquired[i] = 0u;
         e->stats.plots[i] = 0u;
         e->stats.samples[i] = 0u;
         e->stats.unpaired[i] = 0u;
@@ -221,6 +229,7 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
     }
     e->stats.estimator_rejects = 0u;
     e->stats.forced = 0u;
+    e->stats.reacquisitions = 0u;
     e->stats.track_evictions = 0u;
     e->n_pending = 0u;
     e->main_latest = 0;
@@ -325,6 +334,18 @@ static void expire_tracks(rr_pairing *e)
 
 /* ---- candidates and decisions ------------------------------------------ */
 
+/* Chi-square of sample d against estimate b, per axis normalised by
+ * sigma_j^2 + sigma_main^2 + u^2. */
+static rr_real innovation_chi2(const rr_pairing *e, uint8_t j, uint8_t m, const rr_sph *d,
+                               const rr_sph *b, const rr_sph *u)
+{
+    const rr_sph *nj = &e->cfg.noise[j], *nm = &e->cfg.noise[m];
+    const rr_real dr = d->r - b->r, da = rr_wrap_pi(d->az - b->az), de = d->el - b->el;
+    return dr * dr / (nj->r * nj->r + nm->r * nm->r + u->r * u->r) +
+           da * da / (nj->az * nj->az + nm->az * nm->az + u->az * u->az) +
+           de * de / (nj->el * nj->el + nm->el * nm->el + u->el * u->el);
+}
+
 /* Consider main track `tr` interpolated between history entries a and b
  * (chronological, t_a <= p.t <= t_b) as the partner of pending plot p. */
 static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint32_t a,
@@ -336,8 +357,9 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
     rr_vec3 q;
     rr_sph d, u;
     rr_estimate est;
-    rr_real f, chi2, v;
+    rr_real f, chi2, wide;
     rr_status st;
+    int trusted;
 
     f = (tb > ta) ? rr_us_to_s(p->plot.t - ta) / rr_us_to_s(tb - ta) : RR_C(0);
     q.x = tr->p[a].x + f * (tr->p[b].x - tr->p[a].x);
@@ -353,27 +375,24 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
         est.value.r = est.value.az = est.value.el = RR_C(0);
         est.count = 0u;
     }
-    u = (est.count >= e->cfg.min_count_for_gate) ? est.std_error : e->cfg.bias_prior;
-    v = e->cfg.noise[j].r * e->cfg.noise[j].r + e->cfg.noise[m].r * e->cfg.noise[m].r + u.r * u.r;
-    chi2 = (d.r - est.value.r) * (d.r - est.value.r) / v;
-    v = e->cfg.noise[j].az * e->cfg.noise[j].az + e->cfg.noise[m].az * e->cfg.noise[m].az +
-        u.az * u.az;
-    {
-        const rr_real daz = rr_wrap_pi(d.az - est.value.az);
-        chi2 += daz * daz / v;
-    }
-    v = e->cfg.noise[j].el * e->cfg.noise[j].el + e->cfg.noise[m].el * e->cfg.noise[m].el +
-        u.el * u.el;
-    chi2 += (d.el - est.value.el) * (d.el - est.value.el) / v;
-    if (!(chi2 <= e->cfg.gate_chi2)) {
-        p->last_reject = RR_E_NOPAIR;
-        return;
-    }
-    if (!p->has_candidate || chi2 < p->best_chi2) {
+    trusted = est.count >= e->cfg.min_count_for_gate;
+    u = trusted ? est.std_error : e->cfg.bias_prior;
+    chi2 = innovation_chi2(e, j, m, &d, &est.value, &u);
+    wide = trusted ? innovation_chi2(e, j, m, &d, &est.value, &e->cfg.bias_prior) : chi2;
+    if (chi2 <= e->cfg.gate_chi2 && (!p->has_candidate || chi2 < p->best_chi2)) {
         p->has_candidate = 1u;
         p->best_chi2 = chi2;
         p->best_sample = d;
         p->best_track = tr->number;
+    }
+    if (wide <= e->cfg.gate_chi2 && (!p->has_wide || wide < p->wide_chi2)) {
+        p->has_wide = 1u;
+        p->wide_chi2 = wide;
+        p->wide_sample = d;
+        p->wide_track = tr->number;
+    }
+    if (!(chi2 <= e->cfg.gate_chi2)) {
+        p->last_reject = RR_E_NOPAIR;
     }
 }
 
@@ -418,14 +437,44 @@ static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *s
 {
     const uint8_t j = p->plot.radar;
     rr_pair_event ev;
+    int take_wide = 0;
     ev.plot = p->plot;
     ev.forced = (uint8_t)(forced ? 1u : 0u);
-    if (p->has_candidate) {
+    ev.wide = 0u;
+    if (e->reacquiring[j]) {
+        /* Re-acquisition: gate wide; leave it once min_count_for_gate samples
+         * in a row are also consistent with the estimate again. */
+        take_wide = p->has_wide && !p->has_candidate;
+        if (p->has_candidate) {
+            if (++e->reacquired[j] >= e->cfg.min_count_for_gate) {
+                e->reacquiring[j] = 0u;
+                e->starved[j] = 0u;
+            }
+        } else if (p->has_wide) {
+            e->reacquired[j] = 0u;
+        }
+    } else if (p->has_candidate) {
+        e->starved[j] = 0u;
+    } else if (p->has_wide) {
+        /* Refused by the gate, accepted by the wide one: a sign that the
+         * estimate has left the data. */
+        if (e->starved[j] < UINT32_MAX) {
+            e->starved[j]++;
+        }
+        if (e->starved[j] >= e->cfg.reacquire_after) {
+            e->stats.reacquisitions++;
+            e->reacquiring[j] = 1u;
+            e->reacquired[j] = 0u;
+            take_wide = 1;
+        }
+    }
+    if (p->has_candidate || take_wide) {
         ev.kind = (uint8_t)RR_PAIR_SAMPLE;
-        ev.sample = p->best_sample;
-        ev.chi2 = p->best_chi2;
-        ev.main_track = p->best_track;
-        ev.status = rr_estimator_push(&e->est[j], &p->best_sample, p->plot.t);
+        ev.sample = take_wide ? p->wide_sample : p->best_sample;
+        ev.chi2 = take_wide ? p->wide_chi2 : p->best_chi2;
+        ev.main_track = take_wide ? p->wide_track : p->best_track;
+        ev.wide = (uint8_t)(take_wide ? 1u : 0u);
+        ev.status = rr_estimator_push(&e->est[j], &ev.sample, p->plot.t);
         if (ev.status == RR_OK) {
             e->stats.samples[j]++;
         } else {
@@ -578,8 +627,11 @@ static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink
     e->n_pending++;
     p->plot = *plot;
     p->has_candidate = 0u;
+    p->has_wide = 0u;
     p->best_chi2 = RR_C(0);
+    p->wide_chi2 = RR_C(0);
     p->best_track = 0u;
+    p->wide_track = 0u;
     p->last_reject = RR_E_NOPAIR;
     if (plot->t > e->now) {
         e->now = plot->t;

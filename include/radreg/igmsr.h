@@ -15,10 +15,15 @@
  * early when the step, measured in bandwidths, sqrt(sum_d (dx_d / h_d)^2),
  * is below the tolerance (the paper's epsilon).
  *
- * If the kernel sum underflows (the estimate is many bandwidths from every
- * sample, for instance after a large step in the bias), the iteration
- * restarts from the time-weighted mean of the window, which the next
- * iterations refine. That restart counts as an iteration.
+ * Initial value (the paper leaves it open): the previous estimate, unless
+ * it has lost the data. If the kernel mass at the warm start is below 25 %
+ * of what samples with the configured noise would put there (a fraction
+ * prod_d (1 + sigma_d^2 / h_d^2)^(-1/2) of the window's weight), or the
+ * kernel sum underflows, the iteration restarts from the coordinate-wise
+ * median of the window, which the next iterations refine. That happens when the
+ * estimate sits on an isolated outlier (for instance a gross first sample)
+ * or after a step in the bias larger than the kernel; the restart counts as
+ * an iteration. The first estimate starts on the first sample.
  *
  * Bandwidth: fixed (default h_d = RR_IGMSR_DEFAULT_BANDWIDTH_SCALE times the
  * configured sample noise sigma_d), or data-driven: the weighted Silverman
@@ -28,7 +33,8 @@
  *
  * Cost of a push: O(W*K) kernel evaluations in the worst case (all K
  * iterations run), plus O(W) for the weights, computed once per push, and
- * O(W) for std_error and quality. No recursion, no heap; the state holds
+ * O(W) for std_error and quality; a restart adds 3 * 24 passes of O(W)
+ * comparisons (the median by bisection). No recursion, no heap; the state holds
  * everything (see sizeof(rr_igmsr), stated in README.md).
  */
 #ifndef RADREG_IGMSR_H

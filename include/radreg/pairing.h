@@ -29,6 +29,15 @@
  *  3. The sample goes to radar j's estimator at time t. Samples of one radar
  *     are produced in time order (the estimators require it).
  *
+ *  4. Re-acquisition. A gate centred on a wrong estimate (after a large step
+ *     of the bias, say) would refuse every later pair and starve the
+ *     estimator for ever. So the engine also remembers, for each plot, the
+ *     best candidate within the wide bias_prior gate; after reacquire_after
+ *     consecutive plots of radar j paired only that way, it takes such
+ *     candidates as samples (gating with bias_prior) until
+ *     min_count_for_gate samples in a row are consistent with the estimate
+ *     again.
+ *
  * Every plot pushed ends up in exactly one event (a sample or "unpaired"),
  * immediately or on a later push; nothing is dropped silently. When the
  * pending list is full the oldest pending plot is decided early.
@@ -64,6 +73,9 @@ typedef struct rr_pairing_config {
                                           Default (800 m, 2 deg, 2 deg) */
     uint32_t min_count_for_gate;     /**< samples before the estimate's own std error is used
                                           for gating. Default 20 */
+    uint32_t reacquire_after;        /**< consecutive plots of a radar refused by the gate but
+                                          within the bias_prior gate before the engine goes
+                                          back to the bias_prior gate (re-acquisition). Default 10 */
     rr_sample_config sample;         /**< sample method and rejection bounds */
     rr_estimator_config estimator[RR_MAX_RADARS]; /**< estimator of each non-main radar */
 } rr_pairing_config;
@@ -86,8 +98,8 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg);
  * Set one engine parameter by name, in SI units, as a configuration file or
  * a binding would: max_gap_s, track_timeout_s (seconds), gate_chi2,
  * bias_prior_r, bias_prior_az, bias_prior_el, min_count_for_gate,
- * sample_method (0 linearised, 1 exact), min_cos_el, max_abs_r, max_abs_az,
- * max_abs_el. RR_E_ARG for NULL; RR_E_CONFIG for an unknown key, NaN, or a
+ * reacquire_after, sample_method (0 linearised, 1 exact), min_cos_el,
+ * max_abs_r, max_abs_az, max_abs_el. RR_E_ARG for NULL; RR_E_CONFIG for an unknown key, NaN, or a
  * non-integer where an integer is needed. Ranges are checked by
  * rr_pairing_config_check / rr_pairing_init. O(number of keys).
  */
@@ -115,6 +127,7 @@ typedef struct rr_pair_event {
     uint16_t main_track;   /**< RR_PAIR_SAMPLE: the main radar's track number */
     uint8_t kind;          /**< rr_pair_event_kind */
     uint8_t forced;        /**< decided early because the pending list was full */
+    uint8_t wide;          /**< RR_PAIR_SAMPLE taken in the bias_prior gate (re-acquisition) */
     rr_status status;      /**< SAMPLE: the estimator's push status; UNPAIRED: RR_E_NOPAIR, or
                                 the last rejection of a candidate sample (e.g. RR_E_IMPLAUSIBLE) */
 } rr_pair_event;
@@ -126,6 +139,7 @@ typedef struct rr_pairing_stats {
     uint32_t rejected[RR_STATUS_COUNT];   /**< plots rejected by push, indexed by -status */
     uint32_t estimator_rejects;           /**< samples the estimator refused */
     uint32_t forced;                      /**< pending plots decided early (list full) */
+    uint32_t reacquisitions;              /**< times a radar went back to the wide gate */
     uint32_t track_evictions;             /**< tracks dropped to make room (tables full) */
 } rr_pairing_stats;
 
@@ -146,11 +160,15 @@ typedef struct rr_radar_track {
 
 typedef struct rr_pending {
     rr_plot plot;
-    rr_sph best_sample;
+    rr_sph best_sample;      /* best candidate within the gate */
+    rr_sph wide_sample;      /* best candidate within the bias_prior gate */
     rr_real best_chi2;
+    rr_real wide_chi2;
     rr_status last_reject;
     uint16_t best_track;
+    uint16_t wide_track;
     uint8_t has_candidate;
+    uint8_t has_wide;
 } rr_pending;
 
 typedef struct rr_pairing {
@@ -163,6 +181,9 @@ typedef struct rr_pairing {
     rr_time_us now;                      /* newest plot time of any radar */
     rr_time_us decided[RR_MAX_RADARS];   /* newest decided plot time per radar */
     uint8_t any_decided[RR_MAX_RADARS];
+    uint8_t reacquiring[RR_MAX_RADARS];  /* gating with bias_prior again */
+    uint32_t starved[RR_MAX_RADARS];     /* consecutive plots paired only in the wide gate */
+    uint32_t reacquired[RR_MAX_RADARS];  /* consecutive consistent samples while re-acquiring */
     uint8_t any_main;
     rr_estimator est[RR_MAX_RADARS];
     rr_pairing_stats stats;

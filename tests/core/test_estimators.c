@@ -160,8 +160,10 @@ END_TEST
 START_TEST(window_eviction)
 {
     /* W = 16, no forgetting: 16 samples at A, then 16 at B = A + 50 sigma.
-     * While A is in the window the warm-started mode stays at A; once the
-     * last A is evicted, the estimate is B. */
+     * While B is a minority the mean-shift estimate stays on A's mode (B is
+     * 25 bandwidths away); once the last A has left the window the estimate
+     * is B, and the window never holds more than 16 samples. The window
+     * mean (LS) moves by exactly 1/16 of B - A per evicted A. */
     rr_estimator_config cfg;
     const rr_sph n = noise();
     const rr_sph A = sph(100, 0.01, 0.02), B = sph(100 + 50 * NOISE_R, 0.01, 0.02);
@@ -180,21 +182,46 @@ START_TEST(window_eviction)
         for (i = 0; i < 16; ++i) {
             ck_assert_int_eq(rr_estimator_push(&est, &A, i), RR_OK);
         }
-        for (i = 16; i < 31; ++i) {
+        for (i = 16; i < 32; ++i) {
             ck_assert_int_eq(rr_estimator_push(&est, &B, i), RR_OK);
             ck_assert_int_eq(rr_estimator_get(&est, &e), RR_OK);
             ck_assert_uint_eq(e.window, 16);
-            if (kinds[k] == RR_EST_IGMSR) {
-                ck_close(e.value.r, A.r, 1e-3); /* B is 50 bandwidths away */
-            } else {
-                ck_close(e.value.r, (double)A.r + ((double)B.r - A.r) * (i - 15) / 16.0, TOL(1e-8, 1e-2));
+            if (kinds[k] == RR_EST_LS) {
+                ck_close(e.value.r, (double)A.r + ((double)B.r - A.r) * (i - 15) / 16.0,
+                         TOL(1e-8, 1e-2));
+            } else if (i - 15 <= 8) {
+                ck_close(e.value.r, A.r, 1e-3); /* B a minority: the mode holds */
             }
         }
-        ck_assert_int_eq(rr_estimator_push(&est, &B, 31), RR_OK);
-        ck_assert_int_eq(rr_estimator_get(&est, &e), RR_OK);
-        ck_close(e.value.r, B.r, TOL(1e-6, 0.05));
-        ck_assert_uint_eq(e.window, 16);
+        ck_close(e.value.r, B.r, TOL(1e-6, 0.05)); /* every A evicted */
         ck_assert_uint_eq(e.count, 32);
+    }
+}
+END_TEST
+
+START_TEST(gross_first_sample_does_not_lock_in)
+{
+    /* The first sample is a gross outlier (10 sigma on every axis); the
+     * warm-started mode must not stay on it once good samples arrive. */
+    const rr_sph truth = sph(380, 1.2 * DEG, 0.9 * DEG);
+    const rr_sph bad = sph(380 + 9 * NOISE_R, 1.2 * DEG + 9 * NOISE_A, 0.9 * DEG - 9 * NOISE_A);
+    test_rng g = {29};
+    rr_estimate e;
+    int i, kind;
+    const int kinds[3] = {RR_EST_IGMSR, RR_EST_MSR, RR_EST_IGMSRT};
+    for (kind = 0; kind < 3; ++kind) {
+        init_kind(&est, (rr_estimator_kind)kinds[kind]);
+        ck_assert_int_eq(rr_estimator_push(&est, &bad, 0), RR_OK);
+        for (i = 1; i < 40; ++i) {
+            const rr_sph s = noisy(&g, &truth, 0);
+            ck_assert_int_eq(rr_estimator_push(&est, &s, (rr_time_us)i * 1000000), RR_OK);
+        }
+        ck_assert_int_eq(rr_estimator_get(&est, &e), RR_OK);
+        ck_assert_msg(fabs(e.value.r - truth.r) < 0.5 * NOISE_R, "%s: %.1f m, truth %.1f m",
+                      rr_estimator_name((rr_estimator_kind)kinds[kind]), (double)e.value.r,
+                      (double)truth.r);
+        ck_assert(fabs(e.value.az - truth.az) < 0.5 * NOISE_A);
+        ck_assert(e.quality > 0.8);
     }
 }
 END_TEST
@@ -407,6 +434,7 @@ int main(void)
     tcase_add_test(tc, igmsr_follows_ramp_msr_lags);
     tcase_add_test(tc, outliers_move_igmsr_less_than_ls);
     tcase_add_test(tc, window_eviction);
+    tcase_add_test(tc, gross_first_sample_does_not_lock_in);
     tcase_add_test(tc, iteration_bound);
     tcase_add_loop_test(tc, rejections_leave_state_unchanged, 0, RR_EST_KIND_COUNT);
     tcase_add_test(tc, check_detects_corruption);

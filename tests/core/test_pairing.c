@@ -30,6 +30,8 @@ static rr_pair_event events[RR_PAIRING_MAX_EVENTS];
 
 typedef struct scene {
     rr_sph bias_reg;   /* radar REG's bias; MAIN is unbiased */
+    double step_time;  /* from then on REG's bias is bias_reg + step (0: no step) */
+    rr_sph step;
     double noise_r, noise_a;
     double duration;
     double gap_from, gap_to;  /* MAIN does not see target 1 in [from, to) */
@@ -83,9 +85,10 @@ static void make_scene(const scene *sc)
                     continue;
                 }
                 if (radar_of[r] == REG) {
-                    m.r += sc->bias_reg.r;
-                    m.az += sc->bias_reg.az;
-                    m.el += sc->bias_reg.el;
+                    const int stepped = sc->step_time > 0 && t >= sc->step_time;
+                    m.r += sc->bias_reg.r + (stepped ? sc->step.r : 0);
+                    m.az += sc->bias_reg.az + (stepped ? sc->step.az : 0);
+                    m.el += sc->bias_reg.el + (stepped ? sc->step.el : 0);
                 }
                 m.r += (rr_real)(sc->noise_r * rng_normal(&g));
                 m.az = rr_wrap_2pi(m.az + (rr_real)(sc->noise_a * rng_normal(&g)));
@@ -187,7 +190,7 @@ START_TEST(async_noise_free_exact)
 {
     /* Targets move in straight lines, so interpolating the main radar's
      * track is exact: every sample is the injected bias. */
-    const scene sc = {{350, 1.2 * DEG, -0.9 * DEG}, 0, 0, 600, 0, 0, 0, 1};
+    const scene sc = {{350, 1.2 * DEG, -0.9 * DEG}, 0, {0, 0, 0}, 0, 0, 600, 0, 0, 0, 1};
     tally ty;
     rr_estimate e;
     rr_plot corrected;
@@ -227,7 +230,7 @@ END_TEST
 
 START_TEST(noisy_converges)
 {
-    const scene sc = {{-280, -1.0 * DEG, 0.8 * DEG}, 100, 0.3 * DEG, 1800, 0, 0, 0, 2};
+    const scene sc = {{-280, -1.0 * DEG, 0.8 * DEG}, 0, {0, 0, 0}, 100, 0.3 * DEG, 1800, 0, 0, 0, 2};
     tally ty;
     rr_estimate e;
     make_scene(&sc);
@@ -248,7 +251,7 @@ START_TEST(track_disappears_and_returns)
     /* MAIN loses target 1 for 200 s and picks it up under a new number. REG's
      * plots of target 1 in the gap stay unpaired (target 0 is far outside
      * the gate); afterwards they pair with the new number. */
-    const scene sc = {{300, 1.0 * DEG, 1.0 * DEG}, 0, 0, 900, 300, 500, 205, 3};
+    const scene sc = {{300, 1.0 * DEG, 1.0 * DEG}, 0, {0, 0, 0}, 0, 0, 900, 300, 500, 205, 3};
     tally ty;
     make_scene(&sc);
     init_engine(0, 0);
@@ -263,7 +266,7 @@ END_TEST
 
 START_TEST(backwards_and_duplicates_rejected)
 {
-    const scene sc = {{300, 1.0 * DEG, 1.0 * DEG}, 0, 0, 120, 0, 0, 0, 4};
+    const scene sc = {{300, 1.0 * DEG, 1.0 * DEG}, 0, {0, 0, 0}, 0, 0, 120, 0, 0, 0, 4};
     tally ty;
     rr_plot p;
     rr_pairing_stats saved;
@@ -300,6 +303,29 @@ START_TEST(backwards_and_duplicates_rejected)
     p.track = 99;
     p.t += 1;
     ck_assert_int_eq(rr_pairing_push(&eng, &p, NULL, 0, NULL), RR_OK);
+}
+END_TEST
+
+START_TEST(reacquires_after_a_large_step)
+{
+    /* After convergence REG's azimuth bias jumps by 2.5 degrees: six times
+     * the sample noise, far outside the gate around the converged estimate.
+     * The engine must go back to the wide gate, re-acquire, and converge on
+     * the new bias; the partners stay right throughout. */
+    const scene sc = {{300, 1.2 * DEG, -0.9 * DEG}, 400, {0, 2.5 * DEG, 0}, 0, 0, 1200, 0, 0, 0, 6};
+    tally ty;
+    rr_estimate e;
+    make_scene(&sc);
+    init_engine(0, 0);
+    run(&sc, &ty, 0);
+    ck_assert_int_eq(ty.events, ty.reg_plots);
+    ck_assert_int_eq(ty.wrong_partner, 0);
+    ck_assert_uint_eq(eng.stats.reacquisitions, 1);
+    ck_assert_int_eq(rr_pairing_estimate(&eng, REG, &e), RR_OK);
+    ck_close(e.value.az, 3.7 * DEG, TOL(1e-6, 1e-4));
+    ck_close(e.value.r, 300, TOL(1e-3, 1.0));
+    /* only the plots before re-acquisition were refused */
+    ck_assert_msg(ty.unpaired < 30, "%d unpaired", ty.unpaired);
 }
 END_TEST
 
@@ -413,7 +439,7 @@ START_TEST(restore_and_shift_time)
     /* A converged estimator state, saved and restored into a fresh engine,
      * gives the same estimate; shifting the clock keeps it. */
     static rr_estimator saved;
-    const scene sc = {{300, 1.0 * DEG, 1.0 * DEG}, 0, 0, 300, 0, 0, 0, 5};
+    const scene sc = {{300, 1.0 * DEG, 1.0 * DEG}, 0, {0, 0, 0}, 0, 0, 300, 0, 0, 0, 5};
     tally ty;
     rr_estimate a, b;
     make_scene(&sc);
@@ -444,6 +470,7 @@ int main(void)
     tcase_add_test(tc, noisy_converges);
     tcase_add_test(tc, track_disappears_and_returns);
     tcase_add_test(tc, backwards_and_duplicates_rejected);
+    tcase_add_test(tc, reacquires_after_a_large_step);
     tcase_add_test(tc, rejections);
     tcase_add_test(tc, pending_full_forces_oldest);
     tcase_add_test(tc, restore_and_shift_time);

@@ -89,7 +89,8 @@ class _Lib:
         class PairEvent(ctypes.Structure):
             _fields_ = [("plot", Plot), ("sample", Sph), ("chi2", real),
                         ("main_track", ctypes.c_uint16), ("kind", ctypes.c_uint8),
-                        ("forced", ctypes.c_uint8), ("status", ctypes.c_int)]
+                        ("forced", ctypes.c_uint8), ("wide", ctypes.c_uint8),
+                        ("status", ctypes.c_int)]
 
         class SampleConfig(ctypes.Structure):
             _fields_ = [("method", ctypes.c_int), ("min_cos_el", real), ("max_abs", Sph)]
@@ -239,6 +240,7 @@ class PairEventValue:
     chi2: float
     main_track: int
     forced: bool
+    wide: bool  # taken in the wide (bias_prior) gate: re-acquisition
     status: int
 
 
@@ -299,7 +301,8 @@ class PairingEngine:
             out.append(PairEventValue(int(e.kind), int(p.radar), int(p.track), int(p.t),
                                       (p.m.r, p.m.az, p.m.el),
                                       (e.sample.r, e.sample.az, e.sample.el), float(e.chi2),
-                                      int(e.main_track), bool(e.forced), int(e.status)))
+                                      int(e.main_track), bool(e.forced), bool(e.wide),
+                                      int(e.status)))
         return out
 
     def push(self, radar: int, track: int, t_us: int, m: Sequence[float],
