@@ -67,14 +67,12 @@ def test_table_on_every_scenario(name: str) -> None:
         assert f"| {label} |" in text
 
 
-@pytest.mark.xfail(strict=True, reason="core: IGMSR stays on its first sample when that is an "
-                   "outlier (a local mode), and after min_count_for_gate samples the pairing "
-                   "gate, centred on that estimate, refuses every later pair (reported)")
 def test_outlier_as_first_sample_does_not_lock_the_estimator_out() -> None:
     """outliers.toml seed 1: the first sample is a gross outlier (1675 m,
-    3.96 deg, -2.28 deg against a true 380 m, 1.2 deg, 0.92 deg). A robust
-    pipeline must still pair most plots of the run; 1400+ pairs are made on
-    every other seed."""
+    3.96 deg, -2.28 deg against a true 380 m, 1.2 deg, 0.92 deg). Before core
+    commit ec1695d, IGMSR stayed on that sample (a local mode) and, after
+    min_count_for_gate samples, the pairing gate centred on it refused every
+    later pair: 26 pairs in 1800 s. A robust pipeline pairs most plots."""
     spec = ev.EvalSpec(SCENARIOS / "outliers.toml", kinds=("igmsr",), duration_s=600.0)
     res = ev.evaluate_seed(spec, seed=1)
     assert res.counts["samples"]["1"] > 300

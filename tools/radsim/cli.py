@@ -570,7 +570,7 @@ def cmd_evaluate(a: argparse.Namespace) -> int:
         _write(a.markdown, text + "\n")
     if a.figures:
         r = next(x for x in results if x.series is not None)
-        assert r.truth_t_s is not None and r.truth_rel is not None
+        assert r.series is not None and r.truth_t_s is not None and r.truth_rel is not None
         start = int(load_scenario(a.scenario).mission_start_us)
         figures(r.series, r.truth_t_s, r.truth_rel, start, a.figures, name,
                 f"{name}, seed {r.seed}")

@@ -554,10 +554,12 @@ def _stats(a: np.ndarray) -> dict[str, list[float]]:
     a = np.asarray(a, dtype=float)
     if a.ndim == 1:
         a = a[:, None]
-    mean, std, n = [], [], []
+    mean: list[float] = []
+    std: list[float] = []
+    n: list[float] = []
     for c in range(a.shape[1]):
         v = a[:, c][np.isfinite(a[:, c])]
-        n.append(int(v.size))
+        n.append(float(v.size))
         mean.append(float(v.mean()) if v.size else math.nan)
         std.append(float(v.std(ddof=1)) if v.size > 1 else (0.0 if v.size else math.nan))
     return {"mean": mean, "std": std, "n": n}
@@ -614,6 +616,13 @@ class LogDecode:
     clock: str
 
 
+def _decode(db: Any, can_id: int, data: bytes) -> dict[str, float]:
+    """Physical values of one frame (cantools, no choice names)."""
+    d = db.get_message_by_frame_id(can_id).decode(data, decode_choices=False)
+    assert isinstance(d, dict)
+    return {str(k): float(v) for k, v in d.items()}
+
+
 def decode_bias_log(path: str | Path, run: RunData, dbc: str | None = None,
                     clock: str = "auto", offset_us: int = 0) -> LogDecode:
     """Decode the Bias_R<n> frames of a candump log (cantools, the DBC) into
@@ -660,22 +669,21 @@ def decode_bias_log(path: str | Path, run: RunData, dbc: str | None = None,
             continue
         if f.can_id in corr_ids:
             try:
-                sig = db.get_message_by_frame_id(f.can_id).decode(f.data, decode_choices=False)
+                sig = _decode(db, f.can_id, f.data)
             except Exception:
                 bad += 1
                 continue
-            ts = int(sig["Timestamp"])  # type: ignore[index]
+            ts = int(sig["Timestamp"])
             latest_plot = ts if latest_plot is None else max(latest_plot, ts)
             continue
         if f.can_id not in bias_ids:
             continue
         n_bias += 1
         try:
-            sig = db.get_message_by_frame_id(f.can_id).decode(f.data, decode_choices=False)
+            sig = _decode(db, f.can_id, f.data)
         except Exception:
             bad += 1
             continue
-        assert isinstance(sig, dict)
         page, counter, status = int(sig["Page"]), int(sig["Counter"]), int(sig["Status"])
         if page == 0:
             if f.can_id in pending:

@@ -59,7 +59,8 @@ def accuracy(est: FloatArray, truth: FloatArray, threshold: Sequence[float],
 
 
 def _sel(est: FloatArray, mask: np.ndarray | None, a: int) -> np.ndarray:
-    return _mask(est.shape[0], mask) & np.isfinite(est[:, a])
+    out: np.ndarray = _mask(est.shape[0], mask) & np.isfinite(est[:, a])
+    return out
 
 
 def rmse(est: FloatArray, truth: FloatArray, mask: np.ndarray | None = None) -> FloatArray:
@@ -129,7 +130,8 @@ def convergence_band(truth: FloatArray, var_window: FloatArray, k_sigma: float =
     k_sigma times the window bound's standard deviation and `fraction` of the
     true bias's magnitude. (n, 3)."""
     sd = np.sqrt(np.asarray(var_window, dtype=float))
-    return np.maximum(k_sigma * sd, fraction * np.abs(np.asarray(truth, dtype=float)))
+    out: FloatArray = np.maximum(k_sigma * sd, fraction * np.abs(np.asarray(truth, dtype=float)))
+    return out
 
 
 def convergence_time(t_s: np.ndarray, inside: np.ndarray, start_s: float,
