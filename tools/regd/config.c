@@ -36,7 +36,15 @@
 #define INIH_SECTION_MAX 49
 #define INIH_NAME_MAX 49
 
-#define DEG (3.14159265358979323846 / 180.0)
+#define PI 3.14159265358979323846
+#define DEG (PI / 180.0)
+
+/* Degrees to radians in the order the core writes its own defaults,
+ * (v * pi) / 180, so that "2 deg" here is bit-identical to its "2 deg". */
+static double deg_to_rad(double v)
+{
+    return v * PI / 180.0;
+}
 
 typedef struct entry {
     char section[SECTION_SIZE];
@@ -548,7 +556,7 @@ static int est_value(loader *ld, const entry *e, value_type type, int is_deg, do
         return -1;
     }
     if (is_deg) {
-        *v *= DEG;
+        *v = deg_to_rad(*v);
     }
     return 0;
 }
@@ -822,7 +830,7 @@ static unsigned load_radars(loader *ld, regd_config *cfg, rr_vec3 *sites, rr_sph
                 have[az ? 2 : 3] = 2u;
                 if (parse_range(ld, e, 0.0, hi, 1, is_deg ? "deg" : "rad", &v) == 0) {
                     if (is_deg) {
-                        v *= DEG;
+                        v = deg_to_rad(v);
                     }
                     if (az) {
                         noises[r].az = (rr_real)v;

@@ -1,0 +1,38 @@
+# tests/regd: the registration daemon.
+#   regd_config  Check: the config loader (good files; bad files, exact messages)
+#   regd_state   Check: the state file (round trip; truncated, corrupted, wrong
+#                version / ABI / build, changed configuration -> cold start)
+#   regd_replay  pytest (test_regd.py): radsim scenarios replayed through regd:
+#                convergence to truth.csv, corrected plots, bias and heartbeat
+#                frames decoded with cantools, counters on corrupted logs,
+#                SIGTERM + warm start, SIGHUP reloads, options and exit codes
+if(NOT TARGET regd_lib)
+    return() # RADREG_BUILD_DAEMON is off
+endif()
+
+radreg_check_test(regd_config SOURCES test_config.c LIBS regd_lib)
+target_compile_definitions(regd_config PRIVATE REGD_SOURCE_DIR="${PROJECT_SOURCE_DIR}/tools/regd")
+radreg_check_test(regd_state SOURCES test_state.c LIBS regd_lib)
+
+# The same Python convention as tests/can: RADREG_PYTHON (default .venv/bin/python,
+# made by tools/bootstrap.sh) with radsim, cantools and pytest installed.
+if(NOT DEFINED RADREG_PYTHON)
+    if(EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+        set(_regd_python_default ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+    else()
+        set(_regd_python_default "")
+    endif()
+    set(RADREG_PYTHON "${_regd_python_default}" CACHE FILEPATH
+        "Python with radsim, cantools and pytest (default: .venv/bin/python)")
+endif()
+
+if(RADREG_PYTHON)
+    add_test(NAME regd_replay
+        COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_regd.py)
+    set_tests_properties(regd_replay PROPERTIES
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        TIMEOUT 300)
+else()
+    add_test(NAME regd_replay COMMAND sh -c
+        "echo 'regd_replay: no Python: RADREG_PYTHON is empty (run tools/bootstrap.sh and reconfigure, or pass -DRADREG_PYTHON=/path/to/python with radsim, cantools and pytest)' >&2; exit 1")
+endif()
