@@ -6,13 +6,18 @@ the C lines as bench_core printed them, then one "numpy_reference" line and
 one "c_vs_numpy" line (ratio = NumPy median / C median, same run) per
 (window, iterations, case, real).
 
-    .venv/bin/python bench/bench_core.py BUILD_DIR [BUILD_DIR ...] [--runs N]
+    .venv/bin/python bench/bench_core.py BUILD_DIR [BUILD_DIR ...] [--runs N] [--markdown FILE]
+
+With --markdown, also writes the tables of docs/benchmarks.md (tools/bench.sh
+does all of it).
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
+import platform
 import subprocess
 import sys
 import tempfile
@@ -47,11 +52,61 @@ def time_numpy(csv: Path, window: int) -> tuple[float, int]:
     return float(np.median(timings)), len(timings)
 
 
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def markdown(records: list[dict], command: str) -> str:
+    out = ["# Benchmarks of the core", "",
+           f"Produced by `{command}` on {datetime.date.today().isoformat()}, "
+           f"{cpu_model()}, kernel ISA clone used: "
+           f"{next((r['isa'] for r in records if 'isa' in r), '?')}. Medians of "
+           f"{next((r['runs'] for r in records if 'runs' in r), '?')} timed calls each; the "
+           "machine is shared, so compare rows of one run, not runs of different days.", "",
+           "## One IGMSR update (push), against the NumPy reference on identical work", "",
+           "Worst case: all K iterations run (the tolerance is never met). Typical: a warm-started "
+           "update of a steady stream with the default tolerance. The NumPy reference "
+           "(`tools/radsim/reference.py`) runs the same number of iterations from the same start "
+           "on the same window, weights included; ratio = NumPy median / C median, same run.", "",
+           "| real | W | K | case | C median ns | C p90 ns | NumPy median ns | ratio |",
+           "|---|---|---|---|---|---|---|---|"]
+    c = {(r["real"], r["window"], r["iterations"], r["case"]): r for r in records
+         if r["bench"] == "igmsr_push"}
+    for r in records:
+        if r["bench"] != "c_vs_numpy":
+            continue
+        cr = c[(r["real"], r["window"], r["iterations"], r["case"])]
+        out.append(f"| {r['real']} | {r['window']} | {r['iterations']} | {r['case']} | "
+                   f"{cr['median_ns']:.0f} | {cr['p90_ns']:.0f} | {r['numpy_median_ns']:.0f} | "
+                   f"{r['ratio']:.1f} |")
+    out += ["", "## Other estimators and the pairing engine", "",
+            "| bench | real | W | K | case | median ns | p90 ns |", "|---|---|---|---|---|---|---|"]
+    for r in records:
+        if r["bench"] in ("igmsrt_push", "msr_push", "ls_push", "kf_push", "pairing_push"):
+            out.append(f"| {r['bench']} | {r['real']} | {r['window']} | {r['iterations']} | "
+                       f"{r['case']} | {r['median_ns']:.0f} | {r['p90_ns']:.0f} |")
+    out += ["", "## State sizes of these builds (bytes)", "", "| real | W max | rr_igmsr | "
+            "rr_estimator | rr_pairing |", "|---|---|---|---|---|"]
+    for r in records:
+        if r["bench"] == "sizeof":
+            out.append(f"| {r['real']} | {r['igmsr_max_window']} | {r['rr_igmsr']} | "
+                       f"{r['rr_estimator']} | {r['rr_pairing']} |")
+    return "\n".join(out) + "\n"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("builds", nargs="+", type=Path)
     ap.add_argument("--runs", type=int, default=2001)
+    ap.add_argument("--markdown", type=Path, help="also write the Markdown tables here")
     args = ap.parse_args()
+    records: list[dict] = []
     for build in args.builds:
         exe = build / "bench" / "bench_core"
         with tempfile.TemporaryDirectory() as tmp:
@@ -60,6 +115,7 @@ def main() -> int:
             for line in out.splitlines():
                 print(line, flush=True)
                 rec = json.loads(line)
+                records.append(rec)
                 if rec["bench"] != "igmsr_push":
                     continue
                 w, k, case = rec["window"], rec["iterations"], rec["case"]
@@ -68,10 +124,16 @@ def main() -> int:
                 print(json.dumps({"bench": "numpy_reference", "window": w, "iterations": k,
                                   "real": "double", "case": case, "median_ns": round(med, 1),
                                   "runs": n, "numpy": np.__version__}), flush=True)
-                print(json.dumps({"bench": "c_vs_numpy", "window": w, "iterations": k,
-                                  "real": rec["real"], "case": case,
-                                  "median_ns": rec["median_ns"], "numpy_median_ns": round(med, 1),
-                                  "ratio": round(med / rec["median_ns"], 1)}), flush=True)
+                ratio = {"bench": "c_vs_numpy", "window": w, "iterations": k,
+                         "real": rec["real"], "case": case, "median_ns": rec["median_ns"],
+                         "numpy_median_ns": round(med, 1),
+                         "ratio": round(med / rec["median_ns"], 1)}
+                records.append(ratio)
+                print(json.dumps(ratio), flush=True)
+    if args.markdown:
+        cmd = "tools/bench.sh"
+        args.markdown.write_text(markdown(records, cmd))
+        print(f"wrote {args.markdown}", file=sys.stderr)
     return 0
 
 

@@ -62,6 +62,7 @@ static rr_ms_arrays arrays(rr_igmsr *s)
     a.zaz = s->zaz;
     a.zel = s->zel;
     a.lw2 = s->lw2;
+    a.w = s->w;
     a.tau = NULL;
     a.t = s->t;
     a.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;

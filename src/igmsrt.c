@@ -23,6 +23,7 @@ static rr_ms_arrays arrays(rr_igmsrt *s)
     a.zaz = s->zaz;
     a.zel = s->zel;
     a.lw2 = s->lw2;
+    a.w = s->w;
     a.tau = s->tau;
     a.t = s->t;
     a.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;

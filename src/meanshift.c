@@ -256,13 +256,13 @@ static void weighted_mean(const rr_ms_arrays *a, uint32_t n, rr_real x[3])
     const rr_real c0 = a->r[0], c1 = a->az[0], c2 = a->el[0]; /* centred: float accuracy */
     uint32_t i;
     for (i = 0; i < n; ++i) {
-        const rr_real w = (a->lw2 != NULL) ? exp2_neg(a->lw2[i]) : RR_C(1);
+        const rr_real w = (a->w != NULL) ? a->w[i] : RR_C(1);
         s0 += w;
         sa += w * (a->r[i] - c0);
         sb += w * (a->az[i] - c1);
         sc += w * (a->el[i] - c2);
     }
-    x[0] = c0 + sa / s0; /* s0 >= 2^lw2 of the newest sample = 1 */
+    x[0] = c0 + sa / s0; /* s0 >= the newest sample's weight, 1 */
     x[1] = c1 + sb / s0;
     x[2] = c2 + sc / s0;
 }
@@ -304,25 +304,36 @@ static void restart_point(const rr_ms_arrays *a, uint32_t n, rr_real m[3])
     m[2] = median_axis(a->el, n);
 }
 
-/* Sum of the time weights 2^lw2 (NULL: all 1). */
+/* The time weights of every sample, once per push (eq. 17): lw2_i = kappa
+ * log2(lambda) (t_k - t_i) for the kernel's exponent, w_i = 2^lw2_i for
+ * the rest; tau_i = t_i - t_k (seconds) for the trend model. Returns
+ * sum w_i. */
 RR_KERNEL
-static rr_real weight_sum(const rr_ms_arrays *a, uint32_t n)
+static rr_real weights_run(const rr_time_us *t, uint32_t n, rr_time_us now, rr_real decay2,
+                           rr_real *lw2, rr_real *w, rr_real *tau)
 {
     lane_acc acc;
     size_t i, j;
     const size_t nb = (size_t)(n - n % RR_LANES);
-    const rr_real *lw2 = a->lw2;
-    if (lw2 == NULL) {
-        return (rr_real)n;
+    if (tau != NULL) {
+        for (i = 0; i < (size_t)n; ++i) {
+            tau[i] = rr_us_to_s(t[i] - now);
+        }
     }
     lane_zero(&acc);
     for (i = 0; i < nb; i += RR_LANES) {
         for (j = 0; j < RR_LANES; ++j) {
-            acc.v[j] += exp2_neg(lw2[i + j]);
+            const rr_real l = decay2 * rr_us_to_s(now - t[i + j]);
+            const rr_real v = exp2_neg(l);
+            lw2[i + j] = l;
+            w[i + j] = v;
+            acc.v[j] += v;
         }
     }
     for (i = nb; i < (size_t)n; ++i) {
-        acc.v[0] += exp2_neg(lw2[i]);
+        lw2[i] = decay2 * rr_us_to_s(now - t[i]);
+        w[i] = exp2_neg(lw2[i]);
+        acc.v[0] += w[i];
     }
     return lane_sum(&acc);
 }
@@ -338,7 +349,7 @@ static void adaptive_bandwidth(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms
     uint32_t i, d;
     weighted_mean(a, c->n, m);
     for (i = 0; i < c->n; ++i) {
-        const rr_real w = (a->lw2 != NULL) ? exp2_neg(a->lw2[i]) : RR_C(1);
+        const rr_real w = (a->w != NULL) ? a->w[i] : RR_C(1);
         const rr_real d0 = a->r[i] - m[0], d1 = a->az[i] - m[1], d2 = a->el[i] - m[2];
         s0 += w;
         s00 += w * w;
@@ -385,7 +396,7 @@ static void scale_all(const rr_ms_arrays *a, uint32_t n, const rr_real g[3])
 
 RR_KERNEL
 static rr_real quality_run(const rr_real *r, const rr_real *az, const rr_real *el,
-                           const rr_real *tau, const rr_real *lw2, uint32_t n,
+                           const rr_real *tau, const rr_real *wt, uint32_t n,
                            const rr_real x[3], const rr_real c[3], const rr_real isig[3])
 {
     const rr_real x0 = x[0], x1 = x[1], x2 = x[2], c0 = c[0], c1 = c[1], c2 = c[2];
@@ -397,14 +408,14 @@ static rr_real quality_run(const rr_real *r, const rr_real *az, const rr_real *e
     rr_real total;
     lane_zero(&in);
     lane_zero(&all);
-    if (lw2 != NULL) {
+    if (wt != NULL) {
         for (i = 0; i < nb; i += RR_LANES) {
             for (j = 0; j < RR_LANES; ++j) {
-                QUALITY_TERM(i + j, j, exp2_neg(lw2[i + j]));
+                QUALITY_TERM(i + j, j, wt[i + j]);
             }
         }
         for (i = nb; i < (size_t)n; ++i) {
-            QUALITY_TERM(i, 0, exp2_neg(lw2[i]));
+            QUALITY_TERM(i, 0, wt[i]);
         }
     } else {
         for (i = 0; i < nb; i += RR_LANES) {
@@ -426,7 +437,7 @@ static rr_real quality(const rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_p
     const rr_real sl[3] = {c->slope.r, c->slope.az, c->slope.el};
     const rr_real isig[3] = {RR_C(1) / p->noise.r, RR_C(1) / p->noise.az,
                              RR_C(1) / p->noise.el};
-    return quality_run(a->r, a->az, a->el, a->tau, a->lw2, c->n, x, sl, isig);
+    return quality_run(a->r, a->az, a->el, a->tau, a->w, c->n, x, sl, isig);
 }
 
 /* Level model: at most K steps zx <- m(zx) in scaled coordinates. */
@@ -528,7 +539,7 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
                      const rr_sph *sample, rr_time_us t)
 {
     const rr_real ks = RR_C(RR_MS_KSCALE);
-    rr_real g[3], zx[3], zc[3], se, min_s0;
+    rr_real g[3], zx[3], zc[3], se, min_s0, wsum;
     uint32_t i, slot;
     rr_time_us t_prev;
     int first;
@@ -560,13 +571,11 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
     }
     c->t_latest = t;
 
-    /* Weights once per push (eq. 17), as base-2 logarithms. */
-    if (a->lw2 != NULL) {
-        for (i = 0; i < c->n; ++i) {
-            a->lw2[i] = p->decay2 * rr_us_to_s(t - a->t[i]);
-        }
-    }
-    if (a->tau != NULL) {
+    /* Weights once per push (eq. 17). */
+    wsum = (a->lw2 != NULL)
+               ? weights_run(a->t, c->n, t, p->decay2, a->lw2, a->w, a->tau)
+               : (rr_real)c->n;
+    if (a->lw2 == NULL && a->tau != NULL) {
         for (i = 0; i < c->n; ++i) {
             a->tau[i] = rr_us_to_s(a->t[i] - t);
         }
@@ -608,7 +617,7 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
                       q2 = p->noise.el / c->h.el;
         const rr_real expected = RR_C(1) / RR_SQRT((RR_C(1) + q0 * q0) * (RR_C(1) + q1 * q1) *
                                                    (RR_C(1) + q2 * q2));
-        min_s0 = RR_C(RR_MS_MIN_SUPPORT) * expected * weight_sum(a, c->n);
+        min_s0 = RR_C(RR_MS_MIN_SUPPORT) * expected * wsum;
     }
     if (p->trend) {
         c->iterations = iterate_trend(c, a, p, g, min_s0, zx, zc, &se);

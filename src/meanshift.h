@@ -25,6 +25,7 @@ typedef struct rr_ms_arrays {
     rr_real *r, *az, *el;    /* samples as given */
     rr_real *zr, *zaz, *zel; /* samples scaled by g */
     rr_real *lw2;            /* log2 of the time weights; NULL: all 1 */
+    rr_real *w;              /* the time weights 2^lw2 (NULL with lw2) */
     rr_real *tau;            /* sample time - newest time, seconds (trend only) */
     rr_time_us *t;
     uint32_t cap;

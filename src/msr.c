@@ -57,6 +57,7 @@ static rr_ms_arrays arrays(rr_msr *s)
     a.zaz = s->zaz;
     a.zel = s->zel;
     a.lw2 = NULL; /* equal weights */
+    a.w = NULL;
     a.tau = NULL;
     a.t = s->t;
     a.cap = (uint32_t)RR_MSR_MAX_WINDOW;

@@ -93,6 +93,7 @@ typedef struct rr_igmsr {
     rr_real zaz[RR_IGMSR_MAX_WINDOW];
     rr_real zel[RR_IGMSR_MAX_WINDOW];
     rr_real lw2[RR_IGMSR_MAX_WINDOW];    /* log2 of the time weights */
+    rr_real w[RR_IGMSR_MAX_WINDOW];      /* the time weights */
     rr_time_us t[RR_IGMSR_MAX_WINDOW];
 } rr_igmsr;
 

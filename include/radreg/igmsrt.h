@@ -42,6 +42,7 @@ typedef struct rr_igmsrt {
     rr_real zaz[RR_IGMSR_MAX_WINDOW];
     rr_real zel[RR_IGMSR_MAX_WINDOW];
     rr_real lw2[RR_IGMSR_MAX_WINDOW];
+    rr_real w[RR_IGMSR_MAX_WINDOW];
     rr_real tau[RR_IGMSR_MAX_WINDOW];   /* t_i - t_k, seconds */
     rr_time_us t[RR_IGMSR_MAX_WINDOW];
 } rr_igmsrt;
