@@ -15,7 +15,7 @@ endif()
 option(RADREG_REAL_FLOAT "rr_real is float (default: double)" OFF)
 set(RADREG_MAX_RADARS 8 CACHE STRING "Radars per pairing engine, main radar included")
 set(RADREG_MAX_TRACKS 32 CACHE STRING "Tracks held per radar by the pairing engine")
-set(RADREG_IGMSR_MAX_WINDOW 256 CACHE STRING "Largest IGMSR window W (samples)")
+set(RADREG_IGMSR_MAX_WINDOW 512 CACHE STRING "Largest IGMSR / IGMSR-T window W (samples)")
 set(RADREG_MSR_MAX_WINDOW 1024 CACHE STRING "MSR baseline window (samples): the largest the build allows")
 set(RADREG_MAX_PENDING 64 CACHE STRING "Plots of non-main radars waiting for time alignment")
 

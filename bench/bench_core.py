@@ -31,7 +31,7 @@ from radsim.reference import igmsr_iterate  # noqa: E402
 
 NOISE = np.array([141.42, 0.0074, 0.0074])
 H = 2.0 * NOISE  # the default bandwidth: RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * noise
-LAMBDA, KAPPA = 0.9, 0.05
+LAMBDA, KAPPA = 0.9, 0.1  # rr_igmsr_config_default, which bench_core uses
 
 
 def time_numpy(csv: Path, window: int) -> tuple[float, int]:

@@ -13,7 +13,7 @@ void rr_igmsr_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise)
     cfg->max_iterations = 10u;
     cfg->tolerance = RR_C(1e-3);
     cfg->lambda = RR_C(0.9);
-    cfg->kappa = RR_C(0.05);
+    cfg->kappa = RR_C(0.1);
     if (sample_noise != NULL) {
         cfg->noise = *sample_noise;
     } else {

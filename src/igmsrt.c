@@ -9,8 +9,8 @@ void rr_igmsrt_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise)
         return;
     }
     rr_igmsr_config_default(cfg, sample_noise);
-    cfg->window = (uint32_t)RR_IGMSR_MAX_WINDOW < 256u ? (uint32_t)RR_IGMSR_MAX_WINDOW : 256u;
-    cfg->kappa = RR_C(0.02);
+    cfg->window = (uint32_t)RR_IGMSR_MAX_WINDOW < 512u ? (uint32_t)RR_IGMSR_MAX_WINDOW : 512u;
+    cfg->kappa = RR_C(0.04);
 }
 
 static rr_ms_arrays arrays(rr_igmsrt *s)

@@ -187,7 +187,7 @@ void rr_rls_config_default(rr_rls_config *cfg, const rr_sph *sample_noise)
     if (cfg == NULL) {
         return;
     }
-    cfg->forgetting = RR_C(0.99);
+    cfg->forgetting = RR_C(0.98);
     cfg->noise = (sample_noise != NULL) ? *sample_noise : default_noise;
 }
 

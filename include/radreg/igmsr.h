@@ -48,9 +48,10 @@ extern "C" {
 
 /** Largest iteration bound K accepted at init. */
 #define RR_IGMSR_MAX_ITERATIONS 100u
-/** Default fixed bandwidth in units of the sample noise sigma (see README:
- *  tuned on training seeds; an M-estimator efficiency of about 94 % under
- *  Gaussian noise, with outliers beyond ~6 sigma given negligible weight). */
+/** Default fixed bandwidth in units of the sample noise sigma: as an
+ *  M-estimator of location, about 90 % efficient under Gaussian noise in 3
+ *  dimensions, and samples beyond ~6 sigma get negligible weight. 2 and 3
+ *  measured alike on the training seeds; 2 rejects outliers sooner. */
 #define RR_IGMSR_DEFAULT_BANDWIDTH_SCALE 2.0
 
 typedef struct rr_igmsr_config {
@@ -58,7 +59,7 @@ typedef struct rr_igmsr_config {
     uint32_t max_iterations; /**< K: iterations per push, 1 .. RR_IGMSR_MAX_ITERATIONS. Default 10 */
     rr_real tolerance;       /**< epsilon, in bandwidths, > 0. Default 1e-3 */
     rr_real lambda;          /**< weight base, in (0, 1]. Default 0.9 */
-    rr_real kappa;           /**< weight exponent per second, >= 0. Default 0.05 /s */
+    rr_real kappa;           /**< weight exponent per second, >= 0. Default 0.1 /s */
     rr_sph noise;            /**< sample noise sigma per axis (m, rad, rad), > 0:
                                   for the default bandwidth, std_error and quality */
     rr_sph bandwidth;        /**< h per axis, > 0 (ignored when adaptive) */
@@ -98,12 +99,17 @@ typedef struct rr_igmsr {
 } rr_igmsr;
 
 /**
- * Defaults: W 128, K 10, tolerance 1e-3, lambda 0.9, kappa 0.05 /s, fixed
+ * Defaults: W 128, K 10, tolerance 1e-3, lambda 0.9, kappa 0.1 /s, fixed
  * bandwidth RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * sample_noise, adaptive off,
  * adaptive_scale 1. `sample_noise` (m, rad, rad) is the 1-sigma noise of one
  * bias sample (about sqrt(sigma_j^2 + sigma_main^2) per axis). NULL
  * sample_noise gives 141 m, 0.42 degree, 0.42 degree (two radars of 100 m and
  * 0.3 degree). No-op for NULL cfg. O(1).
+ * W, lambda, kappa and the bandwidth were chosen on training seeds
+ * (1000..1007) of scenarios/paper.toml, which the reported results
+ * (docs/results.md, seeds 0..49) do not use:
+ *   radsim evaluate scenarios/paper.toml --seed-list 1000..1007 \
+ *       --estimators igmsr --param igmsr.window=W --param igmsr.kappa=K
  */
 void rr_igmsr_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise);
 

@@ -47,9 +47,11 @@ typedef struct rr_igmsrt {
     rr_time_us t[RR_IGMSR_MAX_WINDOW];
 } rr_igmsrt;
 
-/** IGMSR-T defaults: W = RR_IGMSR_MAX_WINDOW (at most 256), K 10,
- *  tolerance 1e-3, lambda 0.9, kappa 0.02 /s, bandwidth
- *  RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * sample_noise. O(1). */
+/** IGMSR-T defaults: W = 512 (or RR_IGMSR_MAX_WINDOW if smaller), K 10,
+ *  tolerance 1e-3, lambda 0.9, kappa 0.04 /s, bandwidth
+ *  RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * sample_noise. W and kappa were chosen
+ *  on training seeds 1000..1007 of scenarios/paper.toml (as for IGMSR, see
+ *  rr_igmsr_config_default): a trend needs a longer memory than a level. O(1). */
 void rr_igmsrt_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise);
 /** Errors: RR_E_ARG, RR_E_CONFIG (as rr_igmsr_config_check). O(1). */
 rr_status rr_igmsrt_init(rr_igmsrt *s, const rr_igmsr_config *cfg);

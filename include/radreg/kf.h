@@ -35,7 +35,8 @@ typedef struct rr_kf {
 } rr_kf;
 
 /** Defaults: q = (sigma_d / 50)^2 per second per axis, with sigma the sample
- *  noise (NULL: 141 m, 0.42 degree): tuned on training seeds (README). O(1). */
+ *  noise (NULL: 141 m, 0.42 degree), chosen among sigma/30, sigma/50 and
+ *  sigma/80 on training seeds 1000..1007 of scenarios/paper.toml. O(1). */
 void rr_kf_config_default(rr_kf_config *cfg, const rr_sph *sample_noise);
 rr_status rr_kf_config_check(const rr_kf_config *cfg);
 rr_status rr_kf_init(rr_kf *s, const rr_kf_config *cfg);

@@ -57,7 +57,8 @@ rr_status rr_ls_shift_time(rr_ls *s, rr_time_us delta_us);
 rr_status rr_ls_check(const rr_ls *s);
 
 typedef struct rr_rls_config {
-    rr_real forgetting; /**< mu in (0, 1]. Default 0.99 (memory about 200 samples) */
+    rr_real forgetting; /**< mu in (0, 1]. Default 0.98 (memory about 100 samples, chosen on
+                             training seeds 1000..1007 of scenarios/paper.toml) */
     rr_sph noise;       /**< sample noise sigma per axis, > 0 */
 } rr_rls_config;
 

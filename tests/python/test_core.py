@@ -66,10 +66,12 @@ def test_c_matches_numpy_reference_all_iterations(lib: core._Lib, kind: str) -> 
 def test_c_matches_numpy_reference_default_tolerance(lib: core._Lib) -> None:
     """With the default tolerance, iteration counts agree except where a step
     lands within rounding of the tolerance, and estimates to within it."""
-    window, k, tol = 128, 10, 1e-3
+    window, k, tol, lam, kappa = 128, 10, 1e-3, 0.9, 0.05
     h = 2.0 * NOISE
-    est = core.Estimator("igmsr", tuple(NOISE))
-    ref = reference.IgmsrReference(window, k, tol, 0.9, 0.05, h)
+    est = core.Estimator("igmsr", tuple(NOISE), **{"window": window, "iterations": k,
+                                                    "tolerance": tol, "lambda": lam,
+                                                    "kappa": kappa, "bandwidth_scale": 2.0})
+    ref = reference.IgmsrReference(window, k, tol, lam, kappa, h)
     t, x = noisy_samples(600, seed=2, drift=0.2)
     same_iters = 0
     for ti, xi in zip(t, x):
