@@ -158,14 +158,21 @@ def test_identical_samples_standalone_igmsr_equals_the_engine(inproc: tuple) -> 
 
 
 def test_warmup_convention(inproc: tuple) -> None:
-    run, scores, _series, _samples = inproc
-    s = scores[1]
-    assert s["igmsr"]["warmup_samples"] == 128  # the library default window
-    assert s["ls"]["warmup_samples"] == 128
-    assert s["igmsr-t"]["warmup_samples"] == 256
-    for k in ("msr", "rls", "kf"):
-        assert s[k]["warmup_samples"] == s["igmsr"]["warmup_samples"]
-    assert ev.warmup_samples("igmsr", {"igmsr": {"window": 40}}, ev.sample_noise(run, 1)) == 40
+    """Windowed estimators start scoring at their own window, the others at
+    IGMSR's (docs/metrics.md section 2); the windows are the configured ones."""
+    run = inproc[0]
+    noise = ev.sample_noise(run, 1)
+    params = {"igmsr": {"window": 100.0}, "igmsr-t": {"window": 200.0}, "ls": {"window": 50.0},
+              "msr": {"window": 300.0}}
+    got = {k: ev.warmup_samples(k, params, noise) for k in ev.KINDS}
+    assert got == {"igmsr": 100, "igmsr-t": 200, "ls": 50, "msr": 100, "rls": 100, "kf": 100}
+    assert ev.capacity("msr", params, noise) == 300
+    assert ev.capacity("rls", params, noise) is None and ev.capacity("kf", params, noise) is None
+    series = {"ls": inproc[2][1]["ls"]}
+    sc = ev.score_run(run, {1: series}, inproc[3], params)[1]["ls"]
+    assert sc["warmup_samples"] == 50
+    t50 = (series["ls"].t_us[49] - run.start_us) * 1e-6
+    assert sc["window_full_s"] == pytest.approx(t50)
 
 
 def _bias_frames(db: cantools.database.can.Database, series: dict, epoch_us: int,

@@ -353,7 +353,8 @@ def bounds_for_radar(run: RunData, rid: int, samples: Samples, window: int) -> c
 
 def score_series(run: RunData, rid: int, series: Series, bounds: crb.Bounds, warmup: int,
                  k_sigma: float = DEFAULT_K_SIGMA,
-                 fraction: float = DEFAULT_FRACTION) -> dict[str, Any]:
+                 fraction: float = DEFAULT_FRACTION,
+                 capacity_of: int | None = None) -> dict[str, Any]:
     """Every metric of one estimator's series for radar rid (docs/metrics.md).
     Per-axis values are lists [range, azimuth, elevation] in SI units."""
     truth = run.relbias[rid]
@@ -384,6 +385,7 @@ def score_series(run: RunData, rid: int, series: Series, bounds: crb.Bounds, war
         "samples": int(series.count[-1]) if series.count.size else 0,
         "updates": int(series.t_us.size),
         "warmup_samples": int(warmup),
+        "capacity": capacity_of,
         "window_full_s": None if t_full_us is None else (t_full_us - run.start_us) * 1e-6,
         "accuracy": lst(metrics.accuracy(est, truth, thr, m_full)),
         "accuracy_start": lst(metrics.accuracy(est, truth, thr, m_start)),
@@ -441,7 +443,7 @@ def score_run(run: RunData, series: Mapping[int, Mapping[str, Series]],
         assert ref is not None
         b = bounds_for_radar(run, rid, samples[rid], ref)
         out[rid] = {k: score_series(run, rid, s, b, warmup_samples(k, params, noise),
-                                    k_sigma, fraction)
+                                    k_sigma, fraction, capacity(k, params, noise))
                     for k, s in by_kind.items()}
     return out
 
@@ -542,6 +544,7 @@ def aggregate(results: Sequence[SeedResult]) -> dict[int, dict[str, dict[str, An
                                  for i in range(n_steps)]
             agg["changes_s"] = rows[0]["changes_s"]
             agg["warmup_samples"] = rows[0]["warmup_samples"]
+            agg["capacity"] = rows[0].get("capacity")
             agg["crb_window_size"] = rows[0]["crb_window_size"]
             agg["samples"] = _stats(np.array([[row["samples"]] for row in rows], dtype=float))
             agg["samples_min"] = int(min(row["samples"] for row in rows))

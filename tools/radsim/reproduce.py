@@ -99,16 +99,16 @@ def targets_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
         a = res["paper"][1]
         ig = _acc(a, "igmsr")
         out.append(f"| paper.toml: IGMSR at least the paper's 91.2 / 92.3 / 88.6 % | "
-                   f"{_fmt3(ig)} % | {_ok(all(x >= p for x, p in zip(ig, PAPER['igmsr'])))} |")
+                   f"{_fmt3(ig, 2)} % | {_ok(all(x >= p for x, p in zip(ig, PAPER['igmsr'])))} |")
         b = _best(a)
         out.append(f"| paper.toml: our best estimator at least 95 % on every axis | "
-                   f"{ev.LABELS[b]}: {_fmt3(_acc(a, b))} % | {_ok(min(_acc(a, b)) >= 95.0)} |")
+                   f"{ev.LABELS[b]}: {_fmt3(_acc(a, b), 2)} % | {_ok(min(_acc(a, b)) >= 95.0)} |")
     if "constant" in res:
         a = res["constant"][1]
         for k in ("igmsr", _best(a)):
             acc = _acc(a, k)
             out.append(f"| constant.toml: {ev.LABELS[k]} at least 97 % on every axis | "
-                       f"{_fmt3(acc)} % | {_ok(min(acc) >= 97.0)} |")
+                       f"{_fmt3(acc, 2)} % | {_ok(min(acc) >= 97.0)} |")
             if k == "igmsr":
                 r = a[k]["ratio_window"]["mean"]
                 rf = a[k]["ratio_full"]["mean"]
@@ -127,10 +127,12 @@ def targets_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
     return out
 
 
-def paper_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
+def paper_section(res: dict[str, dict[int, dict[str, Any]]], msr_window: int,
+                  pairs_per_s: float) -> list[str]:
     if "paper" not in res:
         return []
     a = res["paper"][1]
+    msr_min = msr_window / pairs_per_s / 60.0 if pairs_per_s > 0 else math.nan
     ig, ms = _acc(a, "igmsr"), _acc(a, "msr")
     lines = ["## Against the paper's Table 1", "",
              "| Algorithm | paper: range / azimuth / elevation % | here (paper.toml, mean over "
@@ -153,16 +155,16 @@ def paper_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
         "(docs/scenarios.md). An estimator's lag error is the drift rate times its memory, "
         "so the accuracy of every estimator, and MSR's most of all, scales with how fast "
         "the chosen law moves relative to its size.",
-        "- **MSR's memory.** The paper's MSR weighs every sample since the start equally; "
-        "ours does the same up to the build's buffer of RR_MSR_MAX_WINDOW = 1024 samples "
-        "(about 19 minutes of pairs here), after which it is a 1024-sample sliding window. "
-        "Over the 30-minute run that is close to 'all samples' in the first two thirds and "
-        "somewhat shorter memory in the last third, which helps MSR a little against the "
-        "paper's version.",
+        f"- **MSR's memory.** The paper's MSR weighs every sample since the start equally; "
+        f"ours does the same up to its buffer of {msr_window} samples (the library default, "
+        f"RR_MSR_MAX_WINDOW; about {msr_min:.0f} minutes of pairs here at "
+        f"{pairs_per_s:.2f} pairs/s), after which it is a sliding window of that size. When "
+        f"the run is longer than that, the shorter memory at the end helps MSR a little "
+        f"against the paper's version.",
         "- **The parameters.** W, K, lambda, kappa and the bandwidth are not in the paper; "
-        "the library defaults (W 128, K 10, lambda 0.9, kappa 0.05 /s, h = 2 sigma of the "
-        "sample) are used for every number here (see `radsim tune` below for what the "
-        "training seeds prefer).",
+        "the library defaults (include/radreg/igmsr.h and the other estimators' headers, "
+        "as built) are used for every number here unless the parameters line above says "
+        "otherwise (see the tuning section for what the training seeds prefer).",
         "- **The samples.** Our bias samples are exact (the main radar's point re-expressed "
         "in radar 1's spherical coordinates), not the first-order eq. 11, and the two "
         "radars' plots are aligned in time by interpolating the main track; the paper does "
@@ -180,6 +182,8 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
               fig_dir: Path, params: ev.Params, duration_s: float | None, argv: Sequence[str],
               tuning: Path | None = None) -> dict[str, Any]:
     t_all = time.perf_counter()
+    commit = _git()
+    msr_window, pairs_per_s = 0, 0.0
     res: dict[str, dict[int, dict[str, Any]]] = {}
     sections: list[str] = []
     timing: list[str] = []
@@ -193,6 +197,10 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
         wall = time.perf_counter() - t0
         agg = ev.aggregate(results)
         res[sc.name] = agg
+        if sc.name == "paper" and 1 in agg:
+            msr_window = int(agg[1]["msr"].get("capacity") or 0)
+            pairs_per_s = float(agg[1]["igmsr"]["samples"]["mean"][0]) / float(
+                duration_s if duration_s is not None else sc.duration_s)
         r0 = next(r for r in results if r.series is not None)
         assert r0.series is not None and r0.truth_t_s is not None and r0.truth_rel is not None
         pngs = figures(r0.series, r0.truth_t_s, r0.truth_rel, sc.mission_start_us, fig_dir,
@@ -229,7 +237,7 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
         "```",
         "",
         f"- date: {now}",
-        f"- commit: {_git()}",
+        f"- commit: {commit} (at the start of the run)",
         f"- machine: {_machine()}",
         f"- seeds: {seeds_txt} for every scenario (the scenario files' own seeds are not used; "
         f"tuning uses seeds 1000 and up, never these)",
@@ -252,7 +260,7 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
         "",
     ]
     doc += targets_section(res)
-    doc += paper_section(res)
+    doc += paper_section(res, msr_window, pairs_per_s)
     doc += ["## Per scenario", ""] + sections
     doc += ["## Timing", "",
             f"Per seed (one process), mean over the seeds, seconds; wall = the whole scenario "
