@@ -723,8 +723,6 @@ int regd_daemon_frame(regd_daemon *d, const rr_can_frame *f, int64_t now_us, int
     rr_can_plot plot;
     rr_can_stream stream;
     const unsigned li = link < REGD_MAX_LINKS ? link : REGD_MAX_LINKS - 1u;
-    d->n.frames_read++;
-    d->n.hb[RR_CAN_HB_RX_FRAMES]++;
     if (now_us < d->now_us) {
         d->n.rx_time_backwards++;
         if (first_time(d, LOG_RX_BACK)) {
@@ -734,7 +732,10 @@ int regd_daemon_frame(regd_daemon *d, const rr_can_frame *f, int64_t now_us, int
         }
         now_us = d->now_us;
     }
+    /* Timers due up to now first: a burst at t counts the frames before t. */
     regd_daemon_advance(d, now_us);
+    d->n.frames_read++;
+    d->n.hb[RR_CAN_HB_RX_FRAMES]++;
     d->wall_us = wall_us;
     if ((f->flags & RR_CAN_FLAG_ERR) != 0u) {
         rr_sc_errinfo info;

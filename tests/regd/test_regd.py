@@ -1,0 +1,687 @@
+"""regd end to end on replays: radsim scenarios -> regd --replay -> the
+published frames (decoded with cantools from the DBC) and the JSON estimates,
+checked against the simulation's truth and inputs.
+
+Run by ctest (regd_replay) with REGD set to the binary; by hand:
+    REGD=build/tools/regd/regd .venv/bin/python -m pytest tests/regd -q
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from regdlog import (Bias, CorrPlot, Decoder, Frame, counters, read_jsonl, read_log,
+                     write_log)
+
+SRC = Path(os.environ.get("RADREG_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+REGD = os.environ.get("REGD", str(SRC / "build" / "tools" / "regd" / "regd"))
+DBC = SRC / "drivers" / "can" / "radreg.dbc"
+sys.path.insert(0, str(SRC / "tools"))
+
+from radsim import regdconf  # noqa: E402
+
+EX_CONFIG = 78
+EX_USAGE = 64
+EX_NOINPUT = 66
+ALL_COMPARE = ["msr", "ls", "rls", "kf", "igmsr-t"]
+DEG = 180.0 / math.pi
+
+
+# ---- running things ---------------------------------------------------------
+
+def simulate(out: Path, scenario: str, *args: str) -> Path:
+    subprocess.run([sys.executable, "-m", "radsim", "simulate", str(SRC / "scenarios" / scenario),
+                    "--out", str(out), "-q", *args], check=True)
+    return out
+
+
+def make_ini(run: Path, name: str = "regd.ini", **kw: Any) -> Path:
+    kw.setdefault("state_file", "")
+    return regdconf.write_regd_ini(run / "scenario.json", run / name, **kw)
+
+
+def regd(*args: str | Path, check: bool = True, **kw: Any) -> subprocess.CompletedProcess[str]:
+    p = subprocess.run([REGD, *map(str, args)], capture_output=True, text=True, timeout=120, **kw)
+    if check and p.returncode != 0:
+        raise AssertionError(f"regd exited {p.returncode}\n{p.stderr}")
+    return p
+
+
+def replay(run: Path, ini: Path, log: Path | None = None, tag: str = "out",
+           *extra: str) -> tuple[Path, Path, str]:
+    out, est = run / f"{tag}.log", run / f"{tag}.jsonl"
+    p = regd("--config", ini, "--replay", log or run / "plots.log", "--replay-out", out,
+             "--estimates-out", est, *extra)
+    return out, est, p.stderr
+
+
+@pytest.fixture(scope="session")
+def decoder() -> Decoder:
+    return Decoder(DBC)
+
+
+@pytest.fixture(scope="session")
+def paper(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return simulate(tmp_path_factory.mktemp("paper"), "paper.toml", "--duration", "600")
+
+
+@pytest.fixture(scope="session")
+def asynch(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return simulate(tmp_path_factory.mktemp("async"), "async.toml", "--duration", "900")
+
+
+@pytest.fixture(scope="session")
+def many(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return simulate(tmp_path_factory.mktemp("many"), "many.toml")  # CAN FD, 1800 s
+
+
+@pytest.fixture(scope="session")
+def paper_run(paper: Path) -> tuple[Path, Path, str]:
+    """paper.toml with comparisons MSR and KF (so that several estimators share an id)."""
+    return replay(paper, make_ini(paper, compare=["msr", "kf"]))
+
+
+def load_truth(run: Path) -> np.ndarray:
+    return np.atleast_1d(np.genfromtxt(run / "truth.csv", delimiter=",", names=True))
+
+
+def load_plots(run: Path) -> np.ndarray:
+    return np.atleast_1d(np.genfromtxt(run / "plots.csv", delimiter=",", names=True))
+
+
+def scenario(run: Path) -> dict[str, Any]:
+    import json
+    data: dict[str, Any] = json.loads((run / "scenario.json").read_text())
+    return data
+
+
+def registered(run: Path) -> list[int]:
+    return [int(r["id"]) for r in scenario(run)["radars"] if not r["main"]]
+
+
+def outputs(decoder: Decoder, log: Path) -> list[tuple[str, Any]]:
+    return list(decoder.outputs(read_log(log)))
+
+
+# ---- convergence -------------------------------------------------------------
+
+AXES = (("range", "bias_range_m", "std_range_m", "m", 1.0),
+        ("azimuth", "bias_azimuth_rad", "std_azimuth_rad", "rad", DEG),
+        ("elevation", "bias_elevation_rad", "std_elevation_rad", "rad", DEG))
+WARMUP_S = 120.0     # the estimate needs ~100 samples (W = 128, 1-2 plots/s) to settle
+AFTER_STEP_S = 240.0  # a step of the bias takes IGMSR about a window to follow
+STD_BOUND = 6.0      # per update, in the estimate's own standard errors
+RESIDUAL = 0.15      # RMS error over the run / mean |relative bias| per axis
+
+
+@pytest.mark.parametrize("name, compare", [("paper", []), ("asynch", []), ("many", ALL_COMPARE)])
+def test_estimates_converge_to_the_injected_relative_bias(
+        name: str, compare: list[str], request: pytest.FixtureRequest) -> None:
+    """Tolerance, and why: after WARMUP_S of scenario time every primary update
+    is within STD_BOUND of its own reported standard error of truth.csv's
+    relative bias (an unbiased estimate with an honest error exceeds 6 sigma
+    about once in 10^9 axis-updates; the slow drifts of these scenarios add a
+    lag of 1 to 4 sigma), except within AFTER_STEP_S of a step of the bias; and
+    the RMS error over the same updates is under 15 % of the bias (the paper
+    claims more than 90 % removed for a constant bias; these drift). A daemon
+    bug (sign, units, site, radar mix-up, wrong samples) misses both by far:
+    the biases are 25 to 80 standard errors."""
+    run = request.getfixturevalue(name)
+    _, est, _ = replay(run, make_ini(run, compare=compare), None, f"conv-{'-'.join(compare)}")
+    rows = [r for r in read_jsonl(est) if r["event"] == "update"]
+    truth = load_truth(run)
+    sj = scenario(run)
+    t0 = sj["mission_start_us"]
+    for j in registered(run):
+        steps = [term["time_s"] for r in sj["radars"] if r["id"] in (j, sj["main_radar"])
+                 for terms in r["bias"].values() for term in terms if term["law"] == "step"]
+        mine = [r for r in rows if r["radar"] == j and r["primary"]]
+        assert mine and all(r["estimator"] == "igmsr" for r in mine)
+        t = np.array([r["t_us"] for r in mine], dtype=float)
+        tau = (t - t0) / 1e6
+        keep = (tau > WARMUP_S) & np.all([(tau < s) | (tau > s + AFTER_STEP_S) for s in steps]
+                                          or [np.ones_like(tau, bool)], axis=0)
+        assert keep.sum() > 100
+        for axis, key, std_key, unit, scale in AXES:
+            true = np.interp(t, truth["time_us"], truth[f"relbias_r{j}_{axis}_{unit}"])
+            est_v = np.array([r[key] for r in mine])
+            std = np.array([r[std_key] for r in mine])
+            err = (est_v - true)[keep]
+            z = np.abs(err) / std[keep]
+            assert z.max() < STD_BOUND, f"radar {j} {axis}: {z.max():.1f} sigma at " \
+                f"{tau[keep][z.argmax()]:.0f} s ({err[z.argmax()] * scale:.4g})"
+            rms = math.sqrt(float(np.mean(err ** 2)))
+            size = float(np.mean(np.abs(true[keep])))
+            assert rms < RESIDUAL * size, f"radar {j} {axis}: RMS {rms * scale:.4g} vs " \
+                f"bias {size * scale:.4g}"
+        # Every comparison estimator got the identical samples: same counts.
+        for k in compare:
+            theirs = [r for r in rows if r["radar"] == j and r["estimator"] == k]
+            assert [r["samples"] for r in theirs] == [r["samples"] for r in mine]
+            assert [r["t_us"] for r in theirs] == [r["t_us"] for r in mine]
+
+
+def test_status_follows_the_documented_rules(paper_run: tuple[Path, Path, str]) -> None:
+    """JSON statuses: converging until valid_min_samples (30) samples with quality
+    >= 0.5 (the defaults), then valid until quality < 0.3."""
+    _, est, _ = paper_run
+    for k in ("igmsr", "msr", "kf"):
+        rows = [r for r in read_jsonl(est) if r["event"] == "update" and r["estimator"] == k]
+        latched = False
+        for r in rows:
+            if not latched and r["samples"] >= 30 and r["quality"] >= 0.5:
+                latched = True
+            elif latched and r["quality"] < 0.3:
+                latched = False
+            assert r["status"] == ("valid" if latched else "converging"), r
+        assert latched, f"{k} never became valid"
+
+
+# ---- corrected plots -----------------------------------------------------------
+
+def plot_index(run: Path) -> dict[tuple[int, int, int], np.void]:
+    return {(int(p["radar"]), int(p["track"]), int(p["time_us"])): p for p in load_plots(run)}
+
+
+def test_one_corrected_plot_per_registered_plot(paper: Path, paper_run: tuple[Path, Path, str],
+                                                decoder: Decoder) -> None:
+    out, _, _ = paper_run
+    corr = [c for kind, c in outputs(decoder, out) if kind == "corr"]
+    want = sorted(k for k in plot_index(paper) if k[0] in registered(paper))
+    got = sorted((c.radar, c.track, c.timestamp_us) for c in corr)
+    assert got == want
+    assert not any(c.fd for c in corr), "classic plots in, so classic pairs out"
+    for r in registered(paper):
+        cs = [c.counter for c in corr if c.radar == r]
+        assert cs == [i % 16 for i in range(len(cs))], "CorrPlot counter: +1 mod 16 per plot"
+
+
+def wrap180(x: float) -> float:
+    return (x + 180.0) % 360.0 - 180.0
+
+
+def check_corrections(run: Path, out: Path, decoder: Decoder, primary: str = "igmsr") -> int:
+    """Every corrected plot is the input plot minus the last published primary
+    estimate (as decoded from the bus) if that was valid, or stale after valid;
+    otherwise the plot itself. To the plot resolution: half a step. Returns the
+    number of plots actually corrected."""
+    plots = plot_index(run)
+    applied: dict[int, Bias] = {}
+    was_valid: dict[int, bool] = {}
+    corrected = 0
+    half = {"r": 0.25 + 1e-6, "az": 360.0 / 65536 / 2 + 1e-9, "el": 0.0015 + 1e-9}
+    for kind, x in decoder.outputs(read_log(out)):
+        if kind == "bias" and x.estimator == primary:
+            if x.status == "valid":
+                was_valid[x.radar] = True
+            elif x.status != "stale":
+                was_valid[x.radar] = False
+            applied[x.radar] = x
+        elif kind == "corr":
+            c: CorrPlot = x
+            p = plots[(c.radar, c.track, c.timestamp_us)]
+            b = applied.get(c.radar)
+            use = b is not None and (b.status == "valid" or
+                                     (b.status == "stale" and was_valid.get(c.radar, False)))
+            dr, daz, de = (b.range_m, b.azimuth_deg, b.elevation_deg) if use and b else (0, 0, 0)
+            corrected += bool(use)
+            assert abs(c.range_m - (p["range_m"] - dr)) <= half["r"], (c, p, b)
+            assert abs(wrap180(c.azimuth_deg - (p["azimuth_rad"] * DEG - daz))) <= half["az"]
+            assert abs(c.elevation_deg - (p["elevation_rad"] * DEG - de)) <= half["el"]
+            assert c.quality == int(p["quality"])
+    return corrected
+
+
+def test_corrected_plot_is_the_plot_minus_the_published_bias(
+        paper: Path, paper_run: tuple[Path, Path, str], decoder: Decoder) -> None:
+    out, _, _ = paper_run
+    n = check_corrections(paper, out, decoder)
+    total = sum(1 for k in plot_index(paper) if k[0] in registered(paper))
+    assert n > 0.9 * total, f"only {n} of {total} plots corrected"
+
+
+def test_correct_when_always_and_forward_main(paper: Path, decoder: Decoder) -> None:
+    ini = make_ini(paper, "always.ini", overrides={"output": {"correct_when": "always",
+                                                               "forward_main": "on",
+                                                               "corrected_frames": "fd"}})
+    out, _, _ = replay(paper, ini, None, "always")
+    corr = [c for kind, c in outputs(decoder, out) if kind == "corr"]
+    assert len(corr) == len(plot_index(paper)), "main radar forwarded too"
+    assert all(c.fd for c in corr)
+    main = scenario(paper)["main_radar"]
+    plots = plot_index(paper)
+    for c in corr:
+        if c.radar == main:  # unchanged
+            p = plots[(c.radar, c.track, c.timestamp_us)]
+            assert abs(c.range_m - p["range_m"]) < 1e-6
+    # With "always", the converging estimate is applied too: the first plots
+    # after the first sample are already corrected (not passed through).
+    first = [c for c in corr if c.radar != main][40:60]
+    assert all(abs(c.range_m - plots[(c.radar, c.track, c.timestamp_us)]["range_m"]) > 50
+               for c in first)
+
+
+# ---- bias and heartbeat frames ----------------------------------------------------
+
+def test_bias_frames(paper: Path, paper_run: tuple[Path, Path, str], decoder: Decoder) -> None:
+    """Every bias_period_s (1 s of log time, from the first frame): for every
+    registered radar, the primary then each comparison, page 0 and page 1 with
+    one counter (+1 mod 16 per estimate), values = the latest JSON update before
+    the publication time, to the bus resolution."""
+    out, est, _ = paper_run
+    first = read_log(paper / "plots.log")[0].t_us
+    biases = [b for kind, b in outputs(decoder, out) if kind == "bias"]
+    rows = [r for r in read_jsonl(est) if r["event"] == "update"]
+    order = ["igmsr", "msr", "kf"]
+    times = sorted({b.t_us for b in biases})
+    assert times[0] == first
+    assert all(b - a == 1_000_000 for a, b in zip(times, times[1:-1])), "1 s period"
+    counter = {r: 0 for r in registered(paper)}
+    for t in times:
+        at = [b for b in biases if b.t_us == t]
+        assert [b.estimator for b in at] == order * len(registered(paper))
+        for b in at:
+            assert b.counter == counter[b.radar]
+            counter[b.radar] = (counter[b.radar] + 1) % 16
+            # Timers due at t fire before the frame received at t; the final
+            # publication, at stop, comes after every frame.
+            before = [r for r in rows if r["estimator"] == b.estimator and r["radar"] == b.radar
+                      and (r["rx_us"] < t or (t == times[-1] and r["rx_us"] <= t))]
+            if not before:
+                assert b.status == "reset" and b.samples == 0
+                continue
+            r = before[-1]
+            assert b.samples == r["samples"]
+            assert abs(b.range_m - r["bias_range_m"]) <= 0.005 + 1e-9
+            assert abs(b.azimuth_deg - r["bias_azimuth_rad"] * DEG) <= 0.00005 + 1e-12
+            assert abs(b.elevation_deg - r["bias_elevation_rad"] * DEG) <= 0.00005 + 1e-12
+            assert abs(b.quality - r["quality"]) <= 0.0005 + 1e-12
+            if b.status != "stale":
+                assert b.status == r["status"]
+
+
+def test_heartbeat_bursts(paper: Path, paper_run: tuple[Path, Path, str],
+                          decoder: Decoder) -> None:
+    out, _, _ = paper_run
+    frames_in = read_log(paper / "plots.log")
+    bursts = [b for kind, b in outputs(decoder, out) if kind == "heartbeat"]
+    assert [b.sequence for b in bursts] == list(range(len(bursts)))
+    ts = [b.t_us for b in bursts]
+    assert ts[0] == frames_in[0].t_us
+    assert all(b - a == 1_000_000 for a, b in zip(ts, ts[1:-1]))
+    assert ts[-1] == frames_in[-1].t_us  # the final burst, at stop
+    main = scenario(paper)["main_radar"]
+    first_main = next(f.t_us for f in frames_in if (f.can_id & 7) == main)
+    for b in bursts[:-1]:
+        c = counters(b)
+        assert c["RxFrames"] == sum(1 for f in frames_in if f.t_us < b.t_us)
+        assert all(v == 0 for k, v in c.items() if k != "RxFrames"), c
+        assert int(b.pages[0]["ProtocolVersion"]) == 1 and int(b.pages[0]["MainRadar"]) == main
+        assert b.state == ("Starting" if b.t_us <= first_main else "Running")
+    assert bursts[-1].state == "Stopping"
+    assert counters(bursts[-1])["RxFrames"] == len(frames_in)
+
+
+# ---- bad input ----------------------------------------------------------------------
+
+def pick(frames: list[Frame], can_id: int, n: int, start: int = 50) -> list[int]:
+    """Indices of n frames with can_id, well apart, from index `start`."""
+    idx = [i for i, f in enumerate(frames) if f.can_id == can_id and i >= start]
+    return idx[:: max(1, len(idx) // (n + 1))][1:n + 1]
+
+
+def test_junk_frames_are_counted_and_change_nothing(paper: Path, paper_run: tuple[Path, Path, str],
+                                                    decoder: Decoder) -> None:
+    """Frames regd must reject, inserted between plots: each counted in its own
+    heartbeat counter, and the estimates and corrected plots are bit-identical
+    to the clean run's."""
+    frames = read_log(paper / "plots.log")
+    ifn = frames[0].ifname
+    after_b = pick(frames, 0x109, 8)  # after a PlotB of radar 1: between plots
+    junk: dict[int, list[Frame]] = {}
+
+    def add(k: int, *fs: Frame) -> None:
+        junk.setdefault(after_b[k], []).extend(fs)
+
+    def at(k: int) -> int:
+        return frames[after_b[k]].t_us
+
+    add(0, Frame(at(0), ifn, 0x123, bytes(8)), Frame(at(0), ifn, 0x7FF, b"\x01"),
+        Frame(at(0), ifn, 0x18FF0001, bytes(8), extended=True))              # UnknownId 3
+    add(1, Frame(at(1), ifn, 0x105, bytes(8)), Frame(at(1), ifn, 0x116, bytes(16), fd=True))
+    #                                                       unconfigured radars: UnknownId 2
+    add(2, Frame(at(2), ifn, 0x109, bytes(7)),                              # WrongDlc: 7 bytes
+        Frame(at(2), ifn, 0x101, bytes(16), fd=True),                       # PlotA as FD
+        Frame(at(2), ifn, 0x101, b"", rtr=True))                           # remote frame
+    bad_el = bytearray(8)
+    bad_el[5], bad_el[6] = 0xFF, 0x7F                                       # elevation 98.3 deg
+    add(3, Frame(at(3), ifn, 0x109, bytes(bad_el)), Frame(at(3), ifn, 0x10A, bytes(bad_el)))
+    #                                                                       OutOfRange 2
+    add(4, Frame(at(4), ifn, 0x004, bytes(8), error=True),
+        Frame(at(4), ifn, 0x004, bytes([0, 4, 0, 0, 0, 0, 0, 0]), error=True))  # ErrorFrames 2
+    add(6, Frame(at(6), ifn, 0x280, bytes(8)))                              # UnknownId 1
+    # Duplicates: a PlotB repeated right after itself, twice; a PlotA once.
+    a_idx = pick(frames, 0x101, 3, start=after_b[6] + 1)
+    out_frames: list[Frame] = []
+    for i, f in enumerate(frames):
+        out_frames.append(f)
+        if i == after_b[7]:
+            out_frames += [f, f]                                            # Duplicate 2
+        if i == a_idx[0]:
+            out_frames.append(f)                                            # Duplicate 1
+        out_frames += junk.get(i, [])
+    log = write_log(paper / "junk-in.log", out_frames)
+    ini = make_ini(paper, compare=["msr", "kf"])
+    out, est, err = replay(paper, ini, log, "junk")
+
+    clean_out, clean_est, _ = paper_run
+    assert read_jsonl(est) == read_jsonl(clean_est), "estimates changed by junk"
+    clean = [x for x in outputs(decoder, clean_out) if x[0] != "heartbeat"]
+    dirty = [x for x in outputs(decoder, out) if x[0] != "heartbeat"]
+    assert dirty == clean, "published estimates or corrected plots changed by junk"
+    last = counters([b for kind, b in outputs(decoder, out) if kind == "heartbeat"][-1])
+    assert last == {"RxFrames": len(out_frames), "UnknownId": 6, "WrongDlc": 3, "OutOfRange": 2,
+                    "UnmatchedPart": 0, "Duplicate": 3, "TimeBackwards": 0, "ErrorFrames": 2,
+                    "KernelDrops": 0, "TxDrops": 0}
+    assert "unconfigured=2" in err and "ignored=0" in err
+
+
+def test_lost_and_reordered_frames_are_counted(paper: Path, decoder: Decoder) -> None:
+    """Lost parts (UnmatchedPart) and plots out of time order (TimeBackwards):
+    counted exactly; each such plot gives no corrected plot; the rest do."""
+    frames = read_log(paper / "plots.log")
+    n_b, n_a, n_swap = 3, 2, 2
+    drop_b = pick(frames, 0x109, n_b, start=100)
+    drop_a = pick(frames, 0x101, n_a, start=drop_b[-1] + 10)
+    # Swap the payloads of two consecutive radar-1 plots (A, B of each), twice:
+    # the later plot comes first, the earlier one is then behind it in time.
+    r1 = [i for i, f in enumerate(frames) if f.can_id in (0x101, 0x109) and i > drop_a[-1] + 10]
+    r1 = r1[1:] if frames[r1[0]].can_id == 0x109 else r1  # start at a PlotA
+    swaps = [r1[0:4], r1[40:44]]
+    out = list(frames)
+    for a1, b1, a2, b2 in swaps:
+        assert [frames[k].can_id for k in (a1, b1, a2, b2)] == [0x101, 0x109, 0x101, 0x109]
+        out[a1], out[a2] = replace(frames[a2], t_us=frames[a1].t_us), \
+            replace(frames[a1], t_us=frames[a2].t_us)
+        out[b1], out[b2] = replace(frames[b2], t_us=frames[b1].t_us), \
+            replace(frames[b1], t_us=frames[b2].t_us)
+    out = [f for i, f in enumerate(out) if i not in drop_b and i not in drop_a]
+    log = write_log(paper / "lost-in.log", out)
+    res, _, _ = replay(paper, make_ini(paper), log, "lost")
+    got = outputs(decoder, res)
+    last = counters([b for kind, b in got if kind == "heartbeat"][-1])
+    assert last == {"RxFrames": len(out), "UnknownId": 0, "WrongDlc": 0, "OutOfRange": 0,
+                    "UnmatchedPart": n_b + n_a, "Duplicate": 0, "TimeBackwards": n_swap,
+                    "ErrorFrames": 0, "KernelDrops": 0, "TxDrops": 0}
+    n_r1 = sum(1 for k in plot_index(paper) if k[0] == 1)
+    corr = [c for kind, c in got if kind == "corr"]
+    assert len(corr) == n_r1 - n_b - n_a - n_swap
+
+
+def test_stale_while_a_radar_is_silent(paper: Path, decoder: Decoder) -> None:
+    """Radar 1 silent for 70 s: its estimate goes Stale 30 s (stale_after_s) after
+    its last sample, plots are still corrected with it, and it is Valid again
+    with the next sample."""
+    frames = read_log(paper / "plots.log")
+    t0 = frames[0].t_us
+    lo, hi = t0 + 300_000_000, t0 + 370_000_000
+    kept = [f for f in frames if not ((f.can_id & 7) == 1 and lo <= f.t_us < hi)]
+    res, est, _ = replay(paper, make_ini(paper), write_log(paper / "gap-in.log", kept), "gap")
+    rows = [r for r in read_jsonl(est) if r["event"] == "update"]
+    last_rx = max(r["rx_us"] for r in rows if r["rx_us"] < hi)
+    next_rx = min(r["rx_us"] for r in rows if r["rx_us"] >= hi)
+    for b in (b for kind, b in outputs(decoder, res) if kind == "bias"):
+        if last_rx + 30_000_000 < b.t_us <= next_rx:
+            assert b.status == "stale", b
+        elif lo - 100_000_000 < b.t_us <= last_rx + 30_000_000 or next_rx < b.t_us < hi + 60e6:
+            assert b.status == "valid", b
+    assert check_corrections(paper, res, decoder) > 0
+
+
+# ---- FD, comparisons, determinism ----------------------------------------------------
+
+def test_many_fd_all_estimators_published(many: Path, decoder: Decoder) -> None:
+    out, est, _ = replay(many, make_ini(many, compare=ALL_COMPARE), None, "all")
+    got = outputs(decoder, out)
+    corr = [c for kind, c in got if kind == "corr"]
+    assert corr and all(c.fd for c in corr), "FD plots in, FD corrected plots out"
+    want = sorted(k for k in plot_index(many) if k[0] in registered(many))
+    assert sorted((c.radar, c.track, c.timestamp_us) for c in corr) == want
+    biases = [b for kind, b in got if kind == "bias"]
+    for t in sorted({b.t_us for b in biases})[:-1]:
+        at = [(b.radar, b.estimator) for b in biases if b.t_us == t]
+        assert at == [(r, k) for r in registered(many) for k in ["igmsr", *ALL_COMPARE]]
+    final = [b for b in biases if b.t_us == biases[-1].t_us]
+    assert all(b.status == "valid" for b in final), final
+    check_corrections(many, out, decoder)
+
+
+def test_replay_is_deterministic(paper: Path, paper_run: tuple[Path, Path, str]) -> None:
+    out, est, _ = replay(paper, make_ini(paper, compare=["msr", "kf"]), None, "again")
+    assert out.read_bytes() == paper_run[0].read_bytes()
+    assert est.read_bytes() == paper_run[1].read_bytes()
+
+
+# ---- signals and the state file --------------------------------------------------------
+
+class Daemon:
+    """regd --replay - fed through a pipe, so a test decides what it has read."""
+
+    def __init__(self, run: Path, ini: Path, tag: str, *extra: str) -> None:
+        self.err_path = run / f"{tag}.stderr"
+        self.est = run / f"{tag}.jsonl"
+        self.out = run / f"{tag}.log"
+        self.err = self.err_path.open("w")
+        self.p = subprocess.Popen([REGD, "--config", str(ini), "--replay", "-", "--replay-out",
+                                   str(self.out), "--estimates-out", str(self.est), *extra],
+                                  stdin=subprocess.PIPE, stderr=self.err, text=True)
+        self.sent = 0
+        # Signals only once the handlers are in place (SIGUSR1 would kill it before).
+        self.wait_for("replaying standard input")
+
+    def wait_for(self, text: str, timeout: float = 30.0) -> None:
+        deadline = time.monotonic() + timeout
+        while text not in self.stderr():
+            assert self.p.poll() is None, f"regd exited {self.p.returncode}\n{self.stderr()}"
+            assert time.monotonic() < deadline, f"no '{text}' from regd\n{self.stderr()}"
+            time.sleep(0.02)
+
+    def send(self, frames: list[Frame]) -> None:
+        assert self.p.stdin is not None
+        self.p.stdin.write("".join(f.line() + "\n" for f in frames))
+        self.p.stdin.flush()
+        self.sent += len(frames)
+
+    def stderr(self) -> str:
+        return self.err_path.read_text()
+
+    def wait_read(self, timeout: float = 30.0) -> None:
+        """SIGUSR1 until the status line says every frame sent was handled."""
+        deadline = time.monotonic() + timeout
+        want = f"frames_done={self.sent} "
+        while time.monotonic() < deadline:
+            self.p.send_signal(signal.SIGUSR1)
+            time.sleep(0.05)
+            if want in self.stderr():
+                return
+        raise AssertionError(f"regd did not report {want}\n{self.stderr()}")
+
+    def stop(self, sig: int | None = signal.SIGTERM) -> int:
+        if sig is not None:
+            self.p.send_signal(sig)
+        else:
+            assert self.p.stdin is not None
+            self.p.stdin.close()
+        rc = self.p.wait(timeout=60)
+        self.err.close()
+        return rc
+
+
+def test_sigterm_saves_and_restart_warm_starts(paper: Path, tmp_path: Path) -> None:
+    frames = read_log(paper / "plots.log")
+    half = len(frames) // 2
+    state = tmp_path / "state.bin"
+    ini = make_ini(paper, "warm.ini", compare=["msr", "kf"], state_file=str(state))
+    d = Daemon(paper, ini, "warm1")
+    d.send(frames[:half])
+    d.wait_read()
+    assert d.stop() == 0
+    err1 = d.stderr()
+    assert "signal 15: stopping" in err1 and "no state file" in err1
+    assert state.exists() and not Path(str(state) + ".tmp").exists()
+    last = {}
+    for r in read_jsonl(d.est):
+        if r["event"] == "update":
+            last[(r["radar"], r["estimator"])] = r
+    assert set(last) == {(1, "igmsr"), (1, "msr"), (1, "kf")}
+
+    # Restart on the rest of the log: the first lines are the restored states.
+    out2, est2, err2 = replay(paper, ini, write_log(tmp_path / "rest.log", frames[half:]), "warm2")
+    assert "radar 1 igmsr: warm start" in err2 and "restored 3 of 3 estimators" in err2
+    rows = read_jsonl(est2)
+    restored = {(r["radar"], r["estimator"]): r for r in rows if r["event"] == "restored"}
+    assert set(restored) == set(last)
+    for k, r in restored.items():
+        for field in ("bias_range_m", "bias_azimuth_rad", "bias_elevation_rad", "std_range_m",
+                      "std_azimuth_rad", "std_elevation_rad", "quality", "samples", "t_us"):
+            assert r[field] == last[k][field], (k, field)
+        assert r["status"] == "valid"
+        nxt = next(x for x in rows if x["event"] == "update" and
+                   (x["radar"], x["estimator"]) == k)
+        assert nxt["samples"] > last[k]["samples"], "continued, not restarted"
+    # The first published estimate after the restart is the saved one, Valid.
+    biases = [b for kind, b in Decoder(DBC).outputs(read_log(out2)) if kind == "bias"]
+    first = biases[0]
+    assert first.estimator == "igmsr" and first.status == "valid"
+    assert abs(first.range_m - last[(1, "igmsr")]["bias_range_m"]) <= 0.005
+
+    # A changed primary configuration: that estimator starts cold, the others warm.
+    ini3 = make_ini(paper, "warm3.ini", compare=["msr", "kf"], state_file=str(state),
+                    overrides={"estimator": {"window": 64}})
+    _, est3, err3 = replay(paper, ini3, tmp_path / "rest.log", "warm3")
+    assert "radar 1 igmsr: configuration changed since the state was saved: cold start" in err3
+    assert "restored 2 of 3 estimators" in err3
+    rows3 = read_jsonl(est3)
+    assert {r["estimator"] for r in rows3 if r["event"] == "restored"} == {"msr", "kf"}
+    first3 = next(r for r in rows3 if r["event"] == "update" and r["estimator"] == "igmsr")
+    assert first3["samples"] <= 3  # cold
+
+    # A corrupted state file: rejected with a message, cold start, no crash.
+    data = bytearray(state.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    state.write_bytes(bytes(data))
+    _, est4, err4 = replay(paper, ini, tmp_path / "rest.log", "warm4")
+    assert "CRC mismatch" in err4 and "cold start" in err4
+    assert not [r for r in read_jsonl(est4) if r["event"] == "restored"]
+
+
+def test_periodic_save_survives_kill_9(paper: Path, tmp_path: Path) -> None:
+    frames = read_log(paper / "plots.log")
+    state = tmp_path / "state.bin"
+    ini = make_ini(paper, "kill.ini", state_file=str(state), overrides={"regd": {"save_period_s": 20}})
+    d = Daemon(paper, ini, "kill")
+    d.send(frames[: len(frames) // 2])
+    d.wait_read()
+    assert state.exists(), "saved every 20 s of log time"
+    assert d.stop(signal.SIGKILL) == -signal.SIGKILL
+    _, _, err = replay(paper, ini, write_log(tmp_path / "rest.log", frames[len(frames) // 2:]),
+                       "kill2")
+    assert "radar 1 igmsr: warm start" in err
+
+
+def test_sighup_bad_config_keeps_running_good_config_applies(paper: Path, tmp_path: Path,
+                                                            decoder: Decoder) -> None:
+    frames = read_log(paper / "plots.log")
+    ini = tmp_path / "hup.ini"
+    ini.write_text(regdconf.regd_ini(paper / "scenario.json", state_file="", compare=["msr"]))
+    good = ini.read_text()
+    d = Daemon(paper, ini, "hup")
+    third = len(frames) // 3
+    d.send(frames[:third])
+    d.wait_read()
+    ini.write_text(good.replace("[estimator]", "[estimator]\nwindow = 100000"))
+    d.p.send_signal(signal.SIGHUP)
+    d.send(frames[third:2 * third])
+    d.wait_read()
+    err = d.stderr()
+    assert f"regd: error: {ini}:" in err and "[estimator] window: 100000 is out of range" in err
+    assert "reload failed: the new configuration is invalid; still running on the old one" in err
+    # A valid change: a comparison added; the running estimators keep their state.
+    ini.write_text(good.replace("compare = msr", "compare = msr, kf"))
+    d.p.send_signal(signal.SIGHUP)
+    d.send(frames[2 * third:])
+    assert d.stop(None) == 0  # end of input
+    err = d.stderr()
+    assert "reload: 2 estimator states kept, 1 started cold" in err and "reload done" in err
+    rows = read_jsonl(d.est)
+    reload_rows = [r for r in rows if r["event"] == "reload"]
+    assert {r["estimator"] for r in reload_rows} == {"igmsr", "msr", "kf"}
+    kept = [r for r in reload_rows if r["estimator"] == "igmsr"][0]
+    assert kept["samples"] > 100
+    # Nothing was lost around the reloads: one corrected plot per plot.
+    corr = [c for kind, c in outputs(decoder, d.out) if kind == "corr"]
+    assert len(corr) == sum(1 for k in plot_index(paper) if k[0] == 1)
+
+
+# ---- command line -------------------------------------------------------------------------
+
+def test_bad_config_exits_78_with_file_line_key(tmp_path: Path) -> None:
+    ini = tmp_path / "bad.ini"
+    ini.write_text("[regd]\nmain_radar = 2\n[radar.1]\nsite = 0, 0\n")
+    p = regd("--config", ini, check=False)
+    assert p.returncode == EX_CONFIG
+    lines = p.stderr.splitlines()
+    assert f"regd: error: {ini}:4: [radar.1] site: '0, 0' is not three numbers x, y, z " \
+           "(metres)" in lines
+    assert lines[-1] == "regd: error: invalid configuration: not started"
+    assert all(line.startswith("regd: ") for line in lines)
+
+
+def test_command_line(paper: Path) -> None:
+    ini = make_ini(paper, "cli.ini")
+    p = regd("--config", ini, "--check-config")
+    assert p.stdout.endswith(f"{ini}: ok\n")
+    assert regd("--bogus", check=False).returncode == EX_USAGE
+    assert regd(check=False).returncode == EX_USAGE
+    assert regd("-c", ini, "--replay-out", "x.log", check=False).returncode == EX_USAGE
+    p = regd("-c", ini, "--replay", paper / "absent.log", check=False)
+    assert p.returncode == EX_NOINPUT and "cannot open the replay log" in p.stderr
+    h = regd("--help").stdout
+    for section in ("SYNOPSIS", "DESCRIPTION", "OPTIONS", "CONFIGURATION FILE", "SIGNALS",
+                    "FILES", "EXIT STATUS", "EXAMPLES"):
+        assert f"\n{section}\n" in h
+    assert regd("--version").stdout.startswith("regd ")
+    s = regd("-c", ini, "-r", paper / "plots.log", "--stats", "-q").stdout
+    import json
+    st = json.loads(s.splitlines()[-1])
+    assert st["frames_read"] == st["frames_processed"] == len(read_log(paper / "plots.log"))
+    assert st["latency_ns"]["count"] == st["corrected_plots"] > 0
+
+
+def test_regdconf(paper: Path, tmp_path: Path) -> None:
+    text = regdconf.regd_ini(paper / "scenario.json", compare=["kf"], interface="can3",
+                             overrides={"radar.1.estimator": {"window": 32}})
+    sj = scenario(paper)
+    for r in sj["radars"]:
+        site = ", ".join(repr(float(x)) for x in r["site_estimator_m"])
+        assert f"[radar.{r['id']}]" in text and f"site = {site}" in text
+    assert f"main_radar = {sj['main_radar']}" in text and "input = can3" in text
+    ini = tmp_path / "x.ini"
+    assert regdconf.main([str(paper / "scenario.json"), "--out", str(ini), "--compare", "msr,kf",
+                          "--set", "status.valid_min_samples=12"]) == 0
+    assert "valid_min_samples = 12" in ini.read_text()
+    assert regd("--config", ini, "--check-config").returncode == 0
+    assert regdconf.main([str(paper / "scenario.json"), "--compare", "nope"]) == 2
+    with pytest.raises(ValueError):
+        regdconf.regd_ini(paper / "scenario.json", estimator="nope")
