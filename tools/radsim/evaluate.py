@@ -498,7 +498,19 @@ def _codec(path: str) -> Any:
 
 
 def _job(args: tuple[EvalSpec, int]) -> SeedResult:
-    return evaluate_seed(*args)
+    """evaluate_seed in a worker. Errors come back as EvaluationError with the
+    seed in the message (radsim.core.RadregError cannot be pickled back to the
+    parent: its constructor takes two arguments)."""
+    try:
+        return evaluate_seed(*args)
+    except EvaluationError:
+        raise
+    except Exception as e:
+        from .core import RadregError
+
+        if isinstance(e, (RadregError, ValueError, OSError)):
+            raise EvaluationError(f"seed {args[1]}: {e}") from None
+        raise
 
 
 def evaluate_seeds(spec: EvalSpec, seeds: Sequence[int], jobs: int = 1,

@@ -24,7 +24,7 @@ def _pm(stat: Mapping[str, list[float]], i: int, digits: int, scale: float = 1.0
         return "n/a" if seeds is None else f"never (0/{seeds})"
     txt = f"{m * scale:.{digits}f} ± {s * scale:.{digits}f}"
     if seeds is not None and n < seeds:
-        txt += f" ({n}/{seeds})"
+        txt += f" ({int(n)}/{seeds})"
     return txt
 
 

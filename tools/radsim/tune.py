@@ -79,6 +79,18 @@ def _summary(s: dict[str, Any]) -> dict[str, Any]:
 
 
 def _run_job(job: Job) -> dict[tuple[str, tuple[tuple[str, float], ...]], list[dict[str, Any]]]:
+    """_run_job_ in a worker, errors as picklable EvaluationError (see evaluate._job)."""
+    try:
+        return _run_job_(job)
+    except Exception as e:
+        from .core import RadregError
+
+        if isinstance(e, (RadregError, ValueError, OSError)):
+            raise ev.EvaluationError(f"seed {job.seed}: {e}") from None
+        raise
+
+
+def _run_job_(job: Job) -> dict[tuple[str, tuple[tuple[str, float], ...]], list[dict[str, Any]]]:
     """Scores of every candidate on one seed (every registered radar)."""
     from .codec import dbc_path
     from .scenario import load_scenario, with_overrides
@@ -180,7 +192,7 @@ def tune_main(a: argparse.Namespace) -> int:
         jobs = a.jobs if a.jobs is not None else ev.default_jobs()
         t0 = time.perf_counter()
         ranked = tune(a.scenario, seeds, grids, fixed, a.duration, jobs, a.objective)
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, ev.EvaluationError) as e:
         print(f"{prog}: {e}", file=sys.stderr)
         return 2
     except Exception as e:
