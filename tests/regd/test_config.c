@@ -347,7 +347,6 @@ static const bad_case bad_cases[] = {
     {"[radar.3]\nsite = 1, 2\nnoise_r = abc\nnoise_az = 0.01\nnoise_el = 0.01\n",
      "19: [radar.3] site: '1, 2' is not three numbers x, y, z (metres)|"
      "20: [radar.3] noise_r: 'abc' is not a number"},
-    {"[estimator]\nwindow = 300\n", "19: [estimator] window: 300 is out of range for igmsr (1 .. 256)"},
     {"[estimator]\nlambda = 1.5\n",
      "19: [estimator] lambda: 1.5 is out of range for igmsr (> 0 and <= 1)"},
     {"[estimator]\nwindow = 12.5\n",
@@ -394,6 +393,23 @@ START_TEST(bad_file_gives_the_exact_message)
 {
     const bad_case *bc = &bad_cases[_i];
     ck_assert_str_eq(load_with(bc->extra, &g_cfg), expect(bc->expect));
+}
+END_TEST
+
+START_TEST(window_beyond_the_build_limit)
+{
+    char extra[64], want[128];
+    (void)snprintf(extra, sizeof extra, "[estimator]\nwindow = %u\n", RR_IGMSR_MAX_WINDOW + 1u);
+    (void)snprintf(want, sizeof want, "19: [estimator] window: %u is out of range for igmsr (1 .. %u)",
+                   RR_IGMSR_MAX_WINDOW + 1u, (unsigned)RR_IGMSR_MAX_WINDOW);
+    ck_assert_str_eq(load_with(extra, &g_cfg), expect(want));
+    (void)snprintf(extra, sizeof extra, "[estimator]\nwindow = %u\n", RR_IGMSR_MAX_WINDOW);
+    ck_assert_str_eq(load_with(extra, &g_cfg), "");
+    (void)snprintf(extra, sizeof extra, "[estimator]\nkind = msr\nwindow = %u\n",
+                   RR_MSR_MAX_WINDOW + 1u);
+    (void)snprintf(want, sizeof want, "20: [estimator] window: %u is out of range for msr (1 .. %u)",
+                   RR_MSR_MAX_WINDOW + 1u, (unsigned)RR_MSR_MAX_WINDOW);
+    ck_assert_str_eq(load_with(extra, &g_cfg), expect(want));
 }
 END_TEST
 
@@ -512,6 +528,7 @@ static Suite *suite(void)
     tcase_add_test(tc, hashes_follow_the_registration_configuration);
     tcase_add_loop_test(tc, bad_file_gives_the_exact_message, 0,
                         (int)(sizeof bad_cases / sizeof bad_cases[0]));
+    tcase_add_test(tc, window_beyond_the_build_limit);
     tcase_add_test(tc, duplicate_key_in_degrees_and_radians);
     tcase_add_test(tc, missing_required_keys);
     tcase_add_test(tc, missing_section_has_no_line);

@@ -516,6 +516,7 @@ static const est_key est_keys[] = {
     {"bandwidth_scale", K_MS, V_REAL, 0, "> 0"},
     {"adaptive", K_IGMSR | K_IGMSRT, V_BOOL, 0, "on or off"},
     {"adaptive_scale", K_IGMSR | K_IGMSRT, V_REAL, 0, "> 0"},
+    {"slope_shrink", K_IGMSRT, V_REAL, 0, ">= 0"},
     {"forgetting", K_RLS, V_REAL, 0, "> 0 and <= 1"},
     {"q_r", K_KF, V_REAL, 0, ">= 0 m^2/s"},
     {"q_az", K_KF, V_REAL, 0, ">= 0 rad^2/s"},
@@ -1367,8 +1368,45 @@ static uint64_t fnv_igmsr(uint64_t h, const rr_igmsr_config *c)
     h = fnv_sph(h, &c->noise);
     h = fnv_sph(h, &c->bandwidth);
     h = fnv_u64(h, (uint64_t)(c->adaptive != 0));
-    return fnv_real(h, c->adaptive_scale);
+    h = fnv_real(h, c->adaptive_scale);
+    return fnv_real(h, c->slope_shrink);
 }
+
+/*
+ * The hash must cover every field of every estimator configuration: a field
+ * the core adds and the hash misses would let a state saved under another
+ * value be restored. These mirrors hold exactly the fields hashed above; a
+ * change of the core's structs breaks the build here until the hash follows.
+ */
+typedef struct mirror_igmsr {
+    uint32_t window, max_iterations;
+    rr_real tolerance, lambda, kappa;
+    rr_sph noise, bandwidth;
+    int adaptive;
+    rr_real adaptive_scale, slope_shrink;
+} mirror_igmsr;
+typedef struct mirror_msr {
+    uint32_t window, max_iterations;
+    rr_real tolerance;
+    rr_sph noise, bandwidth;
+} mirror_msr;
+typedef struct mirror_ls {
+    uint32_t window;
+    rr_sph noise;
+} mirror_ls;
+typedef struct mirror_rls {
+    rr_real forgetting;
+    rr_sph noise;
+} mirror_rls;
+typedef struct mirror_kf {
+    rr_sph q, noise;
+} mirror_kf;
+#define HASH_COVERS(a, b) typedef char regd_hash_covers_##a[(sizeof(a) == sizeof(b)) ? 1 : -1]
+HASH_COVERS(rr_igmsr_config, mirror_igmsr);
+HASH_COVERS(rr_msr_config, mirror_msr);
+HASH_COVERS(rr_ls_config, mirror_ls);
+HASH_COVERS(rr_rls_config, mirror_rls);
+HASH_COVERS(rr_kf_config, mirror_kf);
 
 uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
 {
