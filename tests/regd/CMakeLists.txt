@@ -6,6 +6,10 @@
 #                convergence to truth.csv, corrected plots, bias and heartbeat
 #                frames decoded with cantools, counters on corrupted logs,
 #                SIGTERM + warm start, SIGHUP reloads, options and exit codes
+#   regd_live_vcan  live_vcan.py: regd live on vcan0/vcan1 through
+#                tools/vcan/run-on-vcan (a QEMU VM here, ~20 s): canplayer in,
+#                candump out, link down/up, SIGTERM, warm restart (skipped, 77,
+#                only where neither the host nor a VM can make vcan)
 if(NOT TARGET regd_lib)
     return() # RADREG_BUILD_DAEMON is off
 endif()
@@ -32,6 +36,13 @@ if(RADREG_PYTHON)
     set_tests_properties(regd_replay PROPERTIES
         ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
         TIMEOUT 300)
+    add_test(NAME regd_live_vcan
+        COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live_vcan.py)
+    set_tests_properties(regd_live_vcan PROPERTIES
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        SKIP_RETURN_CODE 77
+        TIMEOUT 300
+        RUN_SERIAL TRUE)
 else()
     add_test(NAME regd_replay COMMAND sh -c
         "echo 'regd_replay: no Python: RADREG_PYTHON is empty (run tools/bootstrap.sh and reconfigure, or pass -DRADREG_PYTHON=/path/to/python with radsim, cantools and pytest)' >&2; exit 1")

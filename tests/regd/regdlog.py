@@ -16,6 +16,7 @@ from typing import Any, Iterable, Iterator
 
 import cantools
 import cantools.database
+import numpy as np
 
 LINE = re.compile(r"^\((\d+)\.(\d{6})\) (\S+) ([0-9A-Fa-f]{3}|[0-9A-Fa-f]{8})"
                   r"(?:#(R\d?|[0-9A-Fa-f]*)|##([0-9A-Fa-f])([0-9A-Fa-f]*))(?: [RT])?$")
@@ -133,10 +134,13 @@ class Decoder:
         sig = msg.decode(f.data, decode_choices=True, scaling=True)
         return msg.name, {k: (str(v) if hasattr(v, "name") else v) for k, v in sig.items()}
 
-    def outputs(self, frames: Iterable[Frame]) -> Iterator[tuple[str, Any]]:
+    def outputs(self, frames: Iterable[Frame], same_time: bool = True
+                ) -> Iterator[tuple[str, Any]]:
         """Yield ("bias", Bias) once per estimate (page 0 + page 1 joined),
         ("corr", CorrPlot), ("heartbeat", Burst) in output order. Fails on a
-        page 1 without its page 0, a CorrPlotB without its A, an incomplete burst."""
+        page 1 without its page 0, a CorrPlotB without its A, an incomplete burst.
+        same_time: the pages of a message carry one timestamp (a replay's
+        virtual time; not so in a live recording)."""
         pending_bias: dict[int, Bias] = {}
         pending_a: dict[int, tuple[Frame, dict[str, Any]]] = {}
         burst: Burst | None = None
@@ -153,7 +157,7 @@ class Decoder:
                     b = pending_bias.pop(r)
                     assert b.counter == int(s["Counter"]), "page 1 counter differs from page 0"
                     assert b.status == str(s["Status"]).lower(), "page 1 status differs"
-                    assert b.t_us == f.t_us
+                    assert b.t_us == f.t_us or not same_time
                     b.estimator = str(s["Estimator"]).lower().replace("_", "-")
                     b.quality = float(s["Quality"])
                     b.samples = int(s["Samples"])
@@ -182,7 +186,7 @@ class Decoder:
                     assert burst is None, "a burst started before the previous one ended"
                     burst = Burst(f.t_us, int(s["Sequence"]), str(s["State"]), {})
                 assert burst is not None and burst.sequence == int(s["Sequence"])
-                assert burst.state == str(s["State"]) and burst.t_us == f.t_us
+                assert burst.state == str(s["State"]) and (burst.t_us == f.t_us or not same_time)
                 burst.pages[page] = s
                 if page == len(_HB_PAGES) - 1:
                     assert sorted(burst.pages) == list(range(len(_HB_PAGES)))
@@ -200,3 +204,58 @@ HB_COUNTERS = _HB_PAGES[1:]
 
 def counters(burst: Burst) -> dict[str, int]:
     return {name: int(burst.pages[i + 1][name]) for i, name in enumerate(HB_COUNTERS)}
+
+
+# ---- checking the corrections ----------------------------------------------
+
+DEG = 180.0 / 3.141592653589793
+
+
+def load_plots(run: Path) -> np.ndarray:
+    return np.atleast_1d(np.genfromtxt(run / "plots.csv", delimiter=",", names=True))
+
+
+def plot_index(run: Path) -> dict[tuple[int, int, int], np.void]:
+    """radsim's plots.csv (the values as carried on the bus) by (radar, track, time)."""
+    return {(int(p["radar"]), int(p["track"]), int(p["time_us"])): p for p in load_plots(run)}
+
+
+def wrap180(x: float) -> float:
+    return (x + 180.0) % 360.0 - 180.0
+
+
+def check_corrections(run: Path, out: Path, decoder: Decoder, primary: str = "igmsr",
+                      same_time: bool = True) -> int:
+    """Every corrected plot is the input plot minus the last published primary
+    estimate (as decoded from the bus) if that was valid, or stale after valid;
+    otherwise the plot itself. To the plot resolution: half a step. Frames that
+    are not regd's (a live recording also holds the plots) are left out.
+    Returns the number of plots actually corrected."""
+    plots = plot_index(run)
+    applied: dict[int, Bias] = {}
+    was_valid: dict[int, bool] = {}
+    corrected = 0
+    half = {"r": 0.25 + 1e-6, "az": 360.0 / 65536 / 2 + 1e-9, "el": 0.0015 + 1e-9}
+    frames = [f for f in read_log(out) if f.can_id >= 0x180 and not f.error and not f.extended]
+    for kind, x in decoder.outputs(frames, same_time):
+        if kind == "bias" and x.estimator == primary:
+            if x.status == "valid":
+                was_valid[x.radar] = True
+            elif x.status != "stale":
+                was_valid[x.radar] = False
+            applied[x.radar] = x
+        elif kind == "corr":
+            c: CorrPlot = x
+            p = plots[(c.radar, c.track, c.timestamp_us)]
+            b = applied.get(c.radar)
+            use = b is not None and (b.status == "valid" or
+                                     (b.status == "stale" and was_valid.get(c.radar, False)))
+            dr, daz, de = (b.range_m, b.azimuth_deg, b.elevation_deg) if use and b else (0, 0, 0)
+            corrected += bool(use)
+            assert abs(c.range_m - (p["range_m"] - dr)) <= half["r"], (c, p, b)
+            assert abs(wrap180(c.azimuth_deg - (p["azimuth_rad"] * DEG - daz))) <= half["az"]
+            assert abs(c.elevation_deg - (p["elevation_rad"] * DEG - de)) <= half["el"]
+            assert c.quality == int(p["quality"])
+    return corrected
+
+

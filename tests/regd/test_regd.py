@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from regdlog import (Bias, CorrPlot, Decoder, Frame, counters, read_jsonl, read_log,
-                     write_log)
+from regdlog import (Decoder, Frame, check_corrections, counters, plot_index, read_jsonl,
+                     read_log, write_log)
 
 SRC = Path(os.environ.get("RADREG_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 REGD = os.environ.get("REGD", str(SRC / "build" / "tools" / "regd" / "regd"))
@@ -94,10 +94,6 @@ def paper_run(paper: Path) -> tuple[Path, Path, str]:
 
 def load_truth(run: Path) -> np.ndarray:
     return np.atleast_1d(np.genfromtxt(run / "truth.csv", delimiter=",", names=True))
-
-
-def load_plots(run: Path) -> np.ndarray:
-    return np.atleast_1d(np.genfromtxt(run / "plots.csv", delimiter=",", names=True))
 
 
 def scenario(run: Path) -> dict[str, Any]:
@@ -190,10 +186,6 @@ def test_status_follows_the_documented_rules(paper_run: tuple[Path, Path, str]) 
 
 # ---- corrected plots -----------------------------------------------------------
 
-def plot_index(run: Path) -> dict[tuple[int, int, int], np.void]:
-    return {(int(p["radar"]), int(p["track"]), int(p["time_us"])): p for p in load_plots(run)}
-
-
 def test_one_corrected_plot_per_registered_plot(paper: Path, paper_run: tuple[Path, Path, str],
                                                 decoder: Decoder) -> None:
     out, _, _ = paper_run
@@ -205,42 +197,6 @@ def test_one_corrected_plot_per_registered_plot(paper: Path, paper_run: tuple[Pa
     for r in registered(paper):
         cs = [c.counter for c in corr if c.radar == r]
         assert cs == [i % 16 for i in range(len(cs))], "CorrPlot counter: +1 mod 16 per plot"
-
-
-def wrap180(x: float) -> float:
-    return (x + 180.0) % 360.0 - 180.0
-
-
-def check_corrections(run: Path, out: Path, decoder: Decoder, primary: str = "igmsr") -> int:
-    """Every corrected plot is the input plot minus the last published primary
-    estimate (as decoded from the bus) if that was valid, or stale after valid;
-    otherwise the plot itself. To the plot resolution: half a step. Returns the
-    number of plots actually corrected."""
-    plots = plot_index(run)
-    applied: dict[int, Bias] = {}
-    was_valid: dict[int, bool] = {}
-    corrected = 0
-    half = {"r": 0.25 + 1e-6, "az": 360.0 / 65536 / 2 + 1e-9, "el": 0.0015 + 1e-9}
-    for kind, x in decoder.outputs(read_log(out)):
-        if kind == "bias" and x.estimator == primary:
-            if x.status == "valid":
-                was_valid[x.radar] = True
-            elif x.status != "stale":
-                was_valid[x.radar] = False
-            applied[x.radar] = x
-        elif kind == "corr":
-            c: CorrPlot = x
-            p = plots[(c.radar, c.track, c.timestamp_us)]
-            b = applied.get(c.radar)
-            use = b is not None and (b.status == "valid" or
-                                     (b.status == "stale" and was_valid.get(c.radar, False)))
-            dr, daz, de = (b.range_m, b.azimuth_deg, b.elevation_deg) if use and b else (0, 0, 0)
-            corrected += bool(use)
-            assert abs(c.range_m - (p["range_m"] - dr)) <= half["r"], (c, p, b)
-            assert abs(wrap180(c.azimuth_deg - (p["azimuth_rad"] * DEG - daz))) <= half["az"]
-            assert abs(c.elevation_deg - (p["elevation_rad"] * DEG - de)) <= half["el"]
-            assert c.quality == int(p["quality"])
-    return corrected
 
 
 def test_corrected_plot_is_the_plot_minus_the_published_bias(

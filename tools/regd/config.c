@@ -1369,7 +1369,8 @@ static uint64_t fnv_igmsr(uint64_t h, const rr_igmsr_config *c)
     h = fnv_sph(h, &c->bandwidth);
     h = fnv_u64(h, (uint64_t)(c->adaptive != 0));
     h = fnv_real(h, c->adaptive_scale);
-    return fnv_real(h, c->slope_shrink);
+    h = fnv_real(h, c->slope_shrink);
+    return fnv_real(h, c->change_threshold);
 }
 
 /*
@@ -1383,7 +1384,7 @@ typedef struct mirror_igmsr {
     rr_real tolerance, lambda, kappa;
     rr_sph noise, bandwidth;
     int adaptive;
-    rr_real adaptive_scale, slope_shrink;
+    rr_real adaptive_scale, slope_shrink, change_threshold;
 } mirror_igmsr;
 typedef struct mirror_msr {
     uint32_t window, max_iterations;
