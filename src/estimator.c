@@ -154,6 +154,14 @@ rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, dou
             c->adaptive_scale = (rr_real)value;
             return RR_OK;
         }
+        if (strcmp(key, "slope_shrink") == 0 && cfg->kind == RR_EST_IGMSRT) {
+            c->slope_shrink = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "change_threshold") == 0 && cfg->kind == RR_EST_IGMSRT) {
+            c->change_threshold = (rr_real)value;
+            return RR_OK;
+        }
         return set_meanshift(&c->window, &c->max_iterations, &c->tolerance, &c->bandwidth,
                              &c->noise, key, value);
     }

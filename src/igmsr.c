@@ -26,6 +26,8 @@ void rr_igmsr_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise)
     cfg->bandwidth.el = scale * cfg->noise.el;
     cfg->adaptive = 0;
     cfg->adaptive_scale = RR_C(1.0);
+    cfg->slope_shrink = RR_C(0);
+    cfg->change_threshold = RR_C(0);
 }
 
 static int positive_sph(const rr_sph *v)
@@ -46,7 +48,9 @@ rr_status rr_igmsr_config_check(const rr_igmsr_config *cfg)
         !positive_sph(&cfg->noise) ||
         (cfg->adaptive != 0 && cfg->adaptive != 1) ||
         (cfg->adaptive == 0 && !positive_sph(&cfg->bandwidth)) ||
-        !(cfg->adaptive_scale > RR_C(0)) || !RR_FINITE(cfg->adaptive_scale)) {
+        !(cfg->adaptive_scale > RR_C(0)) || !RR_FINITE(cfg->adaptive_scale) ||
+        !(cfg->slope_shrink >= RR_C(0)) || !RR_FINITE(cfg->slope_shrink) ||
+        !(cfg->change_threshold >= RR_C(0)) || !RR_FINITE(cfg->change_threshold)) {
         return RR_E_CONFIG;
     }
     return RR_OK;
@@ -81,7 +85,8 @@ static rr_ms_params params(const rr_igmsr *s)
     p.adaptive = s->cfg.adaptive;
     p.adaptive_scale = s->cfg.adaptive_scale;
     p.trend = 0;
-    p.slope_prior = RR_C(0);
+    p.slope_shrink = RR_C(0);
+    p.change_threshold = RR_C(0);
     return p;
 }
 

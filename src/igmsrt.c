@@ -11,6 +11,8 @@ void rr_igmsrt_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise)
     rr_igmsr_config_default(cfg, sample_noise);
     cfg->window = (uint32_t)RR_IGMSR_MAX_WINDOW < 512u ? (uint32_t)RR_IGMSR_MAX_WINDOW : 512u;
     cfg->kappa = RR_C(0.04);
+    cfg->slope_shrink = RR_C(1.5);
+    cfg->change_threshold = RR_C(15.0);
 }
 
 static rr_ms_arrays arrays(rr_igmsrt *s)
@@ -42,7 +44,8 @@ static rr_ms_params params(const rr_igmsrt *s)
     p.adaptive = s->cfg.adaptive;
     p.adaptive_scale = s->cfg.adaptive_scale;
     p.trend = 1;
-    p.slope_prior = RR_C(0);
+    p.slope_shrink = s->cfg.slope_shrink;
+    p.change_threshold = s->cfg.change_threshold;
     return p;
 }
 
@@ -134,4 +137,9 @@ rr_status rr_igmsrt_check(const rr_igmsrt *s)
     v.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;
     p = params(s);
     return rr_ms_core_check(&s->core, &v, &p);
+}
+
+uint32_t rr_igmsrt_changes(const rr_igmsrt *s)
+{
+    return (s != NULL) ? s->core.changes : 0u;
 }

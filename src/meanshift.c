@@ -236,6 +236,7 @@ static void trend_sums_run(const rr_real *zr, const rr_real *zaz, const rr_real 
 
 void rr_ms_core_reset(rr_ms_core *c, const rr_ms_params *p)
 {
+    uint32_t i;
     c->head = 0u;
     c->n = 0u;
     c->count = 0u;
@@ -243,6 +244,12 @@ void rr_ms_core_reset(rr_ms_core *c, const rr_ms_params *p)
     c->t_latest = 0;
     c->x.r = c->x.az = c->x.el = RR_C(0);
     c->slope = c->x;
+    c->value = c->x;
+    for (i = 0; i < 6u; ++i) {
+        c->cusum[i] = RR_C(0);
+        c->cusum_len[i] = 0u;
+    }
+    c->changes = 0u;
     c->h = p->adaptive ? p->noise : p->bandwidth;
     c->std_error = p->noise;
     c->quality = RR_C(0);
@@ -483,16 +490,31 @@ static uint32_t iterate_level(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_
  * solves the 2x2 weighted least-squares system per axis for the correction
  * of (level, slope). Falls back to a level step while the window is too
  * short or too concentrated in time for a slope. */
+/* What the trend fit tells besides its line: the weighted mean time of the
+ * window (seconds, <= 0), the variance factors of the window's weighted mean
+ * and of the slope (in units of the sample variance), and whether a slope
+ * was fitted at all. */
+typedef struct trend_fit {
+    rr_real tau_bar, var_mean, var_slope;
+    int has_slope;
+} trend_fit;
+
 static uint32_t iterate_trend(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
                               const rr_real g[3], rr_real min_s0, rr_real za[3], rr_real zc[3],
-                              rr_real *se_factor)
+                              rr_real *se_factor, trend_fit *fit)
 {
     const rr_real tol = p->tolerance * RR_C(RR_MS_KSCALE);
     trend_sums s;
     uint32_t it, d;
-    int use_slope = (c->n >= TREND_MIN_SAMPLES);
+    /* A slope from a short window is mostly noise (its standard error falls
+     * as n^-1.5): fit one only once half the window is filled. */
+    const uint32_t min_n = (p->window / 2u > TREND_MIN_SAMPLES) ? p->window / 2u : TREND_MIN_SAMPLES;
+    int use_slope = (c->n >= min_n);
     s.s0 = RR_C(0);
     *se_factor = RR_C(1);
+    if (!use_slope) {
+        zc[0] = zc[1] = zc[2] = RR_C(0); /* too few samples for a slope */
+    }
     for (it = 1u; it <= p->max_iterations; ++it) {
         rr_real det, step2 = RR_C(0);
         trend_sums_run(a->zr, a->zaz, a->zel, a->tau, a->lw2, c->n, za, zc, &s);
@@ -532,7 +554,130 @@ static uint32_t iterate_trend(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_
             break;
         }
     }
+    fit->has_slope = 0;
+    fit->tau_bar = RR_C(0);
+    fit->var_mean = RR_C(1);
+    fit->var_slope = RR_C(0);
+    if (s.s0 > RR_MS_TINY) {
+        const rr_real det = s.s0 * s.s2 - s.s1 * s.s1;
+        fit->tau_bar = s.s1 / s.s0;
+        fit->var_mean = s.q0 / (s.s0 * s.s0);
+        if (use_slope && det > RR_C(1e-6) * s.s0 * s.s2) {
+            /* Var(c) / sigma^2 = (S0^2 Q2 - 2 S0 S1 Q1 + S1^2 Q0) / det^2 */
+            const rr_real v = (s.s0 * s.s0 * s.q2 - RR_C(2) * s.s0 * s.s1 * s.q1 +
+                               s.s1 * s.s1 * s.q0) / (det * det);
+            fit->var_slope = (v > RR_C(0)) ? v : RR_C(0);
+            fit->has_slope = 1;
+        }
+    }
     return (it > p->max_iterations) ? p->max_iterations : it;
+}
+
+/* The reported IGMSR-T estimate. The line's value now, a, is unbiased under
+ * a linear drift but noisy; the window's weighted mean, a + c tau_bar, is
+ * quiet but lags. Shrinking the slope, c' = c * c^2 / (c^2 + k^2 se_c^2) per
+ * axis, moves between them by the evidence for a drift: the estimate is
+ * a + (c - c') tau_bar, its variance (var_mean + (c'/c)^2 tau_bar^2 var_slope)
+ * sigma^2. k = 0 reports the line. */
+static void report_trend(rr_ms_core *c, const rr_ms_params *p, const trend_fit *fit,
+                         rr_real se_line)
+{
+    const rr_real k = p->slope_shrink;
+    const rr_real x[3] = {c->x.r, c->x.az, c->x.el};
+    const rr_real sl[3] = {c->slope.r, c->slope.az, c->slope.el};
+    const rr_real sig[3] = {p->noise.r, p->noise.az, p->noise.el};
+    rr_real out[3], se[3];
+    uint32_t d;
+    for (d = 0; d < 3u; ++d) {
+        if (!fit->has_slope || !(k > RR_C(0))) {
+            out[d] = x[d];
+            se[d] = sig[d] * se_line;
+        } else {
+            const rr_real c2 = sl[d] * sl[d];
+            const rr_real n2 = k * k * sig[d] * sig[d] * fit->var_slope;
+            const rr_real f = (c2 + n2 > RR_C(0)) ? c2 / (c2 + n2) : RR_C(0);
+            out[d] = x[d] + (RR_C(1) - f) * sl[d] * fit->tau_bar;
+            se[d] = sig[d] * RR_SQRT(fit->var_mean +
+                                     f * f * fit->tau_bar * fit->tau_bar * fit->var_slope);
+        }
+    }
+    c->value.r = out[0];
+    c->value.az = out[1];
+    c->value.el = out[2];
+    c->std_error.r = se[0];
+    c->std_error.az = se[1];
+    c->std_error.el = se[2];
+}
+
+/* IGMSR-T's change detector: a two-sided CUSUM per axis on the new
+ * sample's residual from the current line, in sample sigmas, clipped at 3
+ * so that an isolated outlier cannot raise an alarm on its own; reference
+ * value 0.5 sigma. On an alarm the samples before the change (estimated as
+ * where the alarming statistic last left zero) leave the window, and the
+ * fit starts again on the rest. Returns 1 on an alarm. O(W) then, O(1)
+ * otherwise. */
+#define CUSUM_K RR_C(0.5)
+#define CUSUM_CLIP RR_C(3.0)
+
+static int detect_change(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
+                         const rr_sph *sample, rr_time_us t)
+{
+    const rr_real dt = rr_us_to_s(t - c->t_latest);
+    const rr_real y[3] = {sample->r, sample->az, sample->el};
+    const rr_real x[3] = {c->x.r, c->x.az, c->x.el};
+    const rr_real sl[3] = {c->slope.r, c->slope.az, c->slope.el};
+    const rr_real sig[3] = {p->noise.r, p->noise.az, p->noise.el};
+    uint32_t d, keep = 0u, k, alarm = 0u;
+    for (d = 0; d < 3u; ++d) {
+        rr_real r = (y[d] - (x[d] + sl[d] * dt)) / sig[d];
+        uint32_t s;
+        r = (r > CUSUM_CLIP) ? CUSUM_CLIP : ((r < -CUSUM_CLIP) ? -CUSUM_CLIP : r);
+        for (s = 0; s < 2u; ++s) {
+            const uint32_t idx = 2u * d + s;
+            const rr_real v = c->cusum[idx] + ((s == 0u) ? r : -r) - CUSUM_K;
+            if (v > RR_C(0)) {
+                c->cusum[idx] = v;
+                c->cusum_len[idx]++;
+            } else {
+                c->cusum[idx] = RR_C(0);
+                c->cusum_len[idx] = 0u;
+            }
+            if (c->cusum[idx] > p->change_threshold) {
+                alarm = 1u;
+                keep = (c->cusum_len[idx] > keep) ? c->cusum_len[idx] : keep;
+            }
+        }
+    }
+    if (!alarm) {
+        return 0;
+    }
+    /* Keep the newest keep - 1 stored samples (the new one is stored next),
+     * moved to slots 0 .. keep - 2 in time order. */
+    keep = (keep > 0u) ? keep - 1u : 0u;
+    keep = (keep < c->n) ? keep : c->n;
+    for (k = 0; k < keep; ++k) {
+        const uint32_t from = (c->head + p->window - keep + k) % p->window;
+        if (from != k) { /* from >= k: copying forward never overwrites a source */
+            a->r[k] = a->r[from];
+            a->az[k] = a->az[from];
+            a->el[k] = a->el[from];
+            a->zr[k] = a->zr[from];
+            a->zaz[k] = a->zaz[from];
+            a->zel[k] = a->zel[from];
+            a->t[k] = a->t[from];
+        }
+    }
+    c->n = keep;
+    c->head = (keep == p->window) ? 0u : keep;
+    c->slope.r = c->slope.az = c->slope.el = RR_C(0);
+    for (k = 0; k < 6u; ++k) {
+        c->cusum[k] = RR_C(0);
+        c->cusum_len[k] = 0u;
+    }
+    if (c->changes < UINT32_MAX) {
+        c->changes++;
+    }
+    return 1;
 }
 
 rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
@@ -554,9 +699,12 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
     if (c->count > 0u && t < c->t_latest) {
         return RR_E_TIME;
     }
+    if (p->trend && p->change_threshold > RR_C(0) && c->count > 0u) {
+        (void)detect_change(c, a, p, sample, t);
+    }
     slot = c->head;
     t_prev = c->t_latest;
-    first = (c->count == 0u);
+    first = (c->count == 0u) || (c->n == 0u);
 
     a->r[slot] = sample->r;
     a->az[slot] = sample->az;
@@ -620,26 +768,32 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
         min_s0 = RR_C(RR_MS_MIN_SUPPORT) * expected * wsum;
     }
     if (p->trend) {
-        c->iterations = iterate_trend(c, a, p, g, min_s0, zx, zc, &se);
+        trend_fit fit;
+        c->iterations = iterate_trend(c, a, p, g, min_s0, zx, zc, &se, &fit);
         c->slope.r = zc[0] / g[0];
         c->slope.az = zc[1] / g[1];
         c->slope.el = zc[2] / g[2];
+        c->x.r = zx[0] / g[0];
+        c->x.az = zx[1] / g[1];
+        c->x.el = zx[2] / g[2];
+        report_trend(c, p, &fit, se);
     } else {
         c->iterations = iterate_level(c, a, p, g, min_s0, zx, &se);
+        c->x.r = zx[0] / g[0];
+        c->x.az = zx[1] / g[1];
+        c->x.el = zx[2] / g[2];
+        c->value = c->x;
+        c->std_error.r = p->noise.r * se;
+        c->std_error.az = p->noise.az * se;
+        c->std_error.el = p->noise.el * se;
     }
-    c->x.r = zx[0] / g[0];
-    c->x.az = zx[1] / g[1];
-    c->x.el = zx[2] / g[2];
-    c->std_error.r = p->noise.r * se;
-    c->std_error.az = p->noise.az * se;
-    c->std_error.el = p->noise.el * se;
     c->quality = quality(c, a, p);
     return RR_OK;
 }
 
 void rr_ms_core_get(const rr_ms_core *c, rr_estimate *out)
 {
-    out->value = c->x;
+    out->value = c->value;
     out->std_error = c->std_error;
     out->quality = c->quality;
     out->count = c->count;
@@ -672,7 +826,8 @@ rr_status rr_ms_core_check(const rr_ms_core *c, const rr_ms_view *a,
         c->head >= p->window || c->count < c->n ||
         (c->n < p->window && c->head != c->n) ||
         c->iterations > p->max_iterations ||
-        !rr_sph_finite(&c->x) || !rr_sph_finite(&c->slope) || !positive(&c->h) ||
+        !rr_sph_finite(&c->x) || !rr_sph_finite(&c->slope) || !rr_sph_finite(&c->value) ||
+        !positive(&c->h) ||
         !rr_sph_finite(&c->std_error) || !RR_FINITE(c->quality) ||
         c->quality < RR_C(0) || c->quality > RR_C(1)) {
         return RR_E_STATE;

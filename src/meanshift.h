@@ -49,7 +49,8 @@ typedef struct rr_ms_params {
     int adaptive;
     rr_real adaptive_scale;
     int trend;           /* 1: IGMSR-T local linear model */
-    rr_real slope_prior; /* trend only: ridge on the slope, see igmsrt.h */
+    rr_real slope_shrink; /* trend only: k of the slope shrinkage, see igmsrt.h */
+    rr_real change_threshold; /* trend only: CUSUM threshold, sigmas; 0: off */
 } rr_ms_params;
 
 /* 2^y for y <= 0 (clamped where it underflows); relative error below 1e-10

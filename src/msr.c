@@ -76,7 +76,8 @@ static rr_ms_params params(const rr_msr *s)
     p.adaptive = 0;
     p.adaptive_scale = RR_C(1);
     p.trend = 0;
-    p.slope_prior = RR_C(0);
+    p.slope_shrink = RR_C(0);
+    p.change_threshold = RR_C(0);
     return p;
 }
 

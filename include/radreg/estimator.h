@@ -56,7 +56,8 @@ rr_status rr_estimator_config_default(rr_estimator_config *cfg, rr_estimator_kin
  *   IGMSR, IGMSR-T:   window, iterations, tolerance, lambda, kappa,
  *                     bandwidth_r, bandwidth_az, bandwidth_el,
  *                     bandwidth_scale (sets bandwidth = scale * noise),
- *                     adaptive (0 or 1), adaptive_scale
+ *                     adaptive (0 or 1), adaptive_scale; IGMSR-T also slope_shrink,
+ *                     change_threshold
  *   MSR:              window, iterations, tolerance, bandwidth_r,
  *                     bandwidth_az, bandwidth_el, bandwidth_scale
  *   LS:               window

@@ -65,6 +65,11 @@ typedef struct rr_igmsr_config {
     rr_sph bandwidth;        /**< h per axis, > 0 (ignored when adaptive) */
     int adaptive;            /**< 0: fixed bandwidth; 1: weighted Silverman rule */
     rr_real adaptive_scale;  /**< multiplier of the Silverman bandwidth, > 0. Default 1 */
+    rr_real slope_shrink;    /**< IGMSR-T only (ignored by IGMSR): k of the slope
+                                  shrinkage, >= 0, see igmsrt.h. Default 0 here, 1.5 for IGMSR-T */
+    rr_real change_threshold;/**< IGMSR-T only: CUSUM threshold of the change detector, in
+                                  sample sigmas, >= 0 (0: off), see igmsrt.h. Default 0 here,
+                                  15 for IGMSR-T */
 } rr_igmsr_config;
 
 /** Bookkeeping shared by the mean-shift estimators (IGMSR, MSR, IGMSR-T).
@@ -75,11 +80,15 @@ typedef struct rr_ms_core {
     uint32_t count;       /* samples accepted since init/reset */
     uint32_t iterations;  /* iterations of the last push */
     rr_time_us t_latest;  /* time of the newest sample */
-    rr_sph x;             /* current estimate (the level, for IGMSR-T) */
+    rr_sph x;             /* current fit: the level (IGMSR-T: the line's value now) */
     rr_sph slope;         /* IGMSR-T only: bias drift per second; else zero */
     rr_sph h;             /* bandwidth in use */
+    rr_sph value;         /* reported estimate (x, or IGMSR-T's shrunk trend) */
     rr_sph std_error;
     rr_real quality;
+    rr_real cusum[6];     /* IGMSR-T change detector: +/- per axis */
+    uint32_t cusum_len[6];/* samples since each statistic left zero */
+    uint32_t changes;     /* changes detected since init/reset */
     uint32_t magic;
 } rr_ms_core;
 

@@ -13,10 +13,25 @@
  * i.e. the kernel measures each sample's distance to the line at its own
  * time. Each iteration solves the 2x2 weighted least-squares system per axis
  * (iteratively reweighted least squares with Gaussian weights: the mean-shift
- * step of a linear model). The estimate is a, the line at the newest time:
- * no lag for a linear drift, at the price of more variance than a level,
- * which a longer window buys back. While fewer than 16 samples are held, or
- * their times are too concentrated for a slope, it takes level steps.
+ * step of a linear model). While the window is less than half full (at
+ * least 16 samples), or its times are too concentrated for a slope, it
+ * takes level steps.
+ *
+ * Two additions make it hold up where the bias does not drift:
+ *
+ *  - Slope shrinkage. The line's value now, a, has no lag under a linear
+ *    drift but is noisy; the window's weighted mean, a + c tau_bar (tau_bar
+ *    its mean age), is quiet but lags. The reported estimate is
+ *    a + (c - c') tau_bar with c' = c * c^2 / (c^2 + k^2 se_c^2) per axis:
+ *    the slope is kept as far as the data show one (k = slope_shrink,
+ *    default 1.5; 0 reports the line).
+ *  - Change detection. A two-sided CUSUM per axis on each new sample's
+ *    residual from the line (in sample sigmas, clipped at 3, reference 0.5)
+ *    raises an alarm above change_threshold (default 15; 0: off); the
+ *    samples from before the change (where the alarming statistic last left
+ *    zero) then leave the window. A step is followed in tens of samples
+ *    instead of a window's length, and an isolated outlier cannot raise an
+ *    alarm.
  *
  * The configuration is IGMSR's (rr_igmsr_config); defaults differ (longer
  * memory, tuned on training seeds, see README). Cost of a push: at most W*K
@@ -49,9 +64,11 @@ typedef struct rr_igmsrt {
 
 /** IGMSR-T defaults: W = 512 (or RR_IGMSR_MAX_WINDOW if smaller), K 10,
  *  tolerance 1e-3, lambda 0.9, kappa 0.04 /s, bandwidth
- *  RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * sample_noise. W and kappa were chosen
- *  on training seeds 1000..1007 of scenarios/paper.toml (as for IGMSR, see
- *  rr_igmsr_config_default): a trend needs a longer memory than a level. O(1). */
+ *  RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * sample_noise, slope_shrink 1.5,
+ *  change_threshold 15. W and kappa were chosen on training seeds 1000..1007
+ *  of scenarios/paper.toml (as for IGMSR, see rr_igmsr_config_default): a
+ *  trend needs a longer memory than a level; slope_shrink and
+ *  change_threshold on the same seeds of paper, constant and step.toml. O(1). */
 void rr_igmsrt_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise);
 /** Errors: RR_E_ARG, RR_E_CONFIG (as rr_igmsr_config_check). O(1). */
 rr_status rr_igmsrt_init(rr_igmsrt *s, const rr_igmsr_config *cfg);
@@ -65,6 +82,9 @@ rr_status rr_igmsrt_slope(const rr_igmsrt *s, rr_sph *slope);
 void rr_igmsrt_reset(rr_igmsrt *s);
 rr_status rr_igmsrt_shift_time(rr_igmsrt *s, rr_time_us delta_us);
 rr_status rr_igmsrt_check(const rr_igmsrt *s);
+
+/** Changes the detector has found since init or reset. 0 for NULL. O(1). */
+uint32_t rr_igmsrt_changes(const rr_igmsrt *s);
 
 #ifdef __cplusplus
 }

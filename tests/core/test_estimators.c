@@ -391,37 +391,81 @@ END_TEST
 
 START_TEST(trend_variant_removes_lag)
 {
-    /* On a linear drift, IGMSR-T's estimate has no lag, IGMSR's has. */
-    static rr_estimator ig, tr;
+    /* On a linear drift the trend line has no lag, IGMSR's level has; the
+     * default IGMSR-T, which shrinks the slope by its evidence, keeps most
+     * of the gain. */
+    static rr_estimator ig, tr, tr0;
+    rr_estimator_config cfg;
+    const rr_sph nz = noise();
     test_rng g = {23};
-    double lag_ig = 0, lag_tr = 0, mean_slope = 0;
-    rr_estimate a, b;
+    double lag_ig = 0, lag_tr = 0, lag_tr0 = 0, mean_slope = 0;
+    rr_estimate a, b, c;
     rr_sph slope;
     int i, n = 0;
     init_kind(&ig, RR_EST_IGMSR);
     init_kind(&tr, RR_EST_IGMSRT);
+    ck_assert_int_eq(rr_estimator_config_default(&cfg, RR_EST_IGMSRT, &nz), RR_OK);
+    ck_assert_int_eq(rr_estimator_config_set(&cfg, "slope_shrink", 0), RR_OK);
+    ck_assert_int_eq(rr_estimator_init(&tr0, &cfg), RR_OK);
     for (i = 0; i < 3000; ++i) {
         const rr_sph truth = sph(200 + 0.3 * i, 1.0 * DEG, 1.0 * DEG);
         const rr_sph s = noisy(&g, &truth, 0);
         ck_assert_int_eq(rr_estimator_push(&ig, &s, (rr_time_us)i * 1000000), RR_OK);
         ck_assert_int_eq(rr_estimator_push(&tr, &s, (rr_time_us)i * 1000000), RR_OK);
+        ck_assert_int_eq(rr_estimator_push(&tr0, &s, (rr_time_us)i * 1000000), RR_OK);
         if (i >= 1000) {
             ck_assert_int_eq(rr_estimator_get(&ig, &a), RR_OK);
             ck_assert_int_eq(rr_estimator_get(&tr, &b), RR_OK);
+            ck_assert_int_eq(rr_estimator_get(&tr0, &c), RR_OK);
             lag_ig += truth.r - a.value.r;
             lag_tr += truth.r - b.value.r;
-            ck_assert_int_eq(rr_igmsrt_slope(&tr.u.igmsrt, &slope), RR_OK);
+            lag_tr0 += truth.r - c.value.r;
+            ck_assert_int_eq(rr_igmsrt_slope(&tr0.u.igmsrt, &slope), RR_OK);
             mean_slope += slope.r;
             n++;
         }
     }
     lag_ig /= n;
     lag_tr /= n;
+    lag_tr0 /= n;
     ck_assert_msg(lag_ig > 5, "IGMSR lag %.2f m", lag_ig);
-    ck_assert_msg(fabs(lag_tr) < 0.3 * lag_ig, "IGMSR-T mean error %.2f m, IGMSR %.2f m", lag_tr,
+    ck_assert_msg(fabs(lag_tr0) < 0.3 * lag_ig, "IGMSR-T (no shrinkage) mean error %.2f m, "
+                  "IGMSR %.2f m", lag_tr0, lag_ig);
+    ck_assert_msg(fabs(lag_tr) < 0.5 * lag_ig, "IGMSR-T mean error %.2f m, IGMSR %.2f m", lag_tr,
                   lag_ig);
     /* a single slope is noisy (about 0.1 m/s for this window); its mean is not */
     ck_close(mean_slope / n, 0.3, 0.03);
+}
+END_TEST
+
+START_TEST(trend_variant_detects_a_step)
+{
+    /* A step of 4 sample sigmas on every axis (2 bandwidths): IGMSR-T's
+     * change detector drops the samples before it, and 60 samples later the
+     * estimate is on the new level, as a mean of those 60 would be; IGMSR's
+     * old mode has not yet lost its support in the window. */
+    static rr_estimator ig, tr;
+    test_rng g = {31};
+    rr_estimate a, b;
+    const double after = 300 + 4 * NOISE_R;
+    int i;
+    init_kind(&ig, RR_EST_IGMSR);
+    init_kind(&tr, RR_EST_IGMSRT);
+    for (i = 0; i < 1060; ++i) {
+        const double k = (i < 1000) ? 0.0 : 4.0;
+        const rr_sph truth = sph(300 + k * NOISE_R, 1.0 * DEG + k * NOISE_A, 0.7 * DEG - k * NOISE_A);
+        const rr_sph s = noisy(&g, &truth, 0);
+        ck_assert_int_eq(rr_estimator_push(&ig, &s, (rr_time_us)i * 1000000), RR_OK);
+        ck_assert_int_eq(rr_estimator_push(&tr, &s, (rr_time_us)i * 1000000), RR_OK);
+    }
+    ck_assert_int_eq(rr_estimator_get(&ig, &a), RR_OK);
+    ck_assert_int_eq(rr_estimator_get(&tr, &b), RR_OK);
+    ck_assert_uint_ge(tr.u.igmsrt.core.changes, 1);
+    ck_assert_uint_lt(b.window, 100);
+    ck_assert_msg(fabs(b.value.r - after) < 0.35 * NOISE_R, "IGMSR-T %.1f m, truth %.1f m",
+                  (double)b.value.r, after);
+    ck_assert_msg(fabs(b.value.r - after) < fabs(a.value.r - after), "IGMSR-T %.1f m, IGMSR "
+                  "%.1f m, truth %.1f m", (double)b.value.r, (double)a.value.r, after);
 }
 END_TEST
 
@@ -440,6 +484,7 @@ int main(void)
     tcase_add_test(tc, check_detects_corruption);
     tcase_add_test(tc, config_setter_and_init_errors);
     tcase_add_test(tc, trend_variant_removes_lag);
+    tcase_add_test(tc, trend_variant_detects_a_step);
     suite_add_tcase(s, tc);
     return run_suite(s);
 }
