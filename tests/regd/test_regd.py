@@ -297,6 +297,21 @@ def pick(frames: list[Frame], can_id: int, n: int, start: int = 50) -> list[int]
     return idx[:: max(1, len(idx) // (n + 1))][1:n + 1]
 
 
+def _plot_time(f: Frame) -> int:
+    """Timestamp (mission us) of a PlotA / PlotB's plot: the A carries it; for a
+    B we only need an upper bound, its bus time minus the epoch."""
+    return f.t_us - 1_700_000_000 * 1_000_000
+
+
+def _plot_a(track: int, ts: int, counter: int) -> bytes:
+    return (counter | track << 4 | ts << 16).to_bytes(8, "little")
+
+
+def _plot_b(range_m: float, counter: int, az_raw: int = 1000, el_raw: int = 300) -> bytes:
+    return (counter | round(range_m / 0.5) << 4 | az_raw << 24 | el_raw << 40 | 100 << 56
+            ).to_bytes(8, "little")
+
+
 def test_junk_frames_are_counted_and_change_nothing(paper: Path, paper_run: tuple[Path, Path, str],
                                                     decoder: Decoder) -> None:
     """Frames regd must reject, inserted between plots: each counted in its own
@@ -327,6 +342,15 @@ def test_junk_frames_are_counted_and_change_nothing(paper: Path, paper_run: tupl
     add(4, Frame(at(4), ifn, 0x004, bytes(8), error=True),
         Frame(at(4), ifn, 0x004, bytes([0, 4, 0, 0, 0, 0, 0, 0]), error=True))  # ErrorFrames 2
     add(6, Frame(at(6), ifn, 0x280, bytes(8)))                              # UnknownId 1
+    # A plot of radar 1 at 100 m (a new track, far from every main track: it
+    # pairs with nothing) once the estimate (~+400 m) is applied: its
+    # corrected range would be negative, so it is not sent (TxDrops 2).
+    plots = plot_index(paper)
+    t_prev = frames[after_b[5]]
+    ts_prev = max(k[2] for k in plots if k[0] == 1 and k[2] < _plot_time(t_prev))
+    ts_next = min(k[2] for k in plots if k[0] == 1 and k[2] > ts_prev)
+    near = Frame(t_prev.t_us, ifn, 0x101, _plot_a(4000, (ts_prev + ts_next) // 2, 9))
+    add(5, near, Frame(t_prev.t_us, ifn, 0x109, _plot_b(100.0, 9)))
     # Duplicates: a PlotB repeated right after itself, twice; a PlotA once.
     a_idx = pick(frames, 0x101, 3, start=after_b[6] + 1)
     out_frames: list[Frame] = []
@@ -349,8 +373,8 @@ def test_junk_frames_are_counted_and_change_nothing(paper: Path, paper_run: tupl
     last = counters([b for kind, b in outputs(decoder, out) if kind == "heartbeat"][-1])
     assert last == {"RxFrames": len(out_frames), "UnknownId": 6, "WrongDlc": 3, "OutOfRange": 2,
                     "UnmatchedPart": 0, "Duplicate": 3, "TimeBackwards": 0, "ErrorFrames": 2,
-                    "KernelDrops": 0, "TxDrops": 0}
-    assert "unconfigured=2" in err and "ignored=0" in err
+                    "KernelDrops": 0, "TxDrops": 2}
+    assert "unconfigured=2" in err and "ignored=0" in err and "corr_unrepresentable=1" in err
 
 
 def test_lost_and_reordered_frames_are_counted(paper: Path, decoder: Decoder) -> None:

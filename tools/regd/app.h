@@ -32,6 +32,8 @@ typedef struct regd_app {
     FILE *estimates;
     int64_t run_start_ns;      /**< first frame read (for --stats) */
     int64_t run_end_ns;        /**< last frame handled */
+    double run_start_cpu_s;    /**< process CPU time at run_start_ns */
+    double run_end_cpu_s;      /**< process CPU time at run_end_ns */
 } regd_app;
 
 /** Log level from the configuration and -q / -v. */

@@ -256,6 +256,17 @@ static char *cfg_line_reader(char *str, int num, void *stream)
     return str;
 }
 
+/* Copy at most size-1 bytes of src and a NUL (size > 0). */
+static void copy_str(char *dst, size_t size, const char *src)
+{
+    size_t n = strlen(src);
+    if (n >= size) {
+        n = size - 1u;
+    }
+    (void)memcpy(dst, src, n);
+    dst[n] = '\0';
+}
+
 /* "noise_az_deg" -> base "noise_az", factor DEG; otherwise the key itself. */
 static int split_deg(const char *key, char *base, size_t size)
 {
@@ -265,7 +276,7 @@ static int split_deg(const char *key, char *base, size_t size)
         base[n - 4u] = '\0';
         return 1;
     }
-    (void)snprintf(base, size, "%s", key);
+    copy_str(base, size, key);
     return 0;
 }
 

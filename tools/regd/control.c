@@ -91,15 +91,18 @@ void regd_app_print_stats(const regd_app *app, const char *mode)
     const double wall = (app->run_end_ns > app->run_start_ns)
                             ? (double)(app->run_end_ns - app->run_start_ns) * 1e-9
                             : 0.0;
+    const double cpu = app->run_end_cpu_s - app->run_start_cpu_s;
     (void)printf("{\"regd_stats\":\"%s\",\"frames_read\":%llu,\"frames_processed\":%llu,"
                  "\"plots\":%llu,\"plots_accepted\":%llu,\"corrected_plots\":%llu,"
                  "\"estimate_updates\":%llu,\"wall_s\":%.6f,\"cpu_s\":%.6f,"
-                 "\"frames_per_s\":%.1f,\"latency_ns\":{\"count\":%llu,\"median\":%llu,"
+                 "\"frames_per_s\":%.1f,\"frames_per_cpu_s\":%.1f,"
+                 "\"latency_ns\":{\"count\":%llu,\"median\":%llu,"
                  "\"p90\":%llu,\"p99\":%llu,\"max\":%llu}}\n",
                  mode, (unsigned long long)d->n.frames_read, (unsigned long long)d->n.frames_done,
                  (unsigned long long)d->n.plots, (unsigned long long)d->n.plots_accepted,
                  (unsigned long long)d->n.corrected, (unsigned long long)d->n.estimate_updates,
-                 wall, regd_cpu_s(), wall > 0.0 ? (double)d->n.frames_read / wall : 0.0,
+                 wall, cpu, wall > 0.0 ? (double)d->n.frames_read / wall : 0.0,
+                 cpu > 0.0 ? (double)d->n.frames_read / cpu : 0.0,
                  (unsigned long long)d->latency.count,
                  (unsigned long long)regd_hist_quantile(&d->latency, 0.5),
                  (unsigned long long)regd_hist_quantile(&d->latency, 0.9),

@@ -173,8 +173,10 @@ int main(int argc, char **argv)
         status = regd_run_replay(app);
     } else {
         app->run_start_ns = regd_mono_ns();
+        app->run_start_cpu_s = regd_cpu_s();
         status = regd_run_live(app);
         app->run_end_ns = regd_mono_ns();
+        app->run_end_cpu_s = regd_cpu_s();
     }
 
     regd_info("%s", regd_daemon_status_line(&app->d, g_text, sizeof g_text));

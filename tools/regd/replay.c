@@ -77,6 +77,7 @@ static void replay_line(regd_app *app, const char *line, size_t len, unsigned lo
     }
     if (!d->started) {
         app->run_start_ns = t_in;
+        app->run_start_cpu_s = regd_cpu_s();
         regd_daemon_start(d, rec.t_us, rec.t_us);
     }
     d->t_in_ns = t_in;
@@ -145,6 +146,7 @@ int regd_run_replay(regd_app *app)
         have += (size_t)n;
     }
     app->run_end_ns = regd_mono_ns();
+    app->run_end_cpu_s = regd_cpu_s();
     if (!is_stdin) {
         (void)close(fd);
     }
