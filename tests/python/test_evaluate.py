@@ -353,3 +353,48 @@ def test_seed_lists() -> None:
     assert seed_list("1000..1002") == [1000, 1001, 1002]
     with pytest.raises(Exception):
         seed_list("5..1")
+
+
+def _regd() -> Path | None:
+    import os
+
+    from radsim.core import library_path
+
+    env = os.environ.get("RADREG_REGD")
+    if env:
+        return Path(env)
+    guess = library_path().parents[1] / "tools" / "regd" / "regd"  # next to the library
+    return guess if guess.exists() else None
+
+
+@pytest.mark.skipif(_regd() is None, reason="no regd binary ($RADREG_REGD, or tools/regd/regd "
+                                            "in the library's build directory)")
+def test_real_regd_output_scores_like_in_process(paper_600: Path, inproc: tuple,
+                                                 tmp_path: Path) -> None:
+    """regd --replay on the same plots, with every estimator as a comparison
+    estimator: its JSON lines and its published Bias_R<n> frames score within
+    a fraction of a point of the in-process run (regd publishes once per
+    pairing step in JSON and once a second on the bus, in-process scores every
+    sample: the step functions differ by that much)."""
+    import subprocess
+
+    from radsim.regdconf import write_regd_ini
+
+    run, scores, _series, _samples = inproc
+    ini = write_regd_ini(paper_600 / "scenario.json", tmp_path / "regd.ini",
+                         compare=[k for k in ev.KINDS if k != "igmsr"], state_file="")
+    regd = _regd()
+    assert regd is not None
+    subprocess.run([str(regd), "--config", str(ini), "--replay", str(paper_600 / "plots.log"),
+                    "--replay-out", str(tmp_path / "out.log"), "--estimates-out",
+                    str(tmp_path / "est.jsonl"), "--no-state", "-q"], check=True, timeout=120)
+    from_json, _ = ev.score_published(run, ev.decode_json(tmp_path / "est.jsonl"), {})
+    dec = ev.decode_bias_log(tmp_path / "out.log", run)
+    assert dec.clock == "corrplot" and dec.unpaired_pages == 0 and dec.undecodable == 0
+    from_log, _ = ev.score_published(run, dec.published, {})
+    for kind in ev.KINDS:
+        want = scores[1][kind]
+        for got in (from_json[1][kind], from_log[1][kind]):
+            assert got["samples"] == want["samples"]  # the identical samples
+            np.testing.assert_allclose(got["accuracy"], want["accuracy"], atol=0.5)
+            np.testing.assert_allclose(got["rmse"], want["rmse"], rtol=0.05)

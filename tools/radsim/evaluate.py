@@ -536,7 +536,7 @@ PER_AXIS = ("accuracy", "accuracy_start", "removed", "rmse", "ratio_window", "ra
 
 
 def aggregate(results: Sequence[SeedResult]) -> dict[int, dict[str, dict[str, Any]]]:
-    """Mean, standard deviation (ddof 1; 0 for one seed) and number of finite
+    """Mean, standard deviation (ddof 1; NaN for one seed) and number of finite
     values over seeds of every metric, per radar and estimator."""
     out: dict[int, dict[str, dict[str, Any]]] = {}
     if not results:
@@ -576,7 +576,7 @@ def _stats(a: np.ndarray) -> dict[str, list[float]]:
         v = a[:, c][np.isfinite(a[:, c])]
         n.append(float(v.size))
         mean.append(float(v.mean()) if v.size else math.nan)
-        std.append(float(v.std(ddof=1)) if v.size > 1 else (0.0 if v.size else math.nan))
+        std.append(float(v.std(ddof=1)) if v.size > 1 else math.nan)
     return {"mean": mean, "std": std, "n": n}
 
 

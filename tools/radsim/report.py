@@ -22,7 +22,9 @@ def _pm(stat: Mapping[str, list[float]], i: int, digits: int, scale: float = 1.0
     m, s, n = stat["mean"][i], stat["std"][i], stat["n"][i]
     if n == 0 or not math.isfinite(m):
         return "n/a" if seeds is None else f"never (0/{seeds})"
-    txt = f"{m * scale:.{digits}f} ± {s * scale:.{digits}f}"
+    txt = f"{m * scale:.{digits}f}"
+    if math.isfinite(s):
+        txt += f" ± {s * scale:.{digits}f}"
     if seeds is not None and n < seeds:
         txt += f" ({int(n)}/{seeds})"
     return txt

@@ -51,6 +51,18 @@ def _git() -> str:
         return "unknown"
 
 
+def _lib_source() -> str:
+    """'; library built from ...' when the library's build directory has a
+    SOURCE_COMMIT file (a build of a clean `git archive` export), else ''."""
+    from . import core
+
+    p = Path(core.load().path).resolve().parents[1] / "SOURCE_COMMIT"
+    try:
+        return f"; the library was built from a clean export of commit {p.read_text().strip()}"
+    except OSError:
+        return ""
+
+
 def _machine() -> str:
     cpu = platform.processor() or "unknown CPU"
     try:
@@ -237,7 +249,7 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
         "```",
         "",
         f"- date: {now}",
-        f"- commit: {commit} (at the start of the run)",
+        f"- commit: {commit} (the checkout, at the start of the run)" + _lib_source(),
         f"- machine: {_machine()}",
         f"- seeds: {seeds_txt} for every scenario (the scenario files' own seeds are not used; "
         f"tuning uses seeds 1000 and up, never these)",
