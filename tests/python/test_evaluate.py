@@ -372,10 +372,12 @@ def _regd() -> Path | None:
 def test_real_regd_output_scores_like_in_process(paper_600: Path, inproc: tuple,
                                                  tmp_path: Path) -> None:
     """regd --replay on the same plots, with every estimator as a comparison
-    estimator: its JSON lines and its published Bias_R<n> frames score within
-    a fraction of a point of the in-process run (regd publishes once per
-    pairing step in JSON and once a second on the bus, in-process scores every
-    sample: the step functions differ by that much)."""
+    estimator: every estimate it writes (JSON) or publishes (Bias_R<n>) is the
+    in-process estimate after the same number of samples (exactly; to the DBC's
+    resolution on the bus), so the samples are identical; and the scores agree
+    within a fraction of a point (regd writes once per pairing step and
+    publishes once a second, in-process scores every sample: the step
+    functions differ by that much)."""
     import subprocess
 
     from radsim.regdconf import write_regd_ini
@@ -388,13 +390,26 @@ def test_real_regd_output_scores_like_in_process(paper_600: Path, inproc: tuple,
     subprocess.run([str(regd), "--config", str(ini), "--replay", str(paper_600 / "plots.log"),
                     "--replay-out", str(tmp_path / "out.log"), "--estimates-out",
                     str(tmp_path / "est.jsonl"), "--no-state", "-q"], check=True, timeout=120)
-    from_json, _ = ev.score_published(run, ev.decode_json(tmp_path / "est.jsonl"), {})
+    pub_json = ev.decode_json(tmp_path / "est.jsonl")
     dec = ev.decode_bias_log(tmp_path / "out.log", run)
     assert dec.clock == "corrplot" and dec.unpaired_pages == 0 and dec.undecodable == 0
+    res = np.array([0.01, 0.0001 * DEG, 0.0001 * DEG])  # the Bias_R<n> resolution
+    for kind in ev.KINDS:
+        mine = _series[1][kind]
+        assert np.array_equal(mine.count, np.arange(1, mine.count.size + 1))
+        for pub, tol in ((pub_json[(1, kind)], None), (dec.published[(1, kind)], res)):
+            got = pub.series()
+            idx = got.count - 1
+            want = mine.x[idx]
+            if tol is None:
+                np.testing.assert_allclose(got.x, want, rtol=1e-12, atol=1e-12)
+                np.testing.assert_array_equal(got.t_us, mine.t_us[idx])
+            else:
+                assert np.all(np.abs(got.x - want) <= tol / 2 + 1e-12)
+    from_json, _ = ev.score_published(run, pub_json, {})
     from_log, _ = ev.score_published(run, dec.published, {})
     for kind in ev.KINDS:
-        want = scores[1][kind]
-        for got in (from_json[1][kind], from_log[1][kind]):
-            assert got["samples"] == want["samples"]  # the identical samples
-            np.testing.assert_allclose(got["accuracy"], want["accuracy"], atol=0.5)
-            np.testing.assert_allclose(got["rmse"], want["rmse"], rtol=0.05)
+        want_s = scores[1][kind]
+        for got_s in (from_json[1][kind], from_log[1][kind]):
+            assert got_s["samples"] == want_s["samples"]
+            np.testing.assert_allclose(got_s["accuracy"], want_s["accuracy"], atol=0.5)
