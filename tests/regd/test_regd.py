@@ -127,12 +127,13 @@ def test_estimates_converge_to_the_injected_relative_bias(
     """Tolerance, and why: after WARMUP_S of scenario time every primary update
     is within STD_BOUND of its own reported standard error of truth.csv's
     relative bias (an unbiased estimate with an honest error exceeds 6 sigma
-    about once in 10^9 axis-updates; the slow drifts of these scenarios add a
-    lag of 1 to 4 sigma), except within AFTER_STEP_S of a step of the bias; and
-    the RMS error over the same updates is under 15 % of the bias (the paper
-    claims more than 90 % removed for a constant bias; these drift). A daemon
-    bug (sign, units, site, radar mix-up, wrong samples) misses both by far:
-    the biases are 25 to 80 standard errors."""
+    about once in 10^9 axis-updates; the slow drifts and random walks of these
+    scenarios add a lag: the worst seen is 4.9 sigma), except within
+    AFTER_STEP_S of a step of the bias; and the RMS error over the same updates
+    is under 15 % of the bias (at most 9 % seen; the paper claims more than
+    90 % removed for a constant bias, these drift). A daemon bug (sign, units,
+    site, radar mix-up, wrong samples) misses both by far: the biases are 8 to
+    35 standard errors."""
     run = request.getfixturevalue(name)
     _, est, _ = replay(run, make_ini(run, compare=compare), None, f"conv-{'-'.join(compare)}")
     rows = [r for r in read_jsonl(est) if r["event"] == "update"]
