@@ -636,6 +636,10 @@ def test_command_line(paper: Path) -> None:
     assert regd("--bogus", check=False).returncode == EX_USAGE
     assert regd(check=False).returncode == EX_USAGE
     assert regd("-c", ini, "--replay-out", "x.log", check=False).returncode == EX_USAGE
+    p = regd("-c", ini, "--replay", paper / "plots.log", "--replay-out", paper / "plots.log",
+             check=False)
+    assert p.returncode == EX_USAGE and "is the replay log itself" in p.stderr
+    assert len(read_log(paper / "plots.log")) > 1000  # not emptied
     p = regd("-c", ini, "--replay", paper / "absent.log", check=False)
     assert p.returncode == EX_NOINPUT and "cannot open the replay log" in p.stderr
     h = regd("--help").stdout

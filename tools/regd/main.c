@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sysexits.h>
 
 #include "app.h"
@@ -32,6 +33,29 @@ static int usage_error(const char *msg)
 {
     (void)fprintf(stderr, "regd: error: %s (regd --help for usage)\n", msg);
     return EX_USAGE;
+}
+
+/* Live, a reader follows the file (tail -f): whole lines as they come. In
+ * replay, big blocks. */
+static FILE *open_output(const char *path, char *buf, size_t size, int live)
+{
+    FILE *fp = (strcmp(path, "-") == 0) ? stdout : fopen(path, "w");
+    if (fp == NULL) {
+        regd_error("%s: cannot create: %s", path, strerror(errno));
+        return NULL;
+    }
+    (void)setvbuf(fp, buf, live ? _IOLBF : _IOFBF, size);
+    return fp;
+}
+
+/* 1 if both paths name one existing file (opening the output would empty the input). */
+static int same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    if (strcmp(a, "-") == 0 || strcmp(b, "-") == 0 || stat(a, &sa) != 0 || stat(b, &sb) != 0) {
+        return 0;
+    }
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
 static int parse_options(int argc, char **argv, regd_options *o)
@@ -94,18 +118,12 @@ static int parse_options(int argc, char **argv, regd_options *o)
     if (o->no_state && o->state_path != NULL) {
         return usage_error("--state and --no-state exclude each other");
     }
-    return 0;
-}
-
-static FILE *open_output(const char *path, char *buf, size_t size)
-{
-    FILE *fp = (strcmp(path, "-") == 0) ? stdout : fopen(path, "w");
-    if (fp == NULL) {
-        regd_error("%s: cannot create: %s", path, strerror(errno));
-        return NULL;
+    if (o->replay_path != NULL &&
+        ((o->replay_out != NULL && same_file(o->replay_path, o->replay_out)) ||
+         (o->estimates_out != NULL && same_file(o->replay_path, o->estimates_out)))) {
+        return usage_error("an output file is the replay log itself");
     }
-    (void)setvbuf(fp, buf, _IOFBF, size);
-    return fp;
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -145,13 +163,14 @@ int main(int argc, char **argv)
         return EX_OSERR;
     }
     if (app->opt.estimates_out != NULL) {
-        app->estimates = open_output(app->opt.estimates_out, g_est_buf, sizeof g_est_buf);
+        app->estimates = open_output(app->opt.estimates_out, g_est_buf, sizeof g_est_buf,
+                                     app->opt.replay_path == NULL);
         if (app->estimates == NULL) {
             return EX_CANTCREAT;
         }
     }
     if (app->opt.replay_out != NULL) {
-        replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf);
+        replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf, 0);
         if (replay_out == NULL) {
             return EX_CANTCREAT;
         }
