@@ -410,6 +410,54 @@ def test_lost_and_reordered_frames_are_counted(paper: Path, decoder: Decoder) ->
     assert len(corr) == n_r1 - n_b - n_a - n_swap
 
 
+def test_mission_clock_reset_is_followed(paper: Path, decoder: Decoder) -> None:
+    """The shared mission clock goes back 20 minutes half-way (every plot
+    Timestamp after that point, both radars): the main radar's first
+    REGD_CLOCK_RESET_PLOTS (8) plots on the new clock tell regd it is a reset,
+    not reordering; what came before that is rejected and counted, the rest is
+    registered on, with the estimate kept."""
+    jump = 1200 * 1_000_000  # the run's mission clock starts at 1000 s: stays positive
+    frames = read_log(paper / "plots.log")
+    half = len(frames) // 2
+    half += frames[half].can_id != 0x101 and frames[half].can_id != 0x102  # start at a PlotA
+    out = []
+    for i, f in enumerate(frames):
+        if i >= half and f.can_id in (0x101, 0x102):
+            ts = int.from_bytes(f.data[2:8], "little") - jump
+            f = replace(f, data=f.data[:2] + ts.to_bytes(6, "little"))
+        out.append(f)
+    # Expected rejections: every plot after the jump until the 8th main plot.
+    main_seen = rejected = 0
+    eighth = 0
+    for f in out[half:]:
+        if f.can_id == 0x102:
+            main_seen += 1
+            if main_seen == 8:
+                eighth = int.from_bytes(f.data[2:8], "little")
+                break
+            rejected += 1
+        elif f.can_id == 0x101:
+            rejected += 1
+    last_main = max(int.from_bytes(f.data[2:8], "little") for f in out[:half] if f.can_id == 0x102)
+    res, est, err = replay(paper, make_ini(paper), write_log(paper / "reset-in.log", out), "reset")
+    assert f"the mission clock went back {(last_main - eighth) / 1e6:.6f} s" in err
+    assert "clock_resets=1" in err
+    got = outputs(decoder, res)
+    last = counters([b for kind, b in got if kind == "heartbeat"][-1])
+    assert last["TimeBackwards"] == rejected and last["UnmatchedPart"] == 0
+    r1_rejected = rejected - 7
+    n_r1 = sum(1 for k in plot_index(paper) if k[0] == 1)
+    assert len([c for kind, c in got if kind == "corr"]) == n_r1 - r1_rejected
+    rows = [r for r in read_jsonl(est) if r["event"] == "update"]
+    after = [r for r in rows if r["rx_us"] > frames[half].t_us + 60_000_000]
+    assert after and after[-1]["samples"] > after[0]["samples"] + 100, "registration went on"
+    assert after[0]["samples"] > 200, "the estimate was kept, not restarted"
+    truth = load_truth(paper)
+    r = after[-1]
+    true = np.interp(r["t_us"] + jump, truth["time_us"], truth["relbias_r1_range_m"])
+    assert abs(r["bias_range_m"] - true) < STD_BOUND * r["std_range_m"]
+
+
 def test_stale_while_a_radar_is_silent(paper: Path, decoder: Decoder) -> None:
     """Radar 1 silent for 70 s: its estimate goes Stale 30 s (stale_after_s) after
     its last sample, plots are still corrected with it, and it is Valid again

@@ -45,6 +45,8 @@ static const char *const help_text[] = {
     "    Bad input (unknown ids, wrong lengths, out-of-range signals, unmatched or\n",
     "    duplicated plot parts, plots whose time is not after their radar's previous\n",
     "    plot, error frames) is counted and dropped; it never reaches the estimators.\n",
+    "    A reset of the shared mission clock (8 main-radar plots in a row older than\n",
+    "    its newest by more than track_timeout_s) is followed, the estimates kept.\n",
     "\n",
     "    Live (without --replay), regd waits on every [can] interface with epoll; its\n",
     "    timers run on CLOCK_MONOTONIC. With --replay it reads a candump -L log at full\n",

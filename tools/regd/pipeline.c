@@ -567,6 +567,31 @@ static void check_future(regd_daemon *d, const rr_plot *p)
     }
 }
 
+/* The shared mission clock went back: the main radar's plot is behind_us
+ * older than its newest accepted one. Move every stored time back by
+ * behind_us + 1 so that this plot is the first after them; the estimates and
+ * their relative sample ages are kept. */
+static void follow_clock_reset(regd_daemon *d, int64_t behind_us)
+{
+    regd_core *c = d->core;
+    const int64_t delta_us = -behind_us - 1;
+    unsigned r, s;
+    (void)rr_pairing_shift_time(&c->pairing, delta_us);
+    for (r = 0; r < RR_MAX_RADARS; ++r) {
+        for (s = 1; s < c->n_est[r]; ++s) {
+            (void)rr_estimator_shift_time(&c->compare[r][s - 1u], delta_us);
+        }
+        if (d->has_last_plot[r]) {
+            d->last_plot_t[r] += delta_us;
+        }
+        d->back_run[r] = 0u;
+    }
+    d->n.clock_resets++;
+    regd_warn("the mission clock went back %.6f s (the main radar's last %u plots): every stored "
+              "time shifted, estimates kept",
+              (double)behind_us / 1e6, REGD_CLOCK_RESET_PLOTS);
+}
+
 /* ---- corrected plots ------------------------------------------------------------------ */
 
 static void publish_corrected(regd_daemon *d, const rr_can_plot *in, int was_fd)
@@ -642,13 +667,20 @@ static void handle_plot(regd_daemon *d, const rr_can_plot *cp, int was_fd)
      * its radar is rejected (a duplicate, a reordered frame, a clock that
      * went back). */
     if (d->has_last_plot[r] && p.t <= d->last_plot_t[r]) {
-        d->n.hb[RR_CAN_HB_TIME_BACKWARDS]++;
-        if (first_time(d, LOG_TIME_BACK)) {
-            regd_warn("radar %u: plot time %lld us not after the previous plot's %lld us: "
-                      "rejected (further ones are only counted: TimeBackwards)",
-                      (unsigned)r, (long long)p.t, (long long)d->last_plot_t[r]);
+        const int64_t behind = d->last_plot_t[r] - p.t;
+        if (r == d->cfg->main_radar && behind > d->cfg->pairing.track_timeout_us &&
+            d->back_run[r] + 1u >= REGD_CLOCK_RESET_PLOTS) {
+            follow_clock_reset(d, behind); /* then this plot is the first on the new clock */
+        } else {
+            d->n.hb[RR_CAN_HB_TIME_BACKWARDS]++;
+            d->back_run[r] = (uint16_t)(d->back_run[r] < 0xFFFFu ? d->back_run[r] + 1u : d->back_run[r]);
+            if (first_time(d, LOG_TIME_BACK)) {
+                regd_warn("radar %u: plot time %lld us not after the previous plot's %lld us: "
+                          "rejected (further ones are only counted: TimeBackwards)",
+                          (unsigned)r, (long long)p.t, (long long)d->last_plot_t[r]);
+            }
+            return;
         }
-        return;
     }
     check_future(d, &p);
     st = rr_pairing_push(&d->core->pairing, &p, g_events, RR_PAIRING_MAX_EVENTS, &n);
@@ -667,6 +699,7 @@ static void handle_plot(regd_daemon *d, const rr_can_plot *cp, int was_fd)
     }
     d->has_last_plot[r] = 1u;
     d->last_plot_t[r] = p.t;
+    d->back_run[r] = 0u;
     d->n.plots_accepted++;
     if (r == d->cfg->main_radar) {
         d->any_main_plot = 1u;
@@ -933,7 +966,7 @@ const char *regd_daemon_status_line(const regd_daemon *d, char *buf, size_t size
            (unsigned long)d->n.hb[RR_CAN_HB_KERNEL_DROPS], (unsigned long)d->n.hb[RR_CAN_HB_TX_DROPS]);
     APPEND(" frames_read=%llu frames_done=%llu plots=%llu accepted=%llu corrected=%llu "
            "ignored=%llu unconfigured=%llu rx_time_backwards=%llu corr_unrepresentable=%llu "
-           "bias_unrepresentable=%llu updates=%llu heartbeats=%llu saves=%llu",
+           "bias_unrepresentable=%llu updates=%llu heartbeats=%llu saves=%llu clock_resets=%llu",
            (unsigned long long)d->n.frames_read, (unsigned long long)d->n.frames_done,
            (unsigned long long)d->n.plots, (unsigned long long)d->n.plots_accepted,
            (unsigned long long)d->n.corrected, (unsigned long long)d->n.ignored,
@@ -941,7 +974,7 @@ const char *regd_daemon_status_line(const regd_daemon *d, char *buf, size_t size
            (unsigned long long)d->n.corr_unrepresentable,
            (unsigned long long)d->n.bias_unrepresentable,
            (unsigned long long)d->n.estimate_updates, (unsigned long long)d->n.heartbeats,
-           (unsigned long long)d->n.saves);
+           (unsigned long long)d->n.saves, (unsigned long long)d->n.clock_resets);
     for (r = 0; r < RR_MAX_RADARS; ++r) {
         if (!configured(d->cfg, r)) {
             continue;

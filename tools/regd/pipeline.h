@@ -73,6 +73,7 @@ typedef struct regd_counters {
     uint64_t bias_published;       /**< Bias estimates sent (two frames each) */
     uint64_t heartbeats;           /**< heartbeat bursts sent */
     uint64_t saves;                /**< state files written */
+    uint64_t clock_resets;         /**< mission clock resets followed (REGD_CLOCK_RESET_PLOTS) */
 } regd_counters;
 
 enum { REGD_T_HEARTBEAT, REGD_T_BIAS, REGD_T_SAVE, REGD_T_EXPIRE, REGD_T_COUNT };
@@ -95,6 +96,7 @@ typedef struct regd_daemon {
     /* kept across reloads */
     int64_t last_plot_t[RR_MAX_RADARS];
     uint8_t has_last_plot[RR_MAX_RADARS];
+    uint16_t back_run[RR_MAX_RADARS];   /**< consecutive plots rejected as TimeBackwards */
     uint8_t bias_counter[RR_MAX_RADARS];
     uint8_t corr_counter[RR_MAX_RADARS];
     uint32_t hb_sequence;
@@ -111,6 +113,15 @@ typedef struct regd_daemon {
     regd_hist latency;
     int64_t t_in_ns;               /**< CLOCK_MONOTONIC when the current frame was read */
 } regd_daemon;
+
+/** Mission clock reset: this many consecutive main-radar plots, each older
+ *  than the main radar's newest accepted plot by more than track_timeout_s,
+ *  are taken as the shared mission clock having gone back (PROTOCOL.md:
+ *  all radars share it): every stored time (tracks, pending plots, every
+ *  estimator, the per-radar time rule) is shifted by the jump and the
+ *  estimates are kept. Fewer, or a smaller jump, are reordered or replayed
+ *  frames: rejected and counted (TimeBackwards). */
+#define REGD_CLOCK_RESET_PLOTS 8u
 
 /** Result bits of regd_daemon_frame. */
 #define REGD_FRAME_BUS_OFF 0x1 /**< an error frame said bus-off (live: restart the controller) */
