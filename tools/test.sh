@@ -31,8 +31,9 @@ done_stage() {
 }
 configure_build() { # dir, cmake args...
     local dir=$1; shift
-    cmake -S "$top" -B "$dir" -G Ninja -DRADREG_PYTHON="$py" "$@" >"$dir.configure.log" 2>&1 \
-        || { cat "$dir.configure.log"; return 1; }
+    mkdir -p "$dir"
+    cmake -S "$top" -B "$dir" -G Ninja -DRADREG_PYTHON="$py" "$@" >"$dir/configure.log" 2>&1 \
+        || { cat "$dir/configure.log"; return 1; }
     cmake --build "$dir" -j "$jobs"
 }
 
@@ -44,7 +45,6 @@ stage setup
 done_stage
 
 stage "main (gcc, double)"
-mkdir -p build
 configure_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
 ctest --test-dir build --output-on-failure -j "$jobs"
 done_stage
