@@ -13,6 +13,9 @@
 #include "sig.h"
 #include "stats.h"
 
+/* Link state is kept per bus interface index. */
+typedef char regd_links_fit[(RR_SC_MAX_IFACES <= REGD_MAX_LINKS) ? 1 : -1];
+
 /* The longest wait in one rr_sc_recv call: link checks happen inside it. */
 #define MAX_WAIT_MS 100
 

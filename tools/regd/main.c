@@ -153,9 +153,8 @@ int main(int argc, char **argv)
         (void)printf("%s: ok\n", app->opt.config_path);
         return EX_OK;
     }
-    for (line = strtok_r(regd_config_summary(cfg, g_text, sizeof g_text) == g_text ? g_text : NULL,
-                         "\n", &save);
-         line != NULL; line = strtok_r(NULL, "\n", &save)) {
+    (void)regd_config_summary(cfg, g_text, sizeof g_text);
+    for (line = strtok_r(g_text, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
         regd_info("%s", line);
     }
     if (regd_signals_install() != 0) {
