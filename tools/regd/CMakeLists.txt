@@ -1,6 +1,7 @@
 # regd: the registration daemon (Linux). Everything but main.c is a static
 # library, regd_lib, so that tests/regd can test the config loader, the state
-# file and the pipeline directly.
+# file and the pipeline directly. regd_lib is private to the daemon and its
+# tests: not exported, not installed (its headers are not a public API).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
@@ -28,3 +29,4 @@ include(GNUInstallDirs)
 install(TARGETS regd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES regd.ini DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/regd)
 install(FILES regd.service DESTINATION lib/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/docs/regd.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
