@@ -164,3 +164,24 @@ def test_bias_sample_binding(lib: core._Lib) -> None:
     assert d == pytest.approx((300.0, 0.01, 0.0), abs=1e-6)
     with pytest.raises(core.RadregError, match="range not positive"):
         core.bias_sample((10, 10, 4), (-1.0, 1.0, 0.05), (10, 10, 4), (20000.0, 1.0, 0.05))
+
+
+def test_errors_cross_process_boundaries() -> None:
+    """A library error raised in a worker process must reach the parent."""
+    import pickle
+
+    err = pickle.loads(pickle.dumps(core.RadregError("rr_estimator_init(igmsr)", -6)))
+    assert isinstance(err, core.RadregError)
+    assert err.status == -6 and "invalid configuration" in str(err)
+
+
+def test_regd_config_subcommand(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """`radsim regd-config` is reachable from the radsim command line."""
+    from radsim.cli import main
+    from conftest import simulate
+
+    run = simulate("paper", tmp_path / "sim", "--duration", "30")
+    ini = tmp_path / "regd.ini"
+    assert main(["regd-config", str(run.out / "scenario.json"), "--out", str(ini)]) == 0
+    text = ini.read_text()
+    assert "[radar.1]" in text and "[radar.2]" in text and "main_radar = 2" in text

@@ -251,6 +251,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--dbc", metavar="FILE", help="DBC for the default --ids")
     r.add_argument("-q", "--quiet", action="store_true", help="print only errors")
 
+    # Listed for --help; its own parser (radsim.regdconf) handles the arguments.
+    sub.add_parser("regd-config", add_help=False,
+                   help="write a regd INI configuration for a simulated scenario "
+                        "(radsim regd-config --help)")
+
     m = sub.add_parser(
         "summary", help="print the figures of simulated runs (Markdown tables)",
         description="Read back DIR/scenario.json, truth.csv and plots.csv of runs made by "
@@ -605,6 +610,10 @@ def _jsonable(x: object) -> object:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "regd-config":
+        from .regdconf import main as regd_config_main
+
+        return regd_config_main(argv[1:])
     a = build_parser().parse_args(argv)
     if a.command == "simulate":
         return cmd_simulate(a)

@@ -41,7 +41,12 @@ class RadregError(RuntimeError):
 
     def __init__(self, what: str, status: int) -> None:
         super().__init__(f"{what}: {STATUS.get(status, 'unknown status')} ({status})")
+        self.what = what
         self.status = status
+
+    def __reduce__(self) -> tuple[type["RadregError"], tuple[str, int]]:
+        # picklable, so that an error in a worker process reaches the parent
+        return (RadregError, (self.what, self.status))
 
 
 def library_path() -> Path:

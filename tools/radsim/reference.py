@@ -66,7 +66,8 @@ class IgmsrReference:
             return None
         t_k = self.times_us[-1]
         dt = (t_k - np.asarray(self.times_us, dtype=np.int64)) * 1e-6
-        return self.kappa * np.log(self.lam) * dt
+        logw: np.ndarray = self.kappa * np.log(self.lam) * dt
+        return logw
 
     def push(self, sample: np.ndarray, t_us: int) -> np.ndarray:
         self.samples.append(np.asarray(sample, dtype=float))
