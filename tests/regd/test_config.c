@@ -233,7 +233,7 @@ START_TEST(every_key_is_applied)
                                 "sample_method = linearised\n"
                                 "max_abs_r = 0\n"
                                 "[estimator]\n"
-                                "compare = msr, LS, kf\n"
+                                "compare = msr, LS, kf, IGMSR_T\n"
                                 "window = 64\n"
                                 "lambda = 0.95\n"
                                 "bandwidth_az_deg = 1\n"
@@ -241,6 +241,9 @@ START_TEST(every_key_is_applied)
                                 "window = 512\n"
                                 "[estimator.kf]\n"
                                 "q_r = 4\n"
+                                "[estimator.igmsr-t]\n"
+                                "change_threshold = 9\n"
+                                "slope_shrink = 2\n"
                                 "[radar.1.estimator]\n"
                                 "iterations = 20\n",
                                 c);
@@ -256,8 +259,11 @@ START_TEST(every_key_is_applied)
     ck_assert(c->pairing.max_gap_us == 4000000 && c->pairing.gate_chi2 == (rr_real)11.3);
     ck_assert(c->pairing.bias_prior.az == (rr_real)DEG(3.0));
     ck_assert(c->pairing.sample.method == RR_SAMPLE_LINEARISED && c->pairing.sample.max_abs.r == 0);
-    ck_assert_uint_eq(c->n_compare, 3);
-    ck_assert(c->compare[0] == RR_EST_MSR && c->compare[1] == RR_EST_LS && c->compare[2] == RR_EST_KF);
+    ck_assert_uint_eq(c->n_compare, 4);
+    ck_assert(c->compare[0] == RR_EST_MSR && c->compare[1] == RR_EST_LS && c->compare[2] == RR_EST_KF &&
+              c->compare[3] == RR_EST_IGMSRT);
+    ck_assert(c->compare_cfg[1][3].u.igmsr.change_threshold == 9.0 &&
+              c->compare_cfg[1][3].u.igmsr.slope_shrink == 2.0);
     ck_assert_uint_eq(c->pairing.estimator[1].u.igmsr.window, 64);
     ck_assert(c->pairing.estimator[1].u.igmsr.lambda == (rr_real)0.95);
     ck_assert(c->pairing.estimator[1].u.igmsr.bandwidth.az == (rr_real)DEG(1.0));
@@ -362,6 +368,10 @@ static const bad_case bad_cases[] = {
      "18: [estimator.kf]: kf is not in [estimator] compare (the primary's parameters go in "
      "[estimator])"},
     {"[estimator]\nq_az_deg = 1\n", "19: [estimator] q_az_deg: unknown estimator parameter"},
+    {"[estimator]\nchange_threshold = 5\n",
+     "19: [estimator] change_threshold: not a parameter of the igmsr estimator"},
+    {"[estimator]\nkind = igmsr-t\nchange_threshold = -1\n",
+     "20: [estimator] change_threshold: -1 is out of range for igmsr-t (>= 0 sample sigmas; 0: off)"},
     {"[radar.2.estimator]\nwindow = 10\n",
      "18: [radar.2.estimator]: radar 2 is the main radar, it has no estimator"},
     {"[radar.9]\n", "18: [radar.9]: radar id out of range (0 .. 7)"},

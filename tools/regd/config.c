@@ -528,6 +528,7 @@ static const est_key est_keys[] = {
     {"adaptive", K_IGMSR | K_IGMSRT, V_BOOL, 0, "on or off"},
     {"adaptive_scale", K_IGMSR | K_IGMSRT, V_REAL, 0, "> 0"},
     {"slope_shrink", K_IGMSRT, V_REAL, 0, ">= 0"},
+    {"change_threshold", K_IGMSRT, V_REAL, 0, ">= 0 sample sigmas; 0: off"},
     {"forgetting", K_RLS, V_REAL, 0, "> 0 and <= 1"},
     {"q_r", K_KF, V_REAL, 0, ">= 0 m^2/s"},
     {"q_az", K_KF, V_REAL, 0, ">= 0 rad^2/s"},
