@@ -1,0 +1,244 @@
+"""regd over vcan with real processes: the clean scenarios.
+
+For paper.toml, async.toml and many.toml (CAN FD), shortened (conftest.py
+SCENARIOS), regd runs live on vcan0, the python-can injector replays the
+simulated plot log at RADREG_E2E_SPEED times real time, candump records the
+bus, and regd is stopped with SIGTERM once it has read every frame.
+
+What is compared with what:
+- regd's JSON estimates (--estimates-out) against the in-process evaluation of
+  the same scenario, seed and duration (radsim.evaluate.evaluate_seed), line
+  by line: after n samples regd's estimate must be the in-process estimate
+  after its n-th sample, to 1e-9 relative. Accelerated replay changes only
+  the bus timing, not the plot timestamps, and the pairing engine orders by
+  plot timestamps, so the samples are the same and so must the estimates be.
+- The Bias frames recorded from the bus, scored by the evaluator (clock
+  "corrplot"), against the in-process scores: accuracy within ACC_TOL points
+  per axis for every estimator. They cannot be equal: regd publishes every
+  bias_period_s of its own (wall) clock, so the bus carries a sample-and-hold
+  of the estimate, 100 x 0.05 s = 5 s of mission time per publication,
+  placed at the newest corrected plot's timestamp; the in-process series
+  changes at every sample. On the suite's durations that costs at most 0.55
+  points (measured on this machine, all estimators and axes); the tolerance
+  (conftest.Profile.acc_tol) of 1.0 point leaves room for the guest's
+  scheduling without hiding a real loss (a lost tenth of the samples, or
+  estimates published late by a few scans, cost more). The sanitized builds'
+  runs are half as long, so their first, fast-changing minutes weigh twice as
+  much: 2.0 points there (measured up to 1.5).
+- The same Bias frames one by one: each is the in-process estimate after the
+  sample count its page 1 carries, to the frame's resolution (exact, no
+  timing involved).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import e2elib as E
+from conftest import REPO, SCENARIOS, Suite
+
+JSON_REL_TOL = 1e-9    # relative, JSON vs in-process (same samples, same code)
+# IGMSR-T's estimate depends on how the library was compiled, not only on the
+# samples (test_igmsrt_same_in_every_build): a sanitized build of regd is
+# compared with the uninstrumented in-process library on the other five
+# estimators only; test_live_equals_replay covers IGMSR-T there exactly.
+BUILD_SENSITIVE = ("igmsr-t",)
+
+
+def compared_kinds(suite: Suite, build: str) -> tuple[str, ...]:
+    b = next(x for x in suite.builds if x.name == build)
+    return tuple(k for k in E.KINDS if not (b.sanitized and k in BUILD_SENSITIVE))
+
+_CACHE: dict[tuple[str, str], object] = {}
+
+
+def cached(key: tuple[str, str], fn):  # type: ignore[no-untyped-def]
+    if key not in _CACHE:
+        _CACHE[key] = fn()
+    return _CACHE[key]
+
+
+def inproc(suite: Suite, build: str, name: str) -> E.InProcess:
+    """The in-process evaluation of the job's scenario, seed and duration."""
+    job = suite.job(build, name)
+    scen, dur = job.info["scenario"], job.info["duration"]
+    seed = int(E.scenario_json(job.simdir)["seed"])
+    return cached(("inproc", f"{scen}:{dur}"),  # type: ignore[return-value]
+                  lambda: E.in_process(REPO / scen, seed, dur))
+
+
+def recording(job_dir, name: str = "rec.log") -> E.Recording:  # type: ignore[no-untyped-def]
+    return cached(("rec", str(job_dir / name)),  # type: ignore[return-value]
+                  lambda: E.read_recording(job_dir / name))
+
+
+def guest_ok(suite: Suite, build: str, name: str) -> dict:  # type: ignore[type-arg]
+    res = suite.result(build, name)
+    assert "exception" not in res, res["exception"]
+    for inj in res["inject"].values():
+        assert "exception" not in inj, inj["exception"]
+    return res
+
+
+scenarios = pytest.mark.parametrize("key", list(SCENARIOS))
+
+
+@scenarios
+def test_regd_ran_clean(suite: Suite, build: str, key: str) -> None:
+    """regd started, read every injected frame, stopped on SIGTERM with exit
+    status 0; no sanitizer report; the injector sent every frame."""
+    res = guest_ok(suite, build, key)
+    job = suite.job(build, key)
+    inj = res["inject"]["inj"]
+    assert inj["failed"] == 0 and inj["sent"] == inj["frames"], inj
+    assert res["procs"]["regd"]["rc"] == 0, E.regd_log_lines(job.dir / "regd.stderr")[-20:]
+    wait = [s for s in res["steps"] if s["op"] == "wait_rx"][0]
+    assert wait["reached"], wait
+    lines = E.regd_log_lines(job.dir / "regd.stderr")
+    assert not E.sanitizer_findings(lines)
+    assert not [ln for ln in lines if ": error:" in ln], lines
+
+
+@scenarios
+def test_json_estimates_equal_in_process(suite: Suite, build: str, key: str) -> None:
+    job = suite.job(build, key)
+    ip = inproc(suite, build, key)
+    kinds = compared_kinds(suite, build)
+    series = {r: {k: v for k, v in by.items() if k in kinds} for r, by in ip.series.items()}
+    m = E.json_vs_series(job.dir / "est.jsonl", series)
+    assert m.compared >= 100 * len(kinds) * len(series) // 2, f"only {m.compared} estimate lines"
+    assert m.missing == 0, f"{m.missing} JSON lines with a sample count the in-process run never had"
+    assert m.max_rel <= JSON_REL_TOL, m.worst
+
+
+@scenarios
+def test_live_equals_replay(suite: Suite, build: str, key: str) -> None:
+    """Live over vcan, regd computes exactly what the same binary computes
+    with --replay of the same log (every estimator, every update line: the
+    values, sample counts, iterations; not the receive time or the status,
+    which run on its clock)."""
+    job = suite.job(build, key)
+    b = next(x for x in suite.builds if x.name == build)
+    rep = E.replay_json(b, job.dir / "regd.ini", job.simdir / "plots.log",
+                        job.dir / "replay.jsonl")
+    diff = E.json_differences(job.dir / "est.jsonl", rep)
+    assert not diff, diff[:5]
+
+
+@pytest.mark.xfail(strict=True, reason="IGMSR-T's estimate depends on the compiler flags "
+                   "(reported to the lead)")
+def test_igmsrt_same_in_every_build(suite: Suite) -> None:
+    """The same samples must give the same IGMSR-T estimate whatever the
+    build (as they do for IGMSR, MSR, LS, RLS, KF: 1e-14). They do not: the
+    -O2 build and the ASan+UBSan build of regd differ by up to about 20 % of
+    the range estimate on many.toml (reported to the lead)."""
+    if len(suite.builds) < 2:
+        pytest.skip("needs two differently compiled builds (e.g. tools/e2e/run build build-asan)")
+    diffs: list[str] = []
+    for key in ("paper", "many"):
+        a = suite.job(suite.builds[0].name, key)
+        outs = [E.replay_json(b, a.dir / "regd.ini", a.simdir / "plots.log",
+                              suite.workdir / f"igmsrt-{b.name}-{key}.jsonl")
+                for b in suite.builds]
+        for o in outs[1:]:
+            diffs += [f"{key}: {d}" for d in E.json_differences(outs[0], o)]
+    assert not diffs, diffs[:3]
+
+
+@scenarios
+def test_bus_estimates_equal_in_process(suite: Suite, build: str, key: str) -> None:
+    """Every estimate regd published on the bus (Bias page 0, with page 1's
+    sample count n) is the in-process estimate after n samples, to the Bias
+    frame's resolution (0.01 m, 0.0001 degree)."""
+    job = suite.job(build, key)
+    ip = inproc(suite, build, key)
+    kinds = compared_kinds(suite, build)
+    series = {r: {k: v for k, v in by.items() if k in kinds} for r, by in ip.series.items()}
+    _corr, bias, _ = E.regd_output(recording(job.dir).frames)
+    m = E.bus_vs_series(bias, series)
+    assert m.compared >= 50 * len(kinds) * len(series), m
+    assert m.missing == 0, f"{m.missing} of {m.published} published estimates have a sample count " \
+                           f"the in-process run never had"
+    assert not m.worst, m.worst
+
+
+@scenarios
+def test_bus_accuracy_matches_in_process(suite: Suite, build: str, key: str) -> None:
+    job = suite.job(build, key)
+    tol = job.info["acc_tol"]
+    ip = inproc(suite, build, key)
+    bus = E.score_recording(job.dir / "rec.log", job.simdir)
+    assert sorted(bus) == sorted(ip.scores), "registered radars differ"
+    for rid in ip.scores:
+        assert sorted(bus[rid]) == sorted(E.KINDS), f"radar {rid}: estimators on the bus"
+        for kind in compared_kinds(suite, build):
+            a_bus = bus[rid][kind]["accuracy"]
+            a_ip = ip.scores[rid][kind]["accuracy"]
+            for axis, name in enumerate(("range", "azimuth", "elevation")):
+                assert math.isfinite(a_bus[axis]), (rid, kind, name)
+                assert abs(a_bus[axis] - a_ip[axis]) <= tol, (
+                    f"radar {rid} {kind} {name}: bus {a_bus[axis]:.2f} %, in-process "
+                    f"{a_ip[axis]:.2f} %")
+
+
+@scenarios
+def test_corrected_plot_for_every_plot(suite: Suite, build: str, key: str) -> None:
+    """One corrected plot per plot of a registered radar (none for the main
+    radar), each equal to its plot minus the last published primary estimate
+    (or unchanged before the estimate is Valid)."""
+    job = suite.job(build, key)
+    main = int(E.scenario_json(job.simdir)["main_radar"])
+    want = sorted((r, t) for r, _trk, t in E.plots_of_log(E.read_log(job.simdir / "plots.log"))
+                  if r != main)
+    corr, bias, unjoined = E.regd_output(recording(job.dir).frames)
+    got = sorted((c.radar, c.t_us) for c in corr)
+    assert unjoined == 0
+    assert got == want, f"{len(got)} corrected plots for {len(want)} plots"
+    chk = E.check_corrections(E.read_plots_csv(job.simdir), corr, bias)
+    assert not chk.bad, chk.bad[:5]
+    assert chk.corrected > 0 and chk.corrected + chk.uncorrected == chk.checked
+
+
+@scenarios
+def test_heartbeat_counts_what_was_injected(suite: Suite, build: str, key: str) -> None:
+    res = guest_ok(suite, build, key)
+    job = suite.job(build, key)
+    bursts = E.heartbeats(recording(job.dir).frames)
+    assert bursts, "no heartbeat recorded"
+    assert all(b.complete for b in bursts), [b.pages for b in bursts if not b.complete]
+    seqs = [b.sequence for b in bursts]
+    assert seqs == list(range(seqs[0], seqs[0] + len(seqs))), "heartbeat Sequence skipped"
+    final = bursts[-1]
+    assert final.states == {3}, f"last burst state {final.state}, expected stopping"
+    assert all(b.states <= {0, 1} for b in bursts[:-1]), [b.state for b in bursts]
+    sent = res["inject"]["inj"]["sent"]
+    assert final.counters["RxFrames"] == sent
+    for name in E.HB_COUNTERS[1:]:
+        assert final.counters[name] == 0, f"{name} = {final.counters[name]} on clean input"
+    status = E.status_line(E.regd_log_lines(job.dir / "regd.stderr"))
+    assert int(status["heartbeats"]) == len(bursts), "heartbeat bursts regd sent vs recorded"
+
+
+@scenarios
+def test_no_frame_dropped(suite: Suite, build: str, key: str) -> None:
+    """Kernel counters (regd's SO_RXQ_OVFL as KernelDrops, candump's drop
+    monitor, the netif_rx backlog drops of /proc/net/softnet_stat) are zero,
+    the recorder saw exactly the injected frames, in order, and exactly the
+    frames regd says it sent."""
+    res = guest_ok(suite, build, key)
+    job = suite.job(build, key)
+    rec = recording(job.dir)
+    assert not rec.drop_reports, rec.drop_reports
+    assert res["after"]["softnet_drops"] - res["before"]["softnet_drops"] == 0
+    bursts = E.heartbeats(rec.frames)
+    assert bursts[-1].counters["KernelDrops"] == 0
+    assert bursts[-1].counters["TxDrops"] == 0
+    sent = E.read_log(job.simdir / "plots.log")
+    seen = [(f.can_id, f.data, f.is_fd) for f in rec.frames if 0x100 <= f.can_id <= 0x117]
+    assert seen == [(f.can_id, f.data, f.is_fd) for f in sent]
+    corr, _bias, _ = E.regd_output(rec.frames)
+    stats = E.stats_json(job.dir / "regd.stdout")
+    assert stats["frames_read"] == stats["frames_processed"] == len(sent)
+    assert stats["corrected_plots"] == len(corr)
