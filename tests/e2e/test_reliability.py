@@ -168,7 +168,10 @@ def test_overload_accounted_and_bounded(suite: Suite, build: str) -> None:
     final = E.heartbeats(rec.frames)[-1]
     softnet = res["after"]["softnet_drops"] - res["before"]["softnet_drops"]
     rx, kdrops = final.counters["RxFrames"], final.counters["KernelDrops"]
-    assert rx + kdrops + softnet == sent, (rx, kdrops, softnet, sent)
+    # + 1: the probe frame sent afterwards to collect the final drop count (jobs.overload)
+    assert res["inject"]["probe"]["sent"] == 1
+    assert rx + kdrops + softnet == sent + 1, (rx, kdrops, softnet, sent)
+    assert final.counters["UnknownId"] == 1
     stats = E.stats_json(job.dir / "regd.stdout")
     assert stats["frames_read"] == stats["frames_processed"] == rx
     seen = sum(1 for f in rec.frames if 0x100 <= f.can_id <= 0x117)
@@ -243,7 +246,9 @@ def test_restart_warm_starts(suite: Suite, build: str) -> None:
     every estimator from the state file, its first estimate continues the
     saved one (its sample count goes on from the saved count, and its error
     against the truth is within 3 standard errors of the error before the
-    stop), and the first Bias frame it publishes is Valid."""
+    stop, plus how far the truth moved while no regd ran), and the first Bias
+    frame it publishes is Valid. A cold start would instead begin from one
+    sample: an error of the order of the sample noise (141 m, 0.42 degree)."""
     res = guest_ok(suite, build, "restart")
     job = suite.job(build, "restart")
     assert res["procs"]["regd0"]["rc"] == 0 and res["procs"]["regd1"]["rc"] == 0
@@ -270,7 +275,11 @@ def test_restart_warm_starts(suite: Suite, build: str) -> None:
     for a, (k, sd) in enumerate(keys):
         e_before = prev[k] - tb[a]
         e_after = first[k] - ta[a]
-        assert abs(e_after - e_before) <= 3 * prev[sd], (k, e_before, e_after, prev[sd])
+        # the restored window lags by the mission time no regd ran: allow the
+        # truth's own change over that gap on top of 3 standard errors
+        drift = abs(ta[a] - tb[a])
+        assert abs(e_after - e_before) <= 3 * prev[sd] + drift, (k, e_before, e_after, prev[sd],
+                                                                drift)
     # on the bus
     t1 = res["procs"]["regd1"]["t_start"]
     _corr, bias, _ = E.regd_output(recording(job.dir).frames)
@@ -278,8 +287,11 @@ def test_restart_warm_starts(suite: Suite, build: str) -> None:
     new = [b for b in prim if b.rx_us > _us(t1)]
     old = [b for b in prim if b.rx_us < _us(res["procs"]["regd0"]["t_exit"])]
     assert new and new[0].status == "valid", new[:1]
-    for a, (_k, sd) in enumerate(keys):
-        assert abs(new[0].value[a] - old[-1].value[a]) <= 3 * prev[sd] + 0.01
+    # the new regd's first publication comes before its first new sample: it
+    # is the saved estimate, which the old one published last at its stop
+    assert old[-1].samples == new[0].samples == prev["samples"]
+    for a in range(3):
+        assert abs(new[0].value[a] - old[-1].value[a]) <= 2 * E.BIAS_HALF_STEP[a]
     corr = [c for c in _corr if c.rx_us > _us(t1)]
     t_ready = res["procs"]["regd1"].get("t_ready", t1)
     t_term = [s for s in _steps(res, "signal") if s["id"] == "regd0"][0]["t"]

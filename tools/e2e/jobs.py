@@ -13,9 +13,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
-from e2elib import Build, Plan, read_log, regd_argv, write_ini, write_log
+from e2elib import Build, Frame, Plan, read_log, regd_argv, write_ini, write_log
 
 READY = "regd: info: running"
+PROBE_ID = 0x7FF
 
 
 @dataclass
@@ -95,7 +96,16 @@ def overload(plan: Plan, build: Build, name: str, simdir: Path, workdir: Path,
                   {"op": "wait_rx", "id": "regd", "sent": [f"inj{k}" for k in range(i + 1)],
                    "timeout": 60},
                   {"op": "rss", "id": "regd", "label": f"part{i}"}]
-    steps += [{"op": "signal", "id": "regd", "sig": "TERM"},
+    # SO_RXQ_OVFL reports a socket's drop count with the next frame it
+    # receives: drops at the very end of a burst show only when another frame
+    # comes. One probe frame (id 0x7FF, not in the protocol: UnknownId) once
+    # regd has drained its queue delivers the final count.
+    probe = d / "probe.log"
+    write_log(probe, [Frame(0, "vcan0", PROBE_ID, b"\x00")])
+    steps += [{"op": "inject", "id": "probe", "log": str(probe), "speed": None},
+              {"op": "wait_rx", "id": "regd",
+               "sent": [f"inj{k}" for k in range(parts)] + ["probe"], "idle_s": 0.5},
+              {"op": "signal", "id": "regd", "sig": "TERM"},
               {"op": "wait_exit", "id": "regd"},
               {"op": "stop", "id": "rec"}]
     plan.add(name, d, steps)

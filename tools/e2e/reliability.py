@@ -67,7 +67,9 @@ def overload_figures(res: dict[str, Any], job: J.Job) -> dict[str, Any]:
             "fps": sent / wall if wall else float("nan"),
             "fps_parts": [i["fps"] for i in injs], "rx": final["RxFrames"],
             "kernel_drops": final["KernelDrops"], "softnet": soft, "recorded": seen,
-            "recorder_drops": len(rec.drop_reports), "end_to_end_lost": sent - final["RxFrames"],
+            "recorder_drops": len(rec.drop_reports),
+            # + 1: the probe frame that collects the final drop count (jobs.overload)
+            "end_to_end_lost": sent + res["inject"]["probe"]["sent"] - final["RxFrames"],
             "rss": [rss["start"]["VmRSS_kib"]] + [rss[f"part{i}"]["VmRSS_kib"]
                                                  for i in range(parts)],
             "hwm": rss[f"part{parts - 1}"]["VmHWM_kib"], "stats": stats,
@@ -213,7 +215,9 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
     w("The whole 30-minute log, sent by the python-can injector (radsim.canio.replay) with")
     w("no pacing, in three equal parts; regd's RSS after each. Dropped = counted by the")
     w("kernel: regd's socket queue overflow (SO_RXQ_OVFL, heartbeat KernelDrops) and the")
-    w("netif_rx backlog (/proc/net/softnet_stat); lost end to end = sent - regd's RxFrames.")
+    w("netif_rx backlog (/proc/net/softnet_stat); lost end to end = sent - regd's RxFrames")
+    w("(one probe frame sent after the burst makes the kernel deliver its final drop count:")
+    w("SO_RXQ_OVFL travels with the next received frame).")
     w("")
     w("| log | frames | scenario time | injector frames/s (per third) | regd read | dropped (socket + backlog) | lost end to end | recorder drops | RSS KiB (start, after each third) | latency frame in -> corrected out, median / p99 |")
     w("|---|---|---|---|---|---|---|---|---|---|")
@@ -261,9 +265,13 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
     w("## Restart (SIGTERM, warm start)")
     w("")
     w("paper.toml flows at 100 x the whole time; regd is stopped with SIGTERM (it saves its")
-    w("state) and started again at once with the same state file, every 3 s of wall time.")
+    w("state) and started again at once with the same state file, every 2 s of wall time.")
+    w("While no regd runs, the radars' plots are lost (at 100 x, 100 s of mission time per")
+    w("second of wall time): the restored window then holds older samples than an")
+    w("uninterrupted one, so the error right after a restart also carries the lag over the")
+    w("mission time missed (the paper's biases drift by up to 0.24 m/s in range).")
     w("")
-    w("| restart | SIGTERM to exit | start to running | radar traffic missed (SIGTERM to running) | start to first Valid Bias | start to first corrected plot | estimators restored | IGMSR range error before -> after |")
+    w("| restart | SIGTERM to exit | start to running | no regd (SIGTERM to running) = mission time missed | start to first Valid Bias | start to first corrected plot | estimators restored | IGMSR range error before -> after |")
     w("|---|---|---|---|---|---|---|---|")
     for i, r in enumerate(rs["restarts"], 1):
         eb, ea = r["error_before"], r["error_after"]
@@ -271,7 +279,8 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
             f"{eb[0]:.1f} m ({eb[1]} samples, std {eb[2]:.1f} m) -> {ea[0]:.1f} m ({ea[1]})")
         fv = "none" if r["first_valid_bias_s"] is None else _ms(r["first_valid_bias_s"])
         fc = "none" if r["first_corrected_s"] is None else _ms(r["first_corrected_s"])
-        w(f"| {i} | {_ms(r['stop_s'])} | {_ms(r['start_to_running_s'])} | {_ms(r['gap_s'])} | "
+        w(f"| {i} | {_ms(r['stop_s'])} | {_ms(r['start_to_running_s'])} | {_ms(r['gap_s'])} = "
+          f"{r['gap_s'] * SPEED:.0f} s | "
           f"{fv} | {fc} | {r['restored']} of 6 | {err} |")
     w("")
     fv = [r["first_valid_bias_s"] for r in rs["restarts"] if r["first_valid_bias_s"] is not None]
@@ -366,7 +375,7 @@ def main(argv: list[str] | None = None) -> int:
     jobs["link"] = J.link_fault(plan, b, "link", sims["paper"], work, speed=SPEED,
                                 down_at_s=1.5, down_s=1.0, faults=5)
     jobs["restart"] = J.restart(plan, b, "restart", sims["paper"], work, speed=SPEED,
-                                stop_at_s=3.0, restarts=5)
+                                stop_at_s=2.0, restarts=5)
     jobs["kill9"] = J.kill9(plan, b, "kill9", sims["paper"], work, speed=SPEED, cycles=20,
                             min_s=0.15, max_s=0.6)
     jobs["bad"] = J.bad(plan, b, "bad", sims["paper"], work, speed=SPEED, per_kind=10)
