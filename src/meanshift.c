@@ -311,6 +311,22 @@ static void restart_point(const rr_ms_arrays *a, uint32_t n, rr_real m[3])
     m[2] = median_axis(a->el, n);
 }
 
+/* Microseconds to seconds, vectorisable. In double, |dt| < 2^51 us (71
+ * years) is converted exactly by the 1.5 * 2^52 magic number (an integer
+ * add and a subtraction, where a cast would be a scalar conversion per
+ * element on AVX2); float builds use the plain conversion. */
+static inline rr_real us_to_s_vec(rr_time_us dt)
+{
+#if RR_REAL_IS_FLOAT
+    return rr_us_to_s(dt);
+#else
+    uint64_t u = (uint64_t)dt + UINT64_C(0x4338000000000000);
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return (d - 6755399441055744.0) * 1e-6;
+#endif
+}
+
 /* The time weights of every sample, once per push (eq. 17): lw2_i = kappa
  * log2(lambda) (t_k - t_i) for the kernel's exponent, w_i = 2^lw2_i for
  * the rest; tau_i = t_i - t_k (seconds) for the trend model. Returns
@@ -324,13 +340,13 @@ static rr_real weights_run(const rr_time_us *t, uint32_t n, rr_time_us now, rr_r
     const size_t nb = (size_t)(n - n % RR_LANES);
     if (tau != NULL) {
         for (i = 0; i < (size_t)n; ++i) {
-            tau[i] = rr_us_to_s(t[i] - now);
+            tau[i] = us_to_s_vec(t[i] - now);
         }
     }
     lane_zero(&acc);
     for (i = 0; i < nb; i += RR_LANES) {
         for (j = 0; j < RR_LANES; ++j) {
-            const rr_real l = decay2 * rr_us_to_s(now - t[i + j]);
+            const rr_real l = decay2 * us_to_s_vec(now - t[i + j]);
             const rr_real v = exp2_neg(l);
             lw2[i + j] = l;
             w[i + j] = v;
@@ -338,7 +354,7 @@ static rr_real weights_run(const rr_time_us *t, uint32_t n, rr_time_us now, rr_r
         }
     }
     for (i = nb; i < (size_t)n; ++i) {
-        lw2[i] = decay2 * rr_us_to_s(now - t[i]);
+        lw2[i] = decay2 * us_to_s_vec(now - t[i]);
         w[i] = exp2_neg(lw2[i]);
         acc.v[0] += w[i];
     }

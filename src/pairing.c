@@ -10,7 +10,11 @@
 /* Radar ids index 32-bit masks; track history indices are uint8_t. */
 typedef char rr_assert_radars[(RR_MAX_RADARS >= 2 && RR_MAX_RADARS <= 32) ? 1 : -1];
 typedef char rr_assert_history[(RR_TRACK_HISTORY >= 2u && RR_TRACK_HISTORY <= 255u) ? 1 : -1];
-typedef char rr_assert_pending[(RR_MAX_PENDING >= 1 && RR_MAX_TRACKS >= 1) ? 1 : -1];
+typedef char rr_assert_pending[(RR_MAX_PENDING >= 1 && RR_MAX_PENDING <= 255 &&
+                                RR_MAX_TRACKS >= 1) ? 1 : -1];
+
+/* The pending plot at position i of the time order. */
+#define PENDING(e, i) (&(e)->pending[(e)->order[i]])
 
 typedef struct event_sink {
     rr_pair_event *buf; /* NULL: events are not reported */
@@ -232,8 +236,12 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
     e->stats.reacquisitions = 0u;
     e->stats.track_evictions = 0u;
     e->n_pending = 0u;
+    for (k = 0; k < (uint32_t)RR_MAX_PENDING; ++k) {
+        e->order[k] = (uint8_t)k;
+    }
     e->main_latest = 0;
     e->now = 0;
+    e->expired_at = 0;
     e->any_main = 0u;
     e->magic = PAIRING_MAGIC;
     return RR_OK;
@@ -243,7 +251,7 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
 
 static rr_time_us main_last_t(const rr_main_track *tr)
 {
-    return tr->t[(tr->head + tr->n - 1u) % RR_TRACK_HISTORY];
+    return tr->last;
 }
 
 static rr_main_track *main_find(rr_pairing *e, uint16_t number)
@@ -257,10 +265,37 @@ static rr_main_track *main_find(rr_pairing *e, uint16_t number)
     return NULL;
 }
 
+static void expire_tracks(rr_pairing *e, int force);
+
+static int main_table_full(const rr_pairing *e)
+{
+    uint32_t k;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (!e->main[k].used) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int radar_table_full(const rr_pairing *e, uint8_t radar)
+{
+    uint32_t k;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        if (!e->tracks[radar][k].used) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* A free slot, or the stalest track's (counted as an eviction). */
 static rr_main_track *main_alloc(rr_pairing *e, uint16_t number)
 {
     uint32_t k, best = 0u;
+    if (main_table_full(e)) {
+        expire_tracks(e, 1); /* forget the silent ones before evicting */
+    }
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
         if (!e->main[k].used) {
             best = k;
@@ -295,6 +330,9 @@ static rr_radar_track *radar_alloc(rr_pairing *e, uint8_t radar, uint16_t number
 {
     uint32_t k, best = 0u;
     rr_radar_track *tab = e->tracks[radar];
+    if (radar_table_full(e, radar)) {
+        expire_tracks(e, 1);
+    }
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
         if (!tab[k].used) {
             best = k;
@@ -313,11 +351,18 @@ static rr_radar_track *radar_alloc(rr_pairing *e, uint8_t radar, uint16_t number
     return &tab[best];
 }
 
-/* Forget tracks silent for longer than the timeout. */
-static void expire_tracks(rr_pairing *e)
+/* Forget tracks silent for longer than the timeout. The sweep is O(tables),
+ * so it runs when the clock has advanced by 1/16 of the timeout since the
+ * last one (a track is then forgotten at most 6 % late), or when a table is
+ * full (force). */
+static void expire_tracks(rr_pairing *e, int force)
 {
     const rr_time_us limit = e->now - e->cfg.track_timeout_us;
     uint32_t i, k;
+    if (!force && e->now - e->expired_at < e->cfg.track_timeout_us / 16) {
+        return;
+    }
+    e->expired_at = e->now;
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
         if (e->main[k].used && main_last_t(&e->main[k]) < limit) {
             e->main[k].used = 0u;
@@ -365,6 +410,15 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
     q.x = tr->p[a].x + f * (tr->p[b].x - tr->p[a].x);
     q.y = tr->p[a].y + f * (tr->p[b].y - tr->p[a].y);
     q.z = tr->p[a].z + f * (tr->p[b].z - tr->p[a].z);
+    if (p->reach > RR_C(0)) {
+        /* Cheap pre-check: a candidate further from radar j's point than
+         * any plausible sample reaches would be refused as implausible. */
+        const rr_real dx = q.x - p->x.x, dy = q.y - p->x.y, dz = q.z - p->x.z;
+        if (dx * dx + dy * dy + dz * dz > p->reach * p->reach) {
+            p->last_reject = RR_E_IMPLAUSIBLE;
+            return;
+        }
+    }
     st = rr_bias_sample_point(&e->cfg.sample, &e->cfg.site[j], &p->plot.m, &q, &d);
     if (st != RR_OK) {
         p->last_reject = st;
@@ -424,7 +478,7 @@ static int is_decidable(const rr_pairing *e, const rr_pending *p)
     }
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
         if (e->main[k].used) {
-            const rr_time_us last = main_last_t(&e->main[k]);
+            const rr_time_us last = e->main[k].last;
             if (last < p->plot.t && last >= p->plot.t - e->cfg.max_gap_us) {
                 return 0; /* its next plot may still bracket p */
             }
@@ -501,12 +555,16 @@ static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *s
     sink->n++;
 }
 
+/* order[] is a permutation of the slots: the first n_pending in time order,
+ * the rest free; moving one-byte indices keeps insert and remove cheap. */
 static void remove_pending(rr_pairing *e, uint32_t i)
 {
+    const uint8_t slot = e->order[i];
     for (; i + 1u < e->n_pending; ++i) {
-        e->pending[i] = e->pending[i + 1u];
+        e->order[i] = e->order[i + 1u];
     }
     e->n_pending--;
+    e->order[e->n_pending] = slot;
 }
 
 /* Decide, in time order, every pending plot that can be decided; a radar
@@ -516,7 +574,7 @@ static void decide_ready(rr_pairing *e, int force_all, event_sink *sink)
 {
     uint32_t i = 0u, blocked = 0u;
     while (i < e->n_pending) {
-        const rr_pending *p = &e->pending[i];
+        const rr_pending *p = PENDING(e, i);
         const uint32_t bit = 1u << p->plot.radar;
         if ((blocked & bit) == 0u && (force_all || is_decidable(e, p))) {
             decide(e, p, 0, sink);
@@ -573,6 +631,7 @@ static rr_status push_main(rr_pairing *e, const rr_plot *plot, event_sink *sink)
     slot = (tr->head + tr->n) % RR_TRACK_HISTORY;
     tr->t[slot] = plot->t;
     tr->p[slot] = q;
+    tr->last = plot->t;
     tr->n++;
     if (!e->any_main || plot->t > e->main_latest) {
         e->main_latest = plot->t;
@@ -582,11 +641,11 @@ static rr_status push_main(rr_pairing *e, const rr_plot *plot, event_sink *sink)
         e->now = plot->t;
     }
     e->stats.plots[plot->radar]++;
-    expire_tracks(e);
+    expire_tracks(e, 0);
     if (tr->n >= 2u) {
         const uint32_t a = (tr->head + tr->n - 2u) % RR_TRACK_HISTORY;
         for (i = 0; i < e->n_pending; ++i) {
-            rr_pending *p = &e->pending[i];
+            rr_pending *p = PENDING(e, i);
             if (tr->t[a] <= p->plot.t && p->plot.t <= plot->t &&
                 plot->t - tr->t[a] <= e->cfg.max_gap_us) {
                 consider(e, p, tr, a, slot);
@@ -610,21 +669,26 @@ static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink
         return RR_E_TIME;
     }
     if (e->n_pending == (uint32_t)RR_MAX_PENDING) {
-        decide(e, &e->pending[0], 1, sink); /* make room: oldest first */
+        decide(e, PENDING(e, 0u), 1, sink); /* make room: oldest first */
         remove_pending(e, 0u);
     }
     if (tr == NULL) {
         tr = radar_alloc(e, j, plot->track);
     }
     tr->t_last = plot->t;
-    /* Insert in time order (after equal times: arrival order kept). */
-    i = e->n_pending;
-    while (i > 0u && e->pending[i - 1u].plot.t > plot->t) {
-        e->pending[i] = e->pending[i - 1u];
-        --i;
+    /* Insert in time order (after equal times: arrival order kept), into the
+     * first free slot. */
+    {
+        const uint8_t slot = e->order[e->n_pending];
+        i = e->n_pending;
+        while (i > 0u && PENDING(e, i - 1u)->plot.t > plot->t) {
+            e->order[i] = e->order[i - 1u];
+            --i;
+        }
+        e->order[i] = slot;
+        p = &e->pending[slot];
+        e->n_pending++;
     }
-    p = &e->pending[i];
-    e->n_pending++;
     p->plot = *plot;
     p->has_candidate = 0u;
     p->has_wide = 0u;
@@ -633,6 +697,17 @@ static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink
     p->best_track = 0u;
     p->wide_track = 0u;
     p->last_reject = RR_E_NOPAIR;
+    /* Radar j's point and how far a plausible sample can reach from it:
+     * |d.r| <= R, |d.az| <= A, |d.el| <= E keep the reference point within
+     * R + (r + R)(A + E) (arc lengths bound the chords); 0: no bound. */
+    {
+        const rr_sph *mx = &e->cfg.sample.max_abs;
+        p->reach = RR_C(0);
+        if (rr_sph_to_enu(&e->cfg.site[j], &plot->m, &p->x) == RR_OK && mx->r > RR_C(0) &&
+            mx->az > RR_C(0) && mx->el > RR_C(0)) {
+            p->reach = mx->r + (plot->m.r + mx->r) * (mx->az + mx->el);
+        }
+    }
     if (plot->t > e->now) {
         e->now = plot->t;
     }
@@ -642,7 +717,7 @@ static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink
             consider_track(e, p, &e->main[k]);
         }
     }
-    expire_tracks(e);
+    expire_tracks(e, 0);
     decide_ready(e, 0, sink);
     return RR_OK;
 }
@@ -784,6 +859,7 @@ rr_status rr_pairing_shift_time(rr_pairing *e, rr_time_us delta_us)
         for (h = 0; h < RR_TRACK_HISTORY; ++h) {
             e->main[k].t[h] += delta_us;
         }
+        e->main[k].last += delta_us;
     }
     for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
         for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
@@ -795,9 +871,10 @@ rr_status rr_pairing_shift_time(rr_pairing *e, rr_time_us delta_us)
         }
     }
     for (k = 0; k < e->n_pending; ++k) {
-        e->pending[k].plot.t += delta_us;
+        PENDING(e, k)->plot.t += delta_us;
     }
     e->main_latest += delta_us;
     e->now += delta_us;
+    e->expired_at += delta_us;
     return RR_OK;
 }

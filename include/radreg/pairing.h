@@ -145,6 +145,7 @@ typedef struct rr_pairing_stats {
 
 typedef struct rr_main_track {
     rr_time_us t[RR_TRACK_HISTORY];  /* ring, chronological from `head` */
+    rr_time_us last;                 /* time of the newest entry */
     rr_vec3 p[RR_TRACK_HISTORY];
     uint8_t head;                    /* slot of the oldest entry */
     uint8_t n;
@@ -160,6 +161,8 @@ typedef struct rr_radar_track {
 
 typedef struct rr_pending {
     rr_plot plot;
+    rr_vec3 x;               /* the plot's point in the common frame */
+    rr_real reach;           /* no plausible partner is further from x; 0: unbounded */
     rr_sph best_sample;      /* best candidate within the gate */
     rr_sph wide_sample;      /* best candidate within the bias_prior gate */
     rr_real best_chi2;
@@ -175,10 +178,12 @@ typedef struct rr_pairing {
     rr_pairing_config cfg;
     rr_main_track main[RR_MAX_TRACKS];
     rr_radar_track tracks[RR_MAX_RADARS][RR_MAX_TRACKS]; /* non-main radars: order checks */
-    rr_pending pending[RR_MAX_PENDING];  /* sorted by plot time */
+    rr_pending pending[RR_MAX_PENDING];  /* slots */
+    uint8_t order[RR_MAX_PENDING];       /* slot indices: the first n_pending by plot time */
     uint32_t n_pending;
     rr_time_us main_latest;              /* newest main-radar plot time */
     rr_time_us now;                      /* newest plot time of any radar */
+    rr_time_us expired_at;               /* `now` at the last expiry sweep */
     rr_time_us decided[RR_MAX_RADARS];   /* newest decided plot time per radar */
     uint8_t any_decided[RR_MAX_RADARS];
     uint8_t reacquiring[RR_MAX_RADARS];  /* gating with bias_prior again */
