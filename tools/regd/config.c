@@ -41,6 +41,8 @@
 
 /* Degrees to radians in the order the core writes its own defaults,
  * (v * pi) / 180, so that "2 deg" here is bit-identical to its "2 deg". */
+static void copy_str(char *dst, size_t size, const char *src);
+
 static double deg_to_rad(double v)
 {
     return v * PI / 180.0;
@@ -241,7 +243,7 @@ static char *cfg_line_reader(char *str, int num, void *stream)
             } else if (ld->n_sec >= MAX_SECTIONS) {
                 add_error(ld, ld->line, "[%s]: too many sections (at most %d)", n, MAX_SECTIONS);
             } else {
-                (void)snprintf(ld->sec[ld->n_sec].name, SECTION_SIZE, "%s", n);
+                copy_str(ld->sec[ld->n_sec].name, SECTION_SIZE, n);
                 ld->sec[ld->n_sec].line = ld->line;
                 ld->n_sec++;
             }
@@ -314,9 +316,9 @@ static int cfg_key_handler(void *user, const char *sec, const char *name, const 
         return 1;
     }
     e = &ld->ent[ld->n_ent++];
-    (void)snprintf(e->section, sizeof e->section, "%s", sec);
-    (void)snprintf(e->key, sizeof e->key, "%s", name);
-    (void)snprintf(e->value, sizeof e->value, "%s", value);
+    copy_str(e->section, sizeof e->section, sec);
+    copy_str(e->key, sizeof e->key, name);
+    copy_str(e->value, sizeof e->value, value);
     e->line = ld->line;
     return 1;
 }
@@ -403,7 +405,7 @@ static int split_list(loader *ld, const entry *e, char *buf, size_t size, char *
 {
     int n = 0;
     char *p, *comma;
-    (void)snprintf(buf, size, "%s", e->value);
+    copy_str(buf, size, e->value);
     p = buf;
     if (trim(p)[0] == '\0') {
         return 0;
@@ -604,7 +606,7 @@ static void apply_est_key(loader *ld, const entry *e, rr_estimator_config **cfgs
             rr_estimator_config_check(&tmp[i]) != RR_OK) {
             char domain[64];
             if (k->domain != NULL) {
-                (void)snprintf(domain, sizeof domain, "%s", k->domain);
+                copy_str(domain, sizeof domain, k->domain);
             } else {
                 (void)snprintf(domain, sizeof domain, "1 .. %u",
                                kind == RR_EST_MSR ? (unsigned)RR_MSR_MAX_WINDOW
@@ -772,7 +774,7 @@ static void load_regd(loader *ld, regd_config *cfg, int *have_main)
             if (strlen(e->value) >= sizeof cfg->state_file - 8u) {
                 key_error(ld, e, "path too long");
             } else {
-                (void)snprintf(cfg->state_file, sizeof cfg->state_file, "%s", e->value);
+                copy_str(cfg->state_file, sizeof cfg->state_file, e->value);
             }
         } else if (strcmp(e->key, "save_period_s") == 0) {
             if (parse_range(ld, e, 0.0, 86400.0, 0, "s; 0: only at stop", &v) == 0) {
@@ -823,7 +825,7 @@ static unsigned load_radars(loader *ld, regd_config *cfg, rr_vec3 *sites, rr_sph
                 if (strlen(e->value) >= REGD_NAME_SIZE) {
                     key_error(ld, e, "longer than %d characters", REGD_NAME_SIZE - 1);
                 } else {
-                    (void)snprintf(cfg->radar_name[r], sizeof cfg->radar_name[r], "%s", e->value);
+                    copy_str(cfg->radar_name[r], sizeof cfg->radar_name[r], e->value);
                 }
             } else if (strcmp(e->key, "site") == 0) {
                 if (parse_vec3(ld, e, &sites[r]) == 0) {
@@ -1059,7 +1061,7 @@ static void load_can(loader *ld, regd_config *cfg)
                 if (n < 0) {
                     break;
                 }
-                (void)snprintf(cfg->input[j], sizeof cfg->input[j], "%s", items[j]);
+                copy_str(cfg->input[j], sizeof cfg->input[j], items[j]);
             }
             if (n > 0) {
                 cfg->n_input = (uint8_t)n;
@@ -1069,7 +1071,7 @@ static void load_can(loader *ld, regd_config *cfg)
             if (!valid_ifname(e->value)) {
                 key_error(ld, e, "'%s' is not an interface name (1 .. 15 characters)", e->value);
             } else {
-                (void)snprintf(cfg->output, sizeof cfg->output, "%s", e->value);
+                copy_str(cfg->output, sizeof cfg->output, e->value);
             }
         } else if (strcmp(e->key, "fd") == 0) {
             (void)parse_bool(ld, e, &cfg->fd);
@@ -1095,7 +1097,7 @@ static void load_can(loader *ld, regd_config *cfg)
         return;
     }
     if (cfg->output[0] == '\0') {
-        (void)snprintf(cfg->output, sizeof cfg->output, "%s", cfg->input[0]);
+        copy_str(cfg->output, sizeof cfg->output, cfg->input[0]);
     } else {
         unsigned n = cfg->n_input, j;
         int found = 0;
@@ -1234,7 +1236,7 @@ int regd_config_load(regd_config *cfg, const char *path, char *err, size_t err_s
     }
     ld->path = path;
     set_defaults(cfg);
-    (void)snprintf(cfg->path, sizeof cfg->path, "%s", path);
+    copy_str(cfg->path, sizeof cfg->path, path);
     ld->fp = fopen(path, "r");
     if (ld->fp == NULL) {
         add_error(ld, 0u, "cannot open: %s", strerror(errno));
