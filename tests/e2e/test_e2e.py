@@ -33,6 +33,8 @@ What is compared with what:
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -51,30 +53,30 @@ def compared_kinds(suite: Suite, build: str) -> tuple[str, ...]:
     b = next(x for x in suite.builds if x.name == build)
     return tuple(k for k in E.KINDS if not (b.sanitized and k in BUILD_SENSITIVE))
 
-_CACHE: dict[tuple[str, str], object] = {}
-
-
-def cached(key: tuple[str, str], fn):  # type: ignore[no-untyped-def]
-    if key not in _CACHE:
-        _CACHE[key] = fn()
-    return _CACHE[key]
+_INPROC: dict[str, E.InProcess] = {}
+_RECORDINGS: dict[str, E.Recording] = {}
 
 
 def inproc(suite: Suite, build: str, name: str) -> E.InProcess:
-    """The in-process evaluation of the job's scenario, seed and duration."""
+    """The in-process evaluation of the job's scenario, seed and duration
+    (radsim evaluate SCENARIO --seed-list SEED --duration D), once per session."""
     job = suite.job(build, name)
     scen, dur = job.info["scenario"], job.info["duration"]
-    seed = int(E.scenario_json(job.simdir)["seed"])
-    return cached(("inproc", f"{scen}:{dur}"),  # type: ignore[return-value]
-                  lambda: E.in_process(REPO / scen, seed, dur))
+    key = f"{scen}:{dur}"
+    if key not in _INPROC:
+        seed = int(E.scenario_json(job.simdir)["seed"])
+        _INPROC[key] = E.in_process(REPO / scen, seed, dur)
+    return _INPROC[key]
 
 
-def recording(job_dir, name: str = "rec.log") -> E.Recording:  # type: ignore[no-untyped-def]
-    return cached(("rec", str(job_dir / name)),  # type: ignore[return-value]
-                  lambda: E.read_recording(job_dir / name))
+def recording(job_dir: Path, name: str = "rec.log") -> E.Recording:
+    path = str(job_dir / name)
+    if path not in _RECORDINGS:
+        _RECORDINGS[path] = E.read_recording(job_dir / name)
+    return _RECORDINGS[path]
 
 
-def guest_ok(suite: Suite, build: str, name: str) -> dict:  # type: ignore[type-arg]
+def guest_ok(suite: Suite, build: str, name: str) -> dict[str, Any]:
     res = suite.result(build, name)
     assert "exception" not in res, res["exception"]
     for inj in res["inject"].values():

@@ -147,7 +147,7 @@ def set_sysctls(values: dict[str, Any]) -> dict[str, Any]:
 
 
 class Job:
-    def __init__(self, spec: dict[str, Any], names: dict[str, list[Any]]) -> None:
+    def __init__(self, spec: dict[str, Any], frames_cache: dict[str, list[Any]]) -> None:
         self.spec = spec
         self.dir = Path(spec["dir"])
         self.dir.mkdir(parents=True, exist_ok=True)
@@ -155,7 +155,7 @@ class Job:
         self.files: dict[str, Any] = {}
         self.threads: dict[str, threading.Thread] = {}
         self.inject: dict[str, dict[str, Any]] = {}
-        self.frames_cache = names
+        self.frames_cache = frames_cache  # logs parsed once per guest run
         self.recordings: dict[str, tuple[Path, Path]] = {}
         self.result: dict[str, Any] = {"name": spec["name"], "steps": [], "procs": {},
                                        "inject": self.inject}
