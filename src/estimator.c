@@ -351,6 +351,38 @@ rr_status rr_estimator_shift_time(rr_estimator *e, rr_time_us delta_us)
     }
 }
 
+rr_status rr_estimator_config_of(const rr_estimator *e, rr_estimator_config *out)
+{
+    if (e == NULL || out == NULL) {
+        return RR_E_ARG;
+    }
+    memset(out, 0, sizeof *out);
+    switch (e->kind) {
+    case RR_EST_IGMSR:
+        out->u.igmsr = e->u.igmsr.cfg;
+        break;
+    case RR_EST_IGMSRT:
+        out->u.igmsr = e->u.igmsrt.base.cfg;
+        break;
+    case RR_EST_MSR:
+        out->u.msr = e->u.msr.cfg;
+        break;
+    case RR_EST_LS:
+        out->u.ls = e->u.ls.cfg;
+        break;
+    case RR_EST_RLS:
+        out->u.rls = e->u.rls.cfg;
+        break;
+    case RR_EST_KF:
+        out->u.kf = e->u.kf.cfg;
+        break;
+    default:
+        return RR_E_STATE;
+    }
+    out->kind = e->kind;
+    return RR_OK;
+}
+
 rr_status rr_estimator_check(const rr_estimator *e)
 {
     if (e == NULL) {

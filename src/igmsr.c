@@ -56,7 +56,10 @@ rr_status rr_igmsr_config_check(const rr_igmsr_config *cfg)
     return RR_OK;
 }
 
-static rr_ms_arrays arrays(rr_igmsr *s)
+/* IGMSR and IGMSR-T share this implementation: an IGMSR-T state is an
+ * IGMSR state with trend = 1 plus the samples' ages (tau), see igmsrt.c. */
+
+static rr_ms_arrays arrays(rr_igmsr *s, rr_real *tau)
 {
     rr_ms_arrays a;
     a.r = s->r;
@@ -67,7 +70,7 @@ static rr_ms_arrays arrays(rr_igmsr *s)
     a.zel = s->zel;
     a.lw2 = s->lw2;
     a.w = s->w;
-    a.tau = NULL;
+    a.tau = tau;
     a.t = s->t;
     a.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;
     return a;
@@ -84,13 +87,13 @@ static rr_ms_params params(const rr_igmsr *s)
     p.bandwidth = s->cfg.bandwidth;
     p.adaptive = s->cfg.adaptive;
     p.adaptive_scale = s->cfg.adaptive_scale;
-    p.trend = 0;
-    p.slope_shrink = RR_C(0);
-    p.change_threshold = RR_C(0);
+    p.trend = (int)s->trend;
+    p.slope_shrink = s->trend ? s->cfg.slope_shrink : RR_C(0);
+    p.change_threshold = s->trend ? s->cfg.change_threshold : RR_C(0);
     return p;
 }
 
-rr_status rr_igmsr_init(rr_igmsr *s, const rr_igmsr_config *cfg)
+rr_status rr_igmsr_init_model(rr_igmsr *s, const rr_igmsr_config *cfg, uint32_t trend)
 {
     rr_status st;
     if (s == NULL || cfg == NULL) {
@@ -101,10 +104,54 @@ rr_status rr_igmsr_init(rr_igmsr *s, const rr_igmsr_config *cfg)
         return st;
     }
     s->cfg = *cfg;
+    s->trend = trend;
     /* log2(lambda^(kappa dt)) = kappa log2(lambda) dt */
     s->decay2 = cfg->kappa * RR_LOG(cfg->lambda) * RR_C(1.4426950408889634);
     rr_igmsr_reset(s);
     return RR_OK;
+}
+
+rr_status rr_igmsr_push_model(rr_igmsr *s, rr_real *tau, const rr_sph *sample, rr_time_us t)
+{
+    rr_ms_arrays a;
+    rr_ms_params p;
+    if (s == NULL || sample == NULL) {
+        return RR_E_ARG;
+    }
+    if ((s->trend != 0u) != (tau != NULL)) {
+        return RR_E_STATE; /* an IGMSR-T state through the IGMSR API, or the reverse */
+    }
+    a = arrays(s, tau);
+    p = params(s);
+    return rr_ms_push(&s->core, &a, &p, sample, t);
+}
+
+rr_status rr_igmsr_check_model(const rr_igmsr *s, uint32_t trend)
+{
+    rr_ms_view a;
+    rr_ms_params p;
+    if (s == NULL) {
+        return RR_E_ARG;
+    }
+    if (s->trend != trend || rr_igmsr_config_check(&s->cfg) != RR_OK ||
+        !RR_FINITE(s->decay2) || s->decay2 > RR_C(0)) {
+        return RR_E_STATE;
+    }
+    a.r = s->r;
+    a.az = s->az;
+    a.el = s->el;
+    a.zr = s->zr;
+    a.zaz = s->zaz;
+    a.zel = s->zel;
+    a.t = s->t;
+    a.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;
+    p = params(s);
+    return rr_ms_core_check(&s->core, &a, &p);
+}
+
+rr_status rr_igmsr_init(rr_igmsr *s, const rr_igmsr_config *cfg)
+{
+    return rr_igmsr_init_model(s, cfg, 0u);
 }
 
 void rr_igmsr_reset(rr_igmsr *s)
@@ -119,14 +166,7 @@ void rr_igmsr_reset(rr_igmsr *s)
 
 rr_status rr_igmsr_push(rr_igmsr *s, const rr_sph *sample, rr_time_us t)
 {
-    rr_ms_arrays a;
-    rr_ms_params p;
-    if (s == NULL || sample == NULL) {
-        return RR_E_ARG;
-    }
-    a = arrays(s);
-    p = params(s);
-    return rr_ms_push(&s->core, &a, &p, sample, t);
+    return rr_igmsr_push_model(s, NULL, sample, t);
 }
 
 rr_status rr_igmsr_get(const rr_igmsr *s, rr_estimate *out)
@@ -144,30 +184,12 @@ rr_status rr_igmsr_shift_time(rr_igmsr *s, rr_time_us delta_us)
     if (s == NULL) {
         return RR_E_ARG;
     }
-    a = arrays(s);
+    a = arrays(s, NULL);
     rr_ms_shift_time(&s->core, &a, delta_us);
     return RR_OK;
 }
 
 rr_status rr_igmsr_check(const rr_igmsr *s)
 {
-    rr_ms_view a;
-    rr_ms_params p;
-    if (s == NULL) {
-        return RR_E_ARG;
-    }
-    if (rr_igmsr_config_check(&s->cfg) != RR_OK || !RR_FINITE(s->decay2) ||
-        s->decay2 > RR_C(0)) {
-        return RR_E_STATE;
-    }
-    a.r = s->r;
-    a.az = s->az;
-    a.el = s->el;
-    a.zr = s->zr;
-    a.zaz = s->zaz;
-    a.zel = s->zel;
-    a.t = s->t;
-    a.cap = (uint32_t)RR_IGMSR_MAX_WINDOW;
-    p = params(s);
-    return rr_ms_core_check(&s->core, &a, &p);
+    return rr_igmsr_check_model(s, 0u);
 }

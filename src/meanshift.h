@@ -84,6 +84,12 @@ void rr_ms_core_get(const rr_ms_core *c, rr_estimate *out);
 
 void rr_ms_shift_time(rr_ms_core *c, const rr_ms_arrays *a, rr_time_us delta_us);
 
+/* IGMSR's implementation, shared with IGMSR-T (igmsr.c): trend selects the
+ * model; tau (the ages) is required with it and refused without. */
+rr_status rr_igmsr_init_model(rr_igmsr *s, const rr_igmsr_config *cfg, uint32_t trend);
+rr_status rr_igmsr_push_model(rr_igmsr *s, rr_real *tau, const rr_sph *sample, rr_time_us t);
+rr_status rr_igmsr_check_model(const rr_igmsr *s, uint32_t trend);
+
 /* Exposed for tests and the benchmark: one pass of the level kernel. */
 typedef struct rr_ms_sums {
     rr_real s0;    /* sum e_i */

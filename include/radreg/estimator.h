@@ -89,6 +89,12 @@ void rr_estimator_reset(rr_estimator *e);
 /** Shift stored times by delta_us (after a clock jump). O(W). */
 rr_status rr_estimator_shift_time(rr_estimator *e, rr_time_us delta_us);
 
+/** The configuration a state was initialised with (e.g. to compare a state
+ *  read back from a file with the one configured now). The union members
+ *  other than the state's kind are zeroed. RR_OK, RR_E_ARG (NULL),
+ *  RR_E_STATE (unknown kind). O(1). */
+rr_status rr_estimator_config_of(const rr_estimator *e, rr_estimator_config *out);
+
 /** Validate a state (e.g. read back from a file): RR_OK, RR_E_STATE, RR_E_ARG. O(W). */
 rr_status rr_estimator_check(const rr_estimator *e);
 

@@ -95,6 +95,7 @@ typedef struct rr_ms_core {
 typedef struct rr_igmsr {
     rr_igmsr_config cfg;
     rr_ms_core core;
+    uint32_t trend;                      /* 0: IGMSR; 1: the base of an IGMSR-T state */
     rr_real decay2;                      /* kappa * log2(lambda), per second */
     rr_real r[RR_IGMSR_MAX_WINDOW];      /* samples, structure of arrays */
     rr_real az[RR_IGMSR_MAX_WINDOW];

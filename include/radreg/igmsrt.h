@@ -46,20 +46,11 @@
 extern "C" {
 #endif
 
+/** IGMSR-T's state: IGMSR's, run with the trend model, plus the samples'
+ *  ages. Use it through the rr_igmsrt_* API. */
 typedef struct rr_igmsrt {
-    rr_igmsr_config cfg;
-    rr_ms_core core;
-    rr_real decay2;
-    rr_real r[RR_IGMSR_MAX_WINDOW];
-    rr_real az[RR_IGMSR_MAX_WINDOW];
-    rr_real el[RR_IGMSR_MAX_WINDOW];
-    rr_real zr[RR_IGMSR_MAX_WINDOW];
-    rr_real zaz[RR_IGMSR_MAX_WINDOW];
-    rr_real zel[RR_IGMSR_MAX_WINDOW];
-    rr_real lw2[RR_IGMSR_MAX_WINDOW];
-    rr_real w[RR_IGMSR_MAX_WINDOW];
-    rr_real tau[RR_IGMSR_MAX_WINDOW];   /* t_i - t_k, seconds */
-    rr_time_us t[RR_IGMSR_MAX_WINDOW];
+    rr_igmsr base;
+    rr_real tau[RR_IGMSR_MAX_WINDOW]; /* t_i - t_k, seconds */
 } rr_igmsrt;
 
 /** IGMSR-T defaults: W = 512 (or RR_IGMSR_MAX_WINDOW if smaller), K 10,

@@ -386,6 +386,23 @@ START_TEST(config_setter_and_init_errors)
     ck_assert_str_eq(rr_estimator_name(RR_EST_KF), "kf");
     ck_assert_str_eq(rr_estimator_name((rr_estimator_kind)77), "?");
     ck_assert_uint_eq(rr_estimator_sizeof(), sizeof(rr_estimator));
+    /* the configuration a state carries comes back out, for every kind */
+    for (k = (rr_estimator_kind)0; k < RR_EST_KIND_COUNT; k = (rr_estimator_kind)(k + 1)) {
+        rr_estimator_config back;
+        ck_assert_int_eq(rr_estimator_config_default(&cfg, k, &n), RR_OK);
+        ck_assert_int_eq(rr_estimator_config_set(&cfg, "noise_r", 123.0), RR_OK);
+        ck_assert_int_eq(rr_estimator_init(&est, &cfg), RR_OK);
+        ck_assert_int_eq(rr_estimator_config_of(&est, &back), RR_OK);
+        ck_assert_int_eq(back.kind, k);
+        ck_assert_int_eq(rr_estimator_config_check(&back), RR_OK);
+        ck_assert(back.u.kf.noise.r == cfg.u.kf.noise.r || k != RR_EST_KF);
+        ck_assert(back.u.igmsr.noise.r == cfg.u.igmsr.noise.r || (k != RR_EST_IGMSR && k != RR_EST_IGMSRT));
+    }
+    est.kind = (rr_estimator_kind)99;
+    {
+        rr_estimator_config back;
+        ck_assert_int_eq(rr_estimator_config_of(&est, &back), RR_E_STATE);
+    }
 }
 END_TEST
 
@@ -460,7 +477,7 @@ START_TEST(trend_variant_detects_a_step)
     }
     ck_assert_int_eq(rr_estimator_get(&ig, &a), RR_OK);
     ck_assert_int_eq(rr_estimator_get(&tr, &b), RR_OK);
-    ck_assert_uint_ge(tr.u.igmsrt.core.changes, 1);
+    ck_assert_uint_ge(rr_igmsrt_changes(&tr.u.igmsrt), 1);
     ck_assert_uint_lt(b.window, 100);
     ck_assert_msg(fabs(b.value.r - after) < 0.35 * NOISE_R, "IGMSR-T %.1f m, truth %.1f m",
                   (double)b.value.r, after);

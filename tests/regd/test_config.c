@@ -13,6 +13,12 @@
 
 #include "config.h"
 
+/* Equal as the build's rr_real can hold them: a value read from the file
+ * (in degrees, converted in double) and the same default computed by the
+ * core in float differ in the last bit. */
+#define REAL_EQ(a, b) \
+    (fabs((double)(a) - (double)(b)) <= (RR_REAL_IS_FLOAT ? 1e-6 : 1e-15) * (1.0 + fabs((double)(b))))
+
 #ifndef REGD_SOURCE_DIR
 #error "REGD_SOURCE_DIR (tools/regd) must be defined by the build"
 #endif
@@ -132,8 +138,8 @@ START_TEST(minimal_file_gives_the_documented_defaults)
     ck_assert(c->pairing.site[2].x == 100.0 && c->pairing.site[2].y == 50.0 &&
               c->pairing.site[2].z == 10.0);
     ck_assert(c->pairing.noise[2].r == 50.0);
-    ck_assert(fabs(c->pairing.noise[2].az - DEG(0.2)) < 1e-18);
-    ck_assert(fabs(c->pairing.noise[2].el - DEG(0.4)) < 1e-18);
+    ck_assert(REAL_EQ(c->pairing.noise[2].az, DEG(0.2)));
+    ck_assert(REAL_EQ(c->pairing.noise[2].el, DEG(0.4)));
     /* Estimation exactly as the core's own defaults for these radars. */
     memset(sites, 0, sizeof sites);
     memset(noises, 0, sizeof noises);
@@ -185,16 +191,16 @@ START_TEST(shipped_example_loads_and_shows_the_defaults)
               ex->stale_after_us == mi->stale_after_us);
     ck_assert(ex->pairing.max_gap_us == mi->pairing.max_gap_us);
     ck_assert(ex->pairing.track_timeout_us == mi->pairing.track_timeout_us);
-    ck_assert(ex->pairing.gate_chi2 == mi->pairing.gate_chi2);
-    ck_assert(ex->pairing.bias_prior.r == mi->pairing.bias_prior.r &&
-              ex->pairing.bias_prior.az == mi->pairing.bias_prior.az &&
-              ex->pairing.bias_prior.el == mi->pairing.bias_prior.el);
+    ck_assert(REAL_EQ(ex->pairing.gate_chi2, mi->pairing.gate_chi2));
+    ck_assert(REAL_EQ(ex->pairing.bias_prior.r, mi->pairing.bias_prior.r) &&
+              REAL_EQ(ex->pairing.bias_prior.az, mi->pairing.bias_prior.az) &&
+              REAL_EQ(ex->pairing.bias_prior.el, mi->pairing.bias_prior.el));
     ck_assert(ex->pairing.min_count_for_gate == mi->pairing.min_count_for_gate);
     ck_assert(ex->pairing.sample.method == mi->pairing.sample.method);
-    ck_assert(ex->pairing.sample.min_cos_el == mi->pairing.sample.min_cos_el);
-    ck_assert(ex->pairing.sample.max_abs.r == mi->pairing.sample.max_abs.r &&
-              ex->pairing.sample.max_abs.az == mi->pairing.sample.max_abs.az &&
-              ex->pairing.sample.max_abs.el == mi->pairing.sample.max_abs.el);
+    ck_assert(REAL_EQ(ex->pairing.sample.min_cos_el, mi->pairing.sample.min_cos_el));
+    ck_assert(REAL_EQ(ex->pairing.sample.max_abs.r, mi->pairing.sample.max_abs.r) &&
+              REAL_EQ(ex->pairing.sample.max_abs.az, mi->pairing.sample.max_abs.az) &&
+              REAL_EQ(ex->pairing.sample.max_abs.el, mi->pairing.sample.max_abs.el));
     ck_assert_int_eq(ex->primary, mi->primary);
     ck_assert_uint_eq(ex->n_compare, mi->n_compare);
     for (i = 0; i < RR_MAX_RADARS; ++i) {

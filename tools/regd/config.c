@@ -1458,34 +1458,6 @@ uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
     return h;
 }
 
-void regd_estimator_embedded_config(const rr_estimator *e, rr_estimator_config *out)
-{
-    memset(out, 0, sizeof *out);
-    out->kind = e->kind;
-    switch (e->kind) {
-    case RR_EST_IGMSR:
-        out->u.igmsr = e->u.igmsr.cfg;
-        break;
-    case RR_EST_IGMSRT:
-        out->u.igmsr = e->u.igmsrt.cfg;
-        break;
-    case RR_EST_MSR:
-        out->u.msr = e->u.msr.cfg;
-        break;
-    case RR_EST_LS:
-        out->u.ls = e->u.ls.cfg;
-        break;
-    case RR_EST_RLS:
-        out->u.rls = e->u.rls.cfg;
-        break;
-    case RR_EST_KF:
-        out->u.kf = e->u.kf.cfg;
-        break;
-    default:
-        break;
-    }
-}
-
 uint64_t regd_config_reg_hash(const regd_config *cfg, uint8_t radar, const rr_estimator_config *ec)
 {
     const uint8_t m = cfg->main_radar;

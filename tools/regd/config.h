@@ -102,9 +102,6 @@ uint64_t regd_config_reg_hash(const regd_config *cfg, uint8_t radar,
 /** Canonical hash of an estimator configuration alone (part of the above). */
 uint64_t regd_estimator_config_hash(const rr_estimator_config *ec);
 
-/** The configuration embedded in an estimator state (each kind keeps its own). */
-void regd_estimator_embedded_config(const rr_estimator *e, rr_estimator_config *out);
-
 /** Estimators of radar `radar` in publication order: the primary first,
  *  then the comparisons in `compare` order. Returns their number (0 for the
  *  main radar or an unconfigured one). */

@@ -351,7 +351,7 @@ regd_state_result regd_state_load(regd_daemon *d, const char *path, char *why, s
                 }
                 found = 1;
                 memcpy(&st, rec + REGD_STATE_RECORD_HEADER, sizeof st);
-                regd_estimator_embedded_config(&st, &embedded);
+                (void)rr_estimator_config_of(&st, &embedded);
                 want = regd_config_estimator(d->cfg, (uint8_t)r, m->kind);
                 if (get_u64(rec + 8) != m->hash || want == NULL ||
                     regd_estimator_config_hash(&embedded) != regd_estimator_config_hash(want)) {
