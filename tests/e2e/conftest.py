@@ -184,15 +184,16 @@ def suite() -> Suite:
                          per_kind=max(2, round(6 * prof.duration("paper") / 600))))
         add("overload", J.overload(plan, b, f"{b.name}-overload",
                                    sim("many", prof.duration("many")), w), "many")
+        # 2 s down: at least one heartbeat (1 s period) falls well inside the outage
         add("link", J.link_fault(plan, b, f"{b.name}-link", paper, w, speed=speed,
-                                 down_at_s=1.5, down_s=1.0))
+                                 down_at_s=1.5, down_s=2.0))
         add("restart", J.restart(plan, b, f"{b.name}-restart", paper, w, speed=speed,
                                  stop_at_s=2.0))
         states = _state_files(b, paper, w / "state-prep")
         add("bad_state", J.bad_state(plan, b, f"{b.name}-bad_state", paper, w, states,
                                      speed=speed))
         # a sanitized regd takes ~0.2 s to start in the guest: longer runs
-        lo, hi = (0.3, 0.8) if b.sanitized else (0.15, 0.45)
+        lo, hi = (0.5, 1.0) if b.sanitized else (0.15, 0.45)
         add("kill9", J.kill9(plan, b, f"{b.name}-kill9", paper, w, speed=speed,
                              cycles=8, min_s=lo, max_s=hi))
     prep = time.monotonic() - t0
