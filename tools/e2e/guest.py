@@ -58,6 +58,7 @@ wait_exit   wait for a process to exit (timeout); records the exit status
 stop        SIGINT a recorder and wait for it
 rss         record VmRSS / VmHWM of a process under label
 copy        copy src to dst (missing src: recorded as missing)
+sysctl      set name (e.g. net.core.rmem_max) to value
 kill9       cycles of: start argv, run a random time in [min_s, max_s], SIGKILL;
             after each, snapshot the state file (state) into snap_dir
 """
@@ -368,6 +369,12 @@ class Job:
         shutil.copyfile(src, dst)
         return {"bytes": dst.stat().st_size}
 
+    def op_sysctl(self, s: dict[str, Any]) -> dict[str, Any]:
+        path = Path("/proc/sys") / s["name"].replace(".", "/")
+        before = int(path.read_text().split()[0])
+        path.write_text(str(int(s["value"])))
+        return {"before": before, "after": int(path.read_text().split()[0])}
+
     def op_kill9(self, s: dict[str, Any]) -> dict[str, Any]:
         rng = random.Random(int(s.get("seed", 1)))
         state = self.path(s["state"])
@@ -402,6 +409,7 @@ class Job:
             "wait": self.op_wait, "sleep": self.op_sleep, "link": self.op_link,
             "wait_rx": self.op_wait_rx, "signal": self.op_signal, "wait_exit": self.op_wait_exit,
             "stop": self.op_stop, "rss": self.op_rss, "copy": self.op_copy, "kill9": self.op_kill9,
+            "sysctl": self.op_sysctl,
         }
         ifaces = self.spec.get("ifaces", ["vcan0"])
         self.result["before"] = {"softnet_drops": softnet_drops(),

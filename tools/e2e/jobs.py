@@ -76,7 +76,7 @@ def bad(plan: Plan, build: Build, name: str, simdir: Path, workdir: Path, *, spe
 
 
 def overload(plan: Plan, build: Build, name: str, simdir: Path, workdir: Path,
-             parts: int = 2) -> Job:
+             parts: int = 2, rmem_max: int | None = None) -> Job:
     """As fast as the injector can send, in `parts` equal pieces with an RSS
     sample after each (after the first piece every structure regd uses has
     been touched once: what follows shows whether memory still grows)."""
@@ -86,10 +86,14 @@ def overload(plan: Plan, build: Build, name: str, simdir: Path, workdir: Path,
     n = len(read_log(simdir / "plots.log"))
     cuts = [round(i * n / parts) for i in range(parts + 1)]
     steps: list[dict[str, Any]] = [
-        {"op": "record", "id": "rec", "iface": "vcan0", "out": "rec.log"},
-        _regd(build, ini, "regd", est=None),
-        {"op": "rss", "id": "regd", "label": "start"},
-    ]
+        {"op": "record", "id": "rec", "iface": "vcan0", "out": "rec.log"}]
+    if rmem_max is not None:  # the limit regd's SO_RCVBUF request meets (restored below)
+        steps.append({"op": "sysctl", "name": "net.core.rmem_max", "value": rmem_max})
+    steps += [_regd(build, ini, "regd", est=None),
+              {"op": "rss", "id": "regd", "label": "start"}]
+    if rmem_max is not None:
+        steps.append({"op": "sysctl", "name": "net.core.rmem_max",
+                      "value": plan.sysctl.get("net.core.rmem_max", rmem_max)})
     for i in range(parts):
         steps += [{"op": "inject", "id": f"inj{i}", "log": str(simdir / "plots.log"),
                    "speed": None, "first": cuts[i], "last": cuts[i + 1]},
@@ -109,7 +113,8 @@ def overload(plan: Plan, build: Build, name: str, simdir: Path, workdir: Path,
               {"op": "wait_exit", "id": "regd"},
               {"op": "stop", "id": "rec"}]
     plan.add(name, d, steps)
-    return Job(name, "overload", build, d, simdir, None, {"parts": parts, "frames": n})
+    return Job(name, "overload", build, d, simdir, None,
+               {"parts": parts, "frames": n, "rmem_max": rmem_max})
 
 
 def link_fault(plan: Plan, build: Build, name: str, simdir: Path, workdir: Path, *,

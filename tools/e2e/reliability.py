@@ -65,11 +65,12 @@ def overload_figures(res: dict[str, Any], job: J.Job) -> dict[str, Any]:
     stats = E.stats_json(job.dir / "regd.stdout")
     return {"frames": sent, "failed": sum(i["failed"] for i in injs), "wall_s": wall,
             "fps": sent / wall if wall else float("nan"),
-            "fps_parts": [i["fps"] for i in injs], "rx": final["RxFrames"],
+            "fps_parts": [i["fps"] for i in injs], "rx": final["RxFrames"] - res["inject"]["probe"]["sent"],
             "kernel_drops": final["KernelDrops"], "softnet": soft, "recorded": seen,
             "recorder_drops": len(rec.drop_reports),
             # + 1: the probe frame that collects the final drop count (jobs.overload)
-            "end_to_end_lost": sent + res["inject"]["probe"]["sent"] - final["RxFrames"],
+            "end_to_end_lost": sent + res["inject"]["probe"]["sent"] - final["RxFrames"]
+            - final["KernelDrops"] - soft,
             "rss": [rss["start"]["VmRSS_kib"]] + [rss[f"part{i}"]["VmRSS_kib"]
                                                  for i in range(parts)],
             "hwm": rss[f"part{parts - 1}"]["VmHWM_kib"], "stats": stats,
@@ -215,11 +216,11 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
     w("The whole 30-minute log, sent by the python-can injector (radsim.canio.replay) with")
     w("no pacing, in three equal parts; regd's RSS after each. Dropped = counted by the")
     w("kernel: regd's socket queue overflow (SO_RXQ_OVFL, heartbeat KernelDrops) and the")
-    w("netif_rx backlog (/proc/net/softnet_stat); lost end to end = sent - regd's RxFrames")
+    w("netif_rx backlog (/proc/net/softnet_stat); unaccounted = sent - read - dropped")
     w("(one probe frame sent after the burst makes the kernel deliver its final drop count:")
     w("SO_RXQ_OVFL travels with the next received frame).")
     w("")
-    w("| log | frames | scenario time | injector frames/s (per third) | regd read | dropped (socket + backlog) | lost end to end | recorder drops | RSS KiB (start, after each third) | latency frame in -> corrected out, median / p99 |")
+    w("| log | frames | scenario time | injector frames/s (per third) | regd read | dropped (socket + backlog) | unaccounted | recorder drops | RSS KiB (start, after each third) | latency frame in -> corrected out, median / p99 |")
     w("|---|---|---|---|---|---|---|---|---|---|")
     for name, o in fig["overload"].items():
         lat = o["stats"].get("latency_ns", {})
@@ -233,6 +234,9 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
         growth = o["rss"][-1] - o["rss"][1]
         w(f"- {name}: regd exit status {o['rc']}; RSS grew {growth} KiB over the last two "
           f"thirds (peak {o['hwm']} KiB).")
+    w("- The VM's kernel caps SO_RCVBUF at net.core.rmem_max (212992 by default on Debian);")
+    w("  the other runs raise it to the host's value first, so that regd's configured")
+    w("  `rcvbuf_kib = 1024` takes effect. regd does not say when its request is cut down.")
     w("")
     # link
     lk = fig["link"]
@@ -304,8 +308,8 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
     bd = fig["bad"]
     w("## Bad frames")
     w("")
-    w(f"paper.toml (30 minutes) with {bd['frames'] - bd['clean']} frames' worth of defects "
-      f"inserted into its {bd['clean']} frames (tools/e2e/e2elib.py make_bad_log: "
+    w(f"paper.toml (30 minutes, {bd['clean']} frames) with defects inserted "
+      f"({bd['frames']} frames in all; tools/e2e/e2elib.py make_bad_log: "
       + ", ".join(f"{k} x{v}" for k, v in bd["defects"].items())
       + f"); the defects destroy {bd['lost']} real plots.")
     w("")
@@ -372,6 +376,9 @@ def main(argv: list[str] | None = None) -> int:
     b = build
     jobs["overload-paper"] = J.overload(plan, b, "overload-paper", sims["paper"], work, parts=3)
     jobs["overload-many"] = J.overload(plan, b, "overload-many", sims["many"], work, parts=3)
+    # the same with the VM kernel's default limit: regd asks for 1 MiB, gets 2 x 208 KiB
+    jobs["overload-many-rmem"] = J.overload(plan, b, "overload-many-rmem", sims["many"], work,
+                                            parts=3, rmem_max=212992)
     jobs["link"] = J.link_fault(plan, b, "link", sims["paper"], work, speed=SPEED,
                                 down_at_s=1.5, down_s=1.0, faults=5)
     jobs["restart"] = J.restart(plan, b, "restart", sims["paper"], work, speed=SPEED,
@@ -387,9 +394,10 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 1
     fig: dict[str, Any] = {"overload": {}}
-    for name in ("overload-paper", "overload-many"):
-        label = "paper.toml (classic, 2 frames per plot)" if name.endswith("paper") else \
-            "many.toml (CAN FD, 1 frame per plot)"
+    labels = {"overload-paper": "paper.toml (classic, 2 frames per plot)",
+              "overload-many": "many.toml (CAN FD, 1 frame per plot)",
+              "overload-many-rmem": "many.toml, net.core.rmem_max 212992 (Debian's default)"}
+    for name, label in labels.items():
         fig["overload"][label] = overload_figures(run.job(name), jobs[name])
     fig["link"] = link_figures(run.job("link"), jobs["link"])
     fig["restart"] = restart_figures(run.job("restart"), jobs["restart"])
