@@ -25,7 +25,7 @@ args=()
 while [ $# -gt 0 ]; do
     case $1 in
         -h|--help)
-            sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'
+            awk 'NR > 1 && !/^#/ {exit} NR > 1 {sub(/^# ?/, ""); print}' "$0"
             exit 0 ;;
         --no-setup) setup=0; shift ;;
         --build) build=$2; shift 2 ;;

@@ -18,7 +18,6 @@ import json
 import math
 import os
 import random
-import shutil
 import subprocess
 import sys
 import time
@@ -988,6 +987,9 @@ def json_lines(path: Path) -> list[dict[str, Any]]:
     return [json.loads(ln) for ln in path.read_text().splitlines() if ln.strip()]
 
 
+_RUNS: dict[Path, Any] = {}   # simulated runs loaded by truth_at
+
+
 def truth_at(simdir: Path, radar: int, t_us: int) -> tuple[float, float, float]:
     """True relative bias of `radar` at mission time t_us (linear
     interpolation of truth.csv)."""
@@ -1003,8 +1005,6 @@ def truth_at(simdir: Path, radar: int, t_us: int) -> tuple[float, float, float]:
     t = run.t_us.astype(float)
     return tuple(float(np.interp(float(t_us), t, rel[:, a])) for a in range(3))  # type: ignore
 
-
-_RUNS: dict[Path, Any] = {}
 
 
 # --------------------------------------------------------------------------
@@ -1033,9 +1033,3 @@ def machine() -> str:
     except OSError:
         pass
     return f"{cpu}, {os.cpu_count()} CPUs, {osname}, load average {load}"
-
-
-def copy_tree(src: Path, dst: Path) -> None:
-    if dst.exists():
-        shutil.rmtree(dst)
-    shutil.copytree(src, dst)
