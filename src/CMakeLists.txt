@@ -23,6 +23,10 @@ target_include_directories(radreg_objects PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 radreg_strict(radreg_objects)
+# Bit-identical results on every x86-64 clone (SSE2, AVX2, AVX-512), at every
+# optimisation level and with sanitizers: no fused multiply-add contraction
+# (clang contracts by default). Every operation is then rounded as written.
+target_compile_options(radreg_objects PRIVATE -ffp-contract=off)
 
 add_library(radreg STATIC $<TARGET_OBJECTS:radreg_objects>)
 add_library(radreg::radreg ALIAS radreg)
@@ -53,4 +57,4 @@ endif()
 # full cost model, and -fno-trapping-math lets it if-convert the exp's
 # underflow clamp (we never enable FP traps; values and NaN/inf handling are
 # unchanged). Never -ffast-math: it would drop the NaN/inf input checks.
-set_source_files_properties(meanshift.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math;-ffp-contract=fast")
+set_source_files_properties(meanshift.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

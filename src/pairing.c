@@ -209,6 +209,10 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
         e->decided[i] = 0;
         e->any_decided[i] = 0u;
         e->reacquiring[i] = 0u;
+        e->latest[i] = 0;
+        e->any_latest[i] = 0u;
+        e->ahead_last[i] = 0;
+        e->ahead_run[i] = 0u;
         e->starved[i] = 0u;
         e->reacquired[i] = 0u;
         e->stats.plots[i] = 0u;
@@ -605,6 +609,45 @@ static rr_status validate_plot(const rr_pairing *e, const rr_plot *plot)
     return RR_OK;
 }
 
+/* Hold back a plot far ahead of every other radar (see pairing.h, 5.). */
+static rr_status check_ahead(rr_pairing *e, const rr_plot *plot)
+{
+    const uint8_t r = plot->radar;
+    const rr_time_us limit = e->cfg.track_timeout_us;
+    rr_time_us ref = 0;
+    int have_ref = 0;
+    uint8_t k;
+    /* The other radars' newest plots, including one held back as ahead:
+     * after an outage of the whole bus every radar comes back "ahead", and
+     * the second one to speak confirms the first's time. */
+    for (k = 0; k < (uint8_t)RR_MAX_RADARS; ++k) {
+        if (k != r && e->any_latest[k] && (!have_ref || e->latest[k] > ref)) {
+            ref = e->latest[k];
+            have_ref = 1;
+        }
+        if (k != r && e->ahead_run[k] > 0u && (!have_ref || e->ahead_last[k] > ref)) {
+            ref = e->ahead_last[k];
+            have_ref = 1;
+        }
+    }
+    if (!have_ref || plot->t - ref <= limit) {
+        e->ahead_run[r] = 0u;
+        return RR_OK;
+    }
+    if (e->ahead_run[r] > 0u && plot->t >= e->ahead_last[r] &&
+        plot->t - e->ahead_last[r] <= limit) {
+        e->ahead_run[r]++;
+    } else {
+        e->ahead_run[r] = 1u;
+    }
+    e->ahead_last[r] = plot->t;
+    if (e->ahead_run[r] >= RR_PAIRING_JUMP_PLOTS) {
+        e->ahead_run[r] = 0u; /* consistent: the radar's clock jumped */
+        return RR_OK;
+    }
+    return RR_E_TIME;
+}
+
 static rr_status push_main(rr_pairing *e, const rr_plot *plot, event_sink *sink)
 {
     rr_main_track *tr = main_find(e, plot->track);
@@ -740,8 +783,15 @@ rr_status rr_pairing_push(rr_pairing *e, const rr_plot *plot, rr_pair_event *eve
     sink.n = 0u;
     st = validate_plot(e, plot);
     if (st == RR_OK) {
+        st = check_ahead(e, plot);
+    }
+    if (st == RR_OK) {
         st = (plot->radar == e->cfg.main_radar) ? push_main(e, plot, &sink)
                                                  : push_other(e, plot, &sink);
+    }
+    if (st == RR_OK && (!e->any_latest[plot->radar] || plot->t > e->latest[plot->radar])) {
+        e->latest[plot->radar] = plot->t;
+        e->any_latest[plot->radar] = 1u;
     }
     if (st != RR_OK) {
         e->stats.rejected[-(int)st]++;
@@ -866,6 +916,8 @@ rr_status rr_pairing_shift_time(rr_pairing *e, rr_time_us delta_us)
             e->tracks[i][k].t_last += delta_us;
         }
         e->decided[i] += delta_us;
+        e->latest[i] += delta_us;
+        e->ahead_last[i] += delta_us;
         if (is_registered(e, (uint8_t)i)) {
             (void)rr_estimator_shift_time(&e->est[i], delta_us);
         }

@@ -9,6 +9,8 @@
 #   python     pytest tests/python against build/src/libradreg.so
 #   float      gcc, rr_real = float: the Check tests again
 #   asan       gcc + AddressSanitizer + UBSan: the Check tests again
+#   e2e        regd over a real vcan (VM): scenarios, bad input, overload, link
+#              faults, restarts, kill -9; once with build/, once with build-asan/
 #   clang      clang, double: -Werror build and the Check tests
 #   m32        -m32: libraries build; an installed-style consumer runs
 #   m4f        arm-none-eabi-gcc, Cortex-M4F, float: the OS-free libraries compile
@@ -70,6 +72,10 @@ stage "asan (gcc, AddressSanitizer + UBSan)"
 configure_build build-asan -DCMAKE_BUILD_TYPE=Debug -DRADREG_SANITIZE=ON
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$novm|install_consumer"
+done_stage
+
+stage "e2e (regd over vcan: tests/e2e against build/ and build-asan/, one VM)"
+"$top/tools/e2e/run" build build-asan
 done_stage
 
 stage "clang (double)"

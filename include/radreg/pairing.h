@@ -38,6 +38,15 @@
  *     min_count_for_gate samples in a row are consistent with the estimate
  *     again.
  *
+ *  5. Clock glitches. A plot stamped more than track_timeout_us ahead of the
+ *     newest plot of every other radar is held back (RR_E_TIME): one bad
+ *     timestamp must not make every later plot of its radar look old. A
+ *     plot held back this way counts as its radar's newest for the others,
+ *     so after an outage of the whole bus (longer than the timeout) only the
+ *     first plot to come back is lost: the next radar's confirms the time. A
+ *     radar whose clock alone really jumped is followed after
+ *     RR_PAIRING_JUMP_PLOTS consecutive, consistent plots ahead.
+ *
  * Every plot pushed ends up in exactly one event (a sample or "unpaired"),
  * immediately or on a later push; nothing is dropped silently. When the
  * pending list is full the oldest pending plot is decided early.
@@ -57,6 +66,9 @@ extern "C" {
 
 /** Plots kept per main-radar track for interpolation. */
 #define RR_TRACK_HISTORY 4u
+/** Consecutive plots of one radar, consistently ahead of the others by more
+ *  than the track timeout, after which the engine takes them as a clock jump. */
+#define RR_PAIRING_JUMP_PLOTS 8u
 /** Most events one push can produce (every pending plot, plus one). A
  *  caller that wants events passes a buffer of at least this many. */
 #define RR_PAIRING_MAX_EVENTS ((size_t)RR_MAX_PENDING + 1u)
@@ -186,6 +198,10 @@ typedef struct rr_pairing {
     rr_time_us expired_at;               /* `now` at the last expiry sweep */
     rr_time_us decided[RR_MAX_RADARS];   /* newest decided plot time per radar */
     uint8_t any_decided[RR_MAX_RADARS];
+    rr_time_us latest[RR_MAX_RADARS];    /* newest accepted plot time per radar */
+    uint8_t any_latest[RR_MAX_RADARS];
+    rr_time_us ahead_last[RR_MAX_RADARS];/* newest plot held back as ahead */
+    uint32_t ahead_run[RR_MAX_RADARS];   /* consecutive consistent plots ahead */
     uint8_t reacquiring[RR_MAX_RADARS];  /* gating with bias_prior again */
     uint32_t starved[RR_MAX_RADARS];     /* consecutive plots paired only in the wide gate */
     uint32_t reacquired[RR_MAX_RADARS];  /* consecutive consistent samples while re-acquiring */
@@ -208,11 +224,13 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg);
  * RR_PAIRING_MAX_EVENTS. *n_events (may be NULL) receives their number.
  *
  * Returns RR_OK if the plot was accepted. A rejected plot changes nothing
- * and is counted in stats.rejected: RR_E_ARG (NULL, capacity too small,
+ * but the counters (stats.rejected, and the run of plots ahead that
+ * recognises a clock jump): RR_E_ARG (NULL, capacity too small,
  * radar not configured, elevation beyond +-pi/2), RR_E_NONFINITE,
  * RR_E_RANGE (range <= 0), RR_E_TIME (not after the previous plot of its
  * track, or, for a non-main radar, older than its newest decided plot: a
- * duplicate, a reordered frame or a clock that went backwards).
+ * duplicate, a reordered frame or a clock that went backwards; or more than
+ * track_timeout_us ahead of every other radar, see 5. above).
  *
  * Worst-case cost: O(RR_MAX_PENDING * (RR_MAX_TRACKS + RR_TRACK_HISTORY))
  * sample computations and checks, plus at most RR_MAX_PENDING + 1 estimator

@@ -329,6 +329,71 @@ START_TEST(reacquires_after_a_large_step)
 }
 END_TEST
 
+START_TEST(future_glitch_does_not_lock_out)
+{
+    /* One REG plot stamped 1000 s ahead: held back, and the plots after it
+     * pair as if it had never come. A REG clock that really jumps is
+     * followed after RR_PAIRING_JUMP_PLOTS plots. */
+    const scene sc = {{300, 1.0 * DEG, 1.0 * DEG}, 0, {0, 0, 0}, 0, 0, 300, 0, 0, 0, 7};
+    tally ty, ref;
+    rr_plot glitch;
+    rr_estimate a, b;
+    int i, half;
+    size_t n;
+    make_scene(&sc);
+    init_engine(0, 0);
+    run(&sc, &ref, 0);
+    ck_assert_int_eq(rr_pairing_estimate(&eng, REG, &a), RR_OK);
+    init_engine(0, 0);
+    memset(&ty, 0, sizeof ty);
+    half = n_plots / 2;
+    for (i = 0; i < n_plots; ++i) {
+        if (i == half) {
+            glitch = plots[i];
+            glitch.radar = REG;
+            glitch.track = 77;
+            glitch.t += 1000000000;
+            ck_assert_int_eq(rr_pairing_push(&eng, &glitch, events, RR_PAIRING_MAX_EVENTS, &n),
+                             RR_E_TIME);
+            ck_assert_uint_eq(n, 0);
+        }
+        ck_assert_int_eq(rr_pairing_push(&eng, &plots[i], events, RR_PAIRING_MAX_EVENTS, &n),
+                         RR_OK);
+        count(&ty, events, n, &sc, 0);
+        ty.reg_plots += plots[i].radar == REG;
+    }
+    ck_assert_int_eq(rr_pairing_flush(&eng, events, RR_PAIRING_MAX_EVENTS, &n), RR_OK);
+    count(&ty, events, n, &sc, 0);
+    ck_assert_int_eq(ty.samples, ref.samples);
+    ck_assert_int_eq(rr_pairing_estimate(&eng, REG, &b), RR_OK);
+    ck_assert(a.value.r == b.value.r && a.count == b.count);
+    /* an outage of the whole bus: both radars come back 200 s later; only the
+     * first plot is held back, the second radar's confirms the time */
+    {
+        rr_plot m1 = plots[n_plots - 1], r1 = plots[n_plots - 1];
+        m1.radar = MAIN;
+        m1.track = 300;
+        r1.radar = REG;
+        r1.track = 301;
+        r1.t = plots[n_plots - 1].t + 200000000;
+        m1.t = r1.t + 500000;
+        ck_assert_int_eq(rr_pairing_push(&eng, &r1, NULL, 0, NULL), RR_E_TIME);
+        ck_assert_int_eq(rr_pairing_push(&eng, &m1, NULL, 0, NULL), RR_OK);
+        r1.t = m1.t + 500000;
+        ck_assert_int_eq(rr_pairing_push(&eng, &r1, NULL, 0, NULL), RR_OK);
+    }
+    /* a jump: consistent plots ahead are taken after RR_PAIRING_JUMP_PLOTS */
+    glitch = plots[n_plots - 1];
+    glitch.radar = REG;
+    for (i = 1; i <= (int)RR_PAIRING_JUMP_PLOTS; ++i) {
+        glitch.track = (uint16_t)(200 + i);
+        glitch.t = plots[n_plots - 1].t + 7200000000LL + (rr_time_us)i * 1000000;
+        ck_assert_int_eq(rr_pairing_push(&eng, &glitch, NULL, 0, NULL),
+                         i < (int)RR_PAIRING_JUMP_PLOTS ? RR_E_TIME : RR_OK);
+    }
+}
+END_TEST
+
 START_TEST(rejections)
 {
     rr_plot p;
@@ -471,6 +536,7 @@ int main(void)
     tcase_add_test(tc, track_disappears_and_returns);
     tcase_add_test(tc, backwards_and_duplicates_rejected);
     tcase_add_test(tc, reacquires_after_a_large_step);
+    tcase_add_test(tc, future_glitch_does_not_lock_out);
     tcase_add_test(tc, rejections);
     tcase_add_test(tc, pending_full_forces_oldest);
     tcase_add_test(tc, restore_and_shift_time);

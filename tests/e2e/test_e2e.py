@@ -42,16 +42,12 @@ import e2elib as E
 from conftest import REPO, SCENARIOS, Suite
 
 JSON_REL_TOL = 1e-9    # relative, JSON vs in-process (same samples, same code)
-# IGMSR-T's estimate depends on how the library was compiled, not only on the
-# samples (test_igmsrt_same_in_every_build): a sanitized build of regd is
-# compared with the uninstrumented in-process library on the other five
-# estimators only; test_live_equals_replay covers IGMSR-T there exactly.
-BUILD_SENSITIVE = ("igmsr-t",)
 
 
 def compared_kinds(suite: Suite, build: str) -> tuple[str, ...]:
-    b = next(x for x in suite.builds if x.name == build)
-    return tuple(k for k in E.KINDS if not (b.sanitized and k in BUILD_SENSITIVE))
+    """Every estimator, in every build: the library rounds the same under
+    every build (test_igmsrt_same_in_every_build)."""
+    return tuple(E.KINDS)
 
 _INPROC: dict[str, E.InProcess] = {}
 _RECORDINGS: dict[str, E.Recording] = {}
@@ -129,13 +125,12 @@ def test_live_equals_replay(suite: Suite, build: str, key: str) -> None:
     assert not diff, diff[:5]
 
 
-@pytest.mark.xfail(strict=True, reason="IGMSR-T's estimate depends on the compiler flags "
-                   "(reported to the lead)")
 def test_igmsrt_same_in_every_build(suite: Suite) -> None:
-    """The same samples must give the same IGMSR-T estimate whatever the
-    build (as they do for IGMSR, MSR, LS, RLS, KF: 1e-14). They do not: the
-    -O2 build and the ASan+UBSan build of regd differ by up to about 20 % of
-    the range estimate on many.toml (reported to the lead)."""
+    """The same samples give the same IGMSR-T estimate whatever the build.
+    IGMSR-T takes discrete decisions (the change detector, the slope's use)
+    that amplify the last bit of a difference, so this checks that the
+    library rounds the same under every build: it is compiled without
+    fused multiply-add contraction (src/CMakeLists.txt) for that reason."""
     if len(suite.builds) < 2:
         pytest.skip("needs two differently compiled builds (e.g. tools/e2e/run build build-asan)")
     diffs: list[str] = []
@@ -179,6 +174,11 @@ def test_bus_accuracy_matches_in_process(suite: Suite, build: str, key: str) -> 
             a_bus = bus[rid][kind]["accuracy"]
             a_ip = ip.scores[rid][kind]["accuracy"]
             for axis, name in enumerate(("range", "azimuth", "elevation")):
+                if math.isnan(a_ip[axis]):
+                    # the run is shorter than this estimator's window (IGMSR-T's
+                    # 512 samples in the halved sanitizer runs): not scored, either way
+                    assert math.isnan(a_bus[axis]), (rid, kind, name)
+                    continue
                 assert math.isfinite(a_bus[axis]), (rid, kind, name)
                 assert abs(a_bus[axis] - a_ip[axis]) <= tol, (
                     f"radar {rid} {kind} {name}: bus {a_bus[axis]:.2f} %, in-process "

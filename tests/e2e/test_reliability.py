@@ -77,7 +77,11 @@ def test_bad_frames_counted_and_harmless(suite: Suite, build: str) -> None:
     for rid in s_clean:
         for kind in kinds:
             for a in range(3):
-                d = abs(s_bad[rid][kind]["accuracy"][a] - s_clean[rid][kind]["accuracy"][a])
+                a_bad = s_bad[rid][kind]["accuracy"][a]
+                a_clean = s_clean[rid][kind]["accuracy"][a]
+                if math.isnan(a_bad) and math.isnan(a_clean):
+                    continue  # the run is shorter than the estimator's window: not scored
+                d = abs(a_bad - a_clean)
                 worst = max(worst, d)
                 assert d <= job.info["acc_tol"], (rid, kind, a, s_bad[rid][kind]["accuracy"],
                                       s_clean[rid][kind]["accuracy"])
@@ -110,8 +114,6 @@ def _future_log(clean: list[E.Frame], ahead_us: int) -> list[E.Frame]:
     return out
 
 
-@pytest.mark.xfail(strict=True, reason="regd: one plot stamped far in the future makes every "
-                   "later plot of its radar 'time backwards' (reported to the lead)")
 def test_future_plot_does_not_lock_out_radar(tmp_path: Path) -> None:
     """A single plot whose timestamp is 1000 s ahead of the mission clock (a
     radar clock glitch, or a random payload that happens to pair up) must not
@@ -228,7 +230,14 @@ def test_link_down_up_survived_and_reported(suite: Suite, build: str) -> None:
                              if f.timestamp_us > _us(t_up)])
     want = {(r, t) for r, _k, t in on_bus if r != main}
     got = {(c.radar, c.t_us) for c in corr}
-    assert want and want <= got, f"{len(want - got)} plots after the outage not corrected"
+    # An outage longer than the track timeout leaves every radar "ahead" of
+    # the others' last plots: the engine holds back the first plot to come
+    # back (pairing.h, clock glitches) and counts it; the next radar's
+    # confirms the time. So at most one plot per outage is missing, counted.
+    missing = want - got
+    assert want and len(missing) <= job.info["faults"], (
+        f"{len(missing)} plots after the outage not corrected")
+    assert final.counters["TimeBackwards"] >= len(missing), final.counters
     first = min(c.rx_us for c in corr if c.rx_us > _us(t_up))
     first_running = min(b.t_us for b in bursts if b.t_us > _us(t_up) and b.states == {1})
     note(build, "link fault", f"vcan0 down {t_up - t_down:.2f} s: {len(during)} Degraded "
