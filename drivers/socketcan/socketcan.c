@@ -497,6 +497,15 @@ static rr_sc_status open_socket(rr_sc_bus *bus, rr_sc_iface *f, uint8_t idx)
             goto sockopt_failed;
         }
     }
+    {
+        /* What the kernel granted: SO_RCVBUF is capped by net.core.rmem_max
+         * without an error, and Linux reports twice the usable size. */
+        int got = 0;
+        socklen_t len = sizeof got;
+        f->rcvbuf_bytes = (getsockopt(s, SOL_SOCKET, SO_RCVBUF, &got, &len) == 0 && got > 0)
+                              ? (int32_t)(got / 2)
+                              : 0;
+    }
     memset(&addr, 0, sizeof addr);
     addr.can_family = AF_CAN;
     addr.can_ifindex = (int)ifindex;
@@ -996,6 +1005,7 @@ rr_sc_status rr_sc_get_info(const rr_sc_bus *bus, uint8_t index, rr_sc_iface_inf
     info->tx_frames = f->tx_frames;
     info->drops_total = f->drops_base + f->ovfl_last;
     info->reopens = f->reopens;
+    info->rcvbuf_bytes = f->rcvbuf_bytes;
     return RR_SC_OK;
 }
 

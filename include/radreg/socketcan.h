@@ -186,6 +186,9 @@ typedef struct rr_sc_iface_info {
     uint64_t tx_frames;   /**< frames sent */
     uint64_t drops_total; /**< as in rr_sc_event, up to the last frame read */
     uint32_t reopens;     /**< times the interface was re-opened after vanishing */
+    int32_t rcvbuf_bytes; /**< receive buffer the kernel granted (SO_RCVBUF as read back,
+                               halved as Linux reports it doubled): less than asked when
+                               net.core.rmem_max caps it; 0 if unknown */
 } rr_sc_iface_info;
 
 /** One open interface. Private: read it through rr_sc_get_info only. */
@@ -208,6 +211,7 @@ typedef struct rr_sc_iface {
     uint64_t rx_frames;
     uint64_t tx_frames;
     uint32_t reopens;
+    int32_t rcvbuf_bytes;   /* granted receive buffer, see rr_sc_iface_info */
     uint8_t has_pending;    /* `pending` holds a frame that waits behind a LINK_UP event */
     rr_sc_event pending;
 } rr_sc_iface;

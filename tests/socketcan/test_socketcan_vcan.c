@@ -195,6 +195,21 @@ START_TEST(open_and_describe)
     ck_assert_int_eq(rr_sc_get_info(&other, 0, &i0), RR_SC_OK);
     ck_assert_uint_eq(i0.fd, 0);
     ck_assert_uint_eq(i0.mtu, CANFD_MTU);
+    /* The receive buffer the kernel granted is reported, capped by
+     * net.core.rmem_max whatever was asked. */
+    {
+        long rmem_max = 0;
+        FILE *fp = fopen("/proc/sys/net/core/rmem_max", "r");
+        ck_assert_ptr_nonnull(fp);
+        ck_assert_int_eq(fscanf(fp, "%ld", &rmem_max), 1);
+        (void)fclose(fp);
+        c.rcvbuf_bytes = (int32_t)(4 * rmem_max);
+        ck_assert_int_eq(rr_sc_open(&other, "vcan1", &c, &idx), RR_SC_OK);
+        ck_assert_int_eq(rr_sc_get_info(&other, idx, &i1), RR_SC_OK);
+        ck_assert_int_gt(i1.rcvbuf_bytes, 0);
+        ck_assert_int_le(i1.rcvbuf_bytes, rmem_max);
+        ck_assert_int_lt(i1.rcvbuf_bytes, c.rcvbuf_bytes);
+    }
     rr_sc_bus_close(&other);
 }
 END_TEST

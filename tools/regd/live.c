@@ -91,6 +91,14 @@ static int open_links(live_io *io, const regd_config *cfg)
         regd_info("%s: opened (%s%s, link %s%s)", name, i < cfg->n_input ? "input" : "output",
                   strcmp(name, cfg->output) == 0 && i < cfg->n_input ? " and output" : "",
                   info.up ? "up" : "down", info.fd ? ", CAN FD" : "");
+        if (i < cfg->n_input && cfg->rcvbuf_bytes > 0 && info.rcvbuf_bytes > 0 &&
+            info.rcvbuf_bytes < cfg->rcvbuf_bytes) {
+            regd_warn("%s: receive buffer %ld KiB of the %ld KiB asked ([can] rcvbuf_kib): "
+                      "the kernel caps it at net.core.rmem_max; raise it (sysctl -w "
+                      "net.core.rmem_max=%ld) or bursts may be dropped",
+                      name, (long)info.rcvbuf_bytes / 1024, (long)cfg->rcvbuf_bytes / 1024,
+                      (long)cfg->rcvbuf_bytes);
+        }
         io->n++;
     }
     return 0;
