@@ -165,6 +165,63 @@ static void bench_estimator(rr_estimator_kind kind, const char *name, uint32_t w
     }
 }
 
+/* For scale: the same worst-case update (weights, then K mean-shift steps
+ * over W samples) written as a plain loop with libm's exp(), as one would
+ * write it first. Not part of the library. */
+static rr_real plain_r[1024], plain_az[1024], plain_el[1024];
+static rr_time_us plain_t[1024];
+
+static void plain_update(uint32_t n, rr_time_us now, uint32_t k, double x[3])
+{
+    const double decay = 0.1 * log(0.9);
+    const double h[3] = {2 * noise_r, 2 * noise_a, 2 * noise_a};
+    double w[1024];
+    uint32_t i, it;
+    for (i = 0; i < n; ++i) {
+        w[i] = exp(decay * (double)(now - plain_t[i]) * 1e-6);
+    }
+    for (it = 0; it < k; ++it) {
+        double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+        for (i = 0; i < n; ++i) {
+            const double d0 = ((double)plain_r[i] - x[0]) / h[0];
+            const double d1 = ((double)plain_az[i] - x[1]) / h[1];
+            const double d2 = ((double)plain_el[i] - x[2]) / h[2];
+            const double e = w[i] * exp(-0.5 * (d0 * d0 + d1 * d1 + d2 * d2));
+            s0 += e;
+            s1 += e * (double)plain_r[i];
+            s2 += e * (double)plain_az[i];
+            s3 += e * (double)plain_el[i];
+        }
+        x[0] = s1 / s0;
+        x[1] = s2 / s0;
+        x[2] = s3 / s0;
+    }
+}
+
+static void bench_plain(uint32_t window, uint32_t k, int runs)
+{
+    double x[3] = {300.0, 0.017, -0.012};
+    long i;
+    int r;
+    for (i = 0; i < (long)window; ++i) {
+        const rr_sph s = stream_sample(i);
+        plain_r[i] = s.r;
+        plain_az[i] = s.az;
+        plain_el[i] = s.el;
+        plain_t[i] = (rr_time_us)i * 500000;
+    }
+    for (r = 0; r < runs; ++r) {
+        const double t0 = now_ns();
+        plain_update(window, (rr_time_us)window * 500000, k, x);
+        timings[r] = now_ns() - t0;
+    }
+    printf("{\"bench\":\"plain_libm_update\",\"window\":%u,\"iterations\":%u,\"real\":\"%s\","
+           "\"case\":\"worst\",\"median_ns\":%.1f,\"p90_ns\":%.1f,\"runs\":%d,\"isa\":\"%s\","
+           "\"check\":%.3f}\n",
+           window, k, RR_REAL_IS_FLOAT ? "float" : "double", percentile(timings, runs, 0.5),
+           percentile(timings, runs, 0.9), runs, isa(), x[0]);
+}
+
 /* Pairing engine: two radars at the paper's sites, 8 targets, asynchronous
  * scans; the time of one rr_pairing_push, over main and registered plots. */
 static void bench_pairing(int runs)
@@ -249,6 +306,7 @@ int main(int argc, char **argv)
         }
         bench_estimator(RR_EST_IGMSRT, "igmsrt", windows[w], 10, 1, runs, NULL);
     }
+    bench_plain(128, 10, runs);
     bench_estimator(RR_EST_MSR, "msr", RR_MSR_MAX_WINDOW, 10, 1, runs, NULL);
     bench_estimator(RR_EST_LS, "ls", 128, 1, 0, runs, NULL);
     bench_estimator(RR_EST_KF, "kf", 1, 1, 0, runs, NULL);

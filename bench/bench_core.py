@@ -62,12 +62,13 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def markdown(records: list[dict], command: str) -> str:
+def markdown(records: list[dict], command: str, repeat: int) -> str:
     out = ["# Benchmarks of the core", "",
            f"Produced by `{command}` on {datetime.date.today().isoformat()}, "
            f"{cpu_model()}, kernel ISA clone used: "
-           f"{next((r['isa'] for r in records if 'isa' in r), '?')}. Medians of "
-           f"{next((r['runs'] for r in records if 'runs' in r), '?')} timed calls each; the "
+           f"{next((r['isa'] for r in records if 'isa' in r), '?')}. Each figure is the median, "
+           f"over {repeat} runs, of the median of "
+           f"{next((r['runs'] for r in records if 'runs' in r), '?')} timed calls; the "
            "machine is shared, so compare rows of one run, not runs of different days.", "",
            "## One IGMSR update (push), against the NumPy reference on identical work", "",
            "Worst case: all K iterations run (the tolerance is never met). Typical: a warm-started "
@@ -85,10 +86,20 @@ def markdown(records: list[dict], command: str) -> str:
         out.append(f"| {r['real']} | {r['window']} | {r['iterations']} | {r['case']} | "
                    f"{cr['median_ns']:.0f} | {cr['p90_ns']:.0f} | {r['numpy_median_ns']:.0f} | "
                    f"{r['ratio']:.1f} |")
+    plain = {r["real"]: r for r in records if r["bench"] == "plain_libm_update"}
+    worst = {r["real"]: r for r in records if r["bench"] == "igmsr_push" and r["window"] == 128
+             and r["iterations"] == 10 and r["case"] == "worst"}
+    if plain and worst:
+        out += ["", "For scale, the same worst-case update at W = 128, K = 10 written as a plain "
+                "loop with libm's `exp()` (`plain_libm_update` below, in bench/bench_core.c): " +
+                "; ".join(f"{p} {plain[p]['median_ns']:.0f} ns, the library "
+                          f"{plain[p]['median_ns'] / worst[p]['median_ns']:.1f} times faster"
+                          for p in sorted(plain) if p in worst) + "."]
     out += ["", "## Other estimators and the pairing engine", "",
             "| bench | real | W | K | case | median ns | p90 ns |", "|---|---|---|---|---|---|---|"]
     for r in records:
-        if r["bench"] in ("igmsrt_push", "msr_push", "ls_push", "kf_push", "pairing_push"):
+        if r["bench"] in ("plain_libm_update", "igmsrt_push", "msr_push", "ls_push", "kf_push",
+                          "pairing_push"):
             out.append(f"| {r['bench']} | {r['real']} | {r['window']} | {r['iterations']} | "
                        f"{r['case']} | {r['median_ns']:.0f} | {r['p90_ns']:.0f} |")
     out += ["", "## State sizes of these builds (bytes)", "", "| real | W max | rr_igmsr | "
@@ -100,39 +111,63 @@ def markdown(records: list[dict], command: str) -> str:
     return "\n".join(out) + "\n"
 
 
+def median_records(runs: list[list[dict]]) -> list[dict]:
+    """Line by line, the median over repeated runs of every timing field
+    (medians of medians: one slow run on a shared machine moves nothing)."""
+    out = []
+    for lines in zip(*runs):
+        rec = dict(lines[0])
+        for key in ("median_ns", "p90_ns"):
+            if key in rec:
+                rec[key] = float(np.median([ln[key] for ln in lines]))
+        rec["repeats"] = len(lines)
+        out.append(rec)
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("builds", nargs="+", type=Path)
-    ap.add_argument("--runs", type=int, default=2001)
+    ap.add_argument("--runs", type=int, default=2001, help="timed calls per row and run")
+    ap.add_argument("--repeat", type=int, default=5,
+                    help="runs of bench_core (and of the NumPy timing) per build; the "
+                         "tables report the median of their medians (default 5)")
     ap.add_argument("--markdown", type=Path, help="also write the Markdown tables here")
     args = ap.parse_args()
     records: list[dict] = []
     for build in args.builds:
         exe = build / "bench" / "bench_core"
-        with tempfile.TemporaryDirectory() as tmp:
-            out = subprocess.run([str(exe), "--runs", str(args.runs), "--dump", tmp],
-                                 check=True, capture_output=True, text=True).stdout
-            for line in out.splitlines():
-                print(line, flush=True)
-                rec = json.loads(line)
-                records.append(rec)
-                if rec["bench"] != "igmsr_push":
-                    continue
-                w, k, case = rec["window"], rec["iterations"], rec["case"]
-                csv = Path(tmp) / f"igmsr_w{w}_k{k}_{case}.csv"
-                med, n = time_numpy(csv, w)
-                print(json.dumps({"bench": "numpy_reference", "window": w, "iterations": k,
-                                  "real": "double", "case": case, "median_ns": round(med, 1),
-                                  "runs": n, "numpy": np.__version__}), flush=True)
-                ratio = {"bench": "c_vs_numpy", "window": w, "iterations": k,
-                         "real": rec["real"], "case": case, "median_ns": rec["median_ns"],
-                         "numpy_median_ns": round(med, 1),
-                         "ratio": round(med / rec["median_ns"], 1)}
-                records.append(ratio)
-                print(json.dumps(ratio), flush=True)
+        runs: list[list[dict]] = []
+        numpy_med: dict[tuple[int, int, str], list[float]] = {}
+        for _ in range(args.repeat):
+            with tempfile.TemporaryDirectory() as tmp:
+                out = subprocess.run([str(exe), "--runs", str(args.runs), "--dump", tmp],
+                                     check=True, capture_output=True, text=True).stdout
+                lines = [json.loads(ln) for ln in out.splitlines()]
+                runs.append(lines)
+                for rec in lines:
+                    if rec["bench"] == "igmsr_push":
+                        w, k, case = rec["window"], rec["iterations"], rec["case"]
+                        csv = Path(tmp) / f"igmsr_w{w}_k{k}_{case}.csv"
+                        numpy_med.setdefault((w, k, case), []).append(time_numpy(csv, w)[0])
+        for rec in median_records(runs):
+            print(json.dumps(rec), flush=True)
+            records.append(rec)
+            if rec["bench"] != "igmsr_push":
+                continue
+            w, k, case = rec["window"], rec["iterations"], rec["case"]
+            med = float(np.median(numpy_med[(w, k, case)]))
+            print(json.dumps({"bench": "numpy_reference", "window": w, "iterations": k,
+                              "real": "double", "case": case, "median_ns": round(med, 1),
+                              "repeats": args.repeat, "numpy": np.__version__}), flush=True)
+            ratio = {"bench": "c_vs_numpy", "window": w, "iterations": k,
+                     "real": rec["real"], "case": case, "median_ns": rec["median_ns"],
+                     "numpy_median_ns": round(med, 1),
+                     "ratio": round(med / rec["median_ns"], 1)}
+            records.append(ratio)
+            print(json.dumps(ratio), flush=True)
     if args.markdown:
-        cmd = "tools/bench.sh"
-        args.markdown.write_text(markdown(records, cmd))
+        args.markdown.write_text(markdown(records, "tools/bench.sh", args.repeat))
         print(f"wrote {args.markdown}", file=sys.stderr)
     return 0
 
