@@ -236,7 +236,8 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
           f"thirds (peak {o['hwm']} KiB).")
     w("- The VM's kernel caps SO_RCVBUF at net.core.rmem_max (212992 by default on Debian);")
     w("  the other runs raise it to the host's value first, so that regd's configured")
-    w("  `rcvbuf_kib = 1024` takes effect. regd does not say when its request is cut down.")
+    w("  `rcvbuf_kib = 1024` takes effect; regd logs a warning at start when the kernel grants")
+    w("  less than it asked (the driver reads SO_RCVBUF back).")
     w("")
     # link
     lk = fig["link"]
