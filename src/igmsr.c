@@ -14,13 +14,7 @@ void rr_igmsr_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise)
     cfg->tolerance = RR_C(1e-3);
     cfg->lambda = RR_C(0.9);
     cfg->kappa = RR_C(0.1);
-    if (sample_noise != NULL) {
-        cfg->noise = *sample_noise;
-    } else {
-        cfg->noise.r = RR_C(141.4213562373095);
-        cfg->noise.az = RR_C(0.4242640687119285) * RR_PI / RR_C(180.0);
-        cfg->noise.el = cfg->noise.az;
-    }
+    cfg->noise = (sample_noise != NULL) ? *sample_noise : rr_default_sample_noise();
     cfg->bandwidth.r = scale * cfg->noise.r;
     cfg->bandwidth.az = scale * cfg->noise.az;
     cfg->bandwidth.el = scale * cfg->noise.el;
@@ -28,11 +22,6 @@ void rr_igmsr_config_default(rr_igmsr_config *cfg, const rr_sph *sample_noise)
     cfg->adaptive_scale = RR_C(1.0);
     cfg->slope_shrink = RR_C(0);
     cfg->change_threshold = RR_C(0);
-}
-
-static int positive_sph(const rr_sph *v)
-{
-    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
 }
 
 rr_status rr_igmsr_config_check(const rr_igmsr_config *cfg)
@@ -45,9 +34,9 @@ rr_status rr_igmsr_config_check(const rr_igmsr_config *cfg)
         !(cfg->tolerance > RR_C(0)) || !RR_FINITE(cfg->tolerance) ||
         !(cfg->lambda > RR_C(0)) || !(cfg->lambda <= RR_C(1)) ||
         !(cfg->kappa >= RR_C(0)) || !RR_FINITE(cfg->kappa) ||
-        !positive_sph(&cfg->noise) ||
+        !rr_sph_positive(&cfg->noise) ||
         (cfg->adaptive != 0 && cfg->adaptive != 1) ||
-        (cfg->adaptive == 0 && !positive_sph(&cfg->bandwidth)) ||
+        (cfg->adaptive == 0 && !rr_sph_positive(&cfg->bandwidth)) ||
         !(cfg->adaptive_scale > RR_C(0)) || !RR_FINITE(cfg->adaptive_scale) ||
         !(cfg->slope_shrink >= RR_C(0)) || !RR_FINITE(cfg->slope_shrink) ||
         !(cfg->change_threshold >= RR_C(0)) || !RR_FINITE(cfg->change_threshold)) {

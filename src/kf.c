@@ -10,13 +10,7 @@ void rr_kf_config_default(rr_kf_config *cfg, const rr_sph *sample_noise)
     if (cfg == NULL) {
         return;
     }
-    if (sample_noise != NULL) {
-        cfg->noise = *sample_noise;
-    } else {
-        cfg->noise.r = RR_C(141.4213562373095);
-        cfg->noise.az = RR_C(0.4242640687119285) * RR_PI / RR_C(180.0);
-        cfg->noise.el = cfg->noise.az;
-    }
+    cfg->noise = (sample_noise != NULL) ? *sample_noise : rr_default_sample_noise();
     cfg->q.r = (cfg->noise.r / RR_C(50)) * (cfg->noise.r / RR_C(50));
     cfg->q.az = (cfg->noise.az / RR_C(50)) * (cfg->noise.az / RR_C(50));
     cfg->q.el = (cfg->noise.el / RR_C(50)) * (cfg->noise.el / RR_C(50));
@@ -28,8 +22,7 @@ rr_status rr_kf_config_check(const rr_kf_config *cfg)
         return RR_E_ARG;
     }
     if (!rr_sph_finite(&cfg->q) || cfg->q.r < RR_C(0) || cfg->q.az < RR_C(0) ||
-        cfg->q.el < RR_C(0) || !rr_sph_finite(&cfg->noise) || !(cfg->noise.r > RR_C(0)) ||
-        !(cfg->noise.az > RR_C(0)) || !(cfg->noise.el > RR_C(0))) {
+        cfg->q.el < RR_C(0) || !rr_sph_positive(&cfg->noise)) {
         return RR_E_CONFIG;
     }
     return RR_OK;

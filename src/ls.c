@@ -5,17 +5,6 @@
 #define LS_MAGIC 0x4c535731u  /* "LSW1" */
 #define RLS_MAGIC 0x524c5331u /* "RLS1" */
 
-static const rr_sph default_noise = {
-    RR_C(141.4213562373095),
-    RR_C(0.4242640687119285) * RR_PI / RR_C(180.0),
-    RR_C(0.4242640687119285) * RR_PI / RR_C(180.0),
-};
-
-static int positive_sph(const rr_sph *v)
-{
-    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
-}
-
 /* Whether sample y is within the chi-square gate of x, with per-axis sigma
  * scaled by sqrt(var_factor). */
 static int in_gate(const rr_sph *y, const rr_sph *x, const rr_sph *sigma, rr_real var_factor)
@@ -34,7 +23,7 @@ void rr_ls_config_default(rr_ls_config *cfg, const rr_sph *sample_noise)
         return;
     }
     cfg->window = (uint32_t)RR_IGMSR_MAX_WINDOW < 128u ? (uint32_t)RR_IGMSR_MAX_WINDOW : 128u;
-    cfg->noise = (sample_noise != NULL) ? *sample_noise : default_noise;
+    cfg->noise = (sample_noise != NULL) ? *sample_noise : rr_default_sample_noise();
 }
 
 rr_status rr_ls_config_check(const rr_ls_config *cfg)
@@ -43,7 +32,7 @@ rr_status rr_ls_config_check(const rr_ls_config *cfg)
         return RR_E_ARG;
     }
     if (cfg->window < 1u || cfg->window > (uint32_t)RR_IGMSR_MAX_WINDOW ||
-        !positive_sph(&cfg->noise)) {
+        !rr_sph_positive(&cfg->noise)) {
         return RR_E_CONFIG;
     }
     return RR_OK;
@@ -188,7 +177,7 @@ void rr_rls_config_default(rr_rls_config *cfg, const rr_sph *sample_noise)
         return;
     }
     cfg->forgetting = RR_C(0.98);
-    cfg->noise = (sample_noise != NULL) ? *sample_noise : default_noise;
+    cfg->noise = (sample_noise != NULL) ? *sample_noise : rr_default_sample_noise();
 }
 
 rr_status rr_rls_config_check(const rr_rls_config *cfg)
@@ -197,7 +186,7 @@ rr_status rr_rls_config_check(const rr_rls_config *cfg)
         return RR_E_ARG;
     }
     if (!(cfg->forgetting > RR_C(0)) || !(cfg->forgetting <= RR_C(1)) ||
-        !positive_sph(&cfg->noise)) {
+        !rr_sph_positive(&cfg->noise)) {
         return RR_E_CONFIG;
     }
     return RR_OK;

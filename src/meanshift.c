@@ -827,11 +827,6 @@ void rr_ms_shift_time(rr_ms_core *c, const rr_ms_arrays *a, rr_time_us delta_us)
     c->t_latest += delta_us;
 }
 
-static int positive(const rr_sph *v)
-{
-    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
-}
-
 rr_status rr_ms_core_check(const rr_ms_core *c, const rr_ms_view *a,
                            const rr_ms_params *p)
 {
@@ -843,7 +838,7 @@ rr_status rr_ms_core_check(const rr_ms_core *c, const rr_ms_view *a,
         (c->n < p->window && c->head != c->n) ||
         c->iterations > p->max_iterations ||
         !rr_sph_finite(&c->x) || !rr_sph_finite(&c->slope) || !rr_sph_finite(&c->value) ||
-        !positive(&c->h) ||
+        !rr_sph_positive(&c->h) ||
         !rr_sph_finite(&c->std_error) || !RR_FINITE(c->quality) ||
         c->quality < RR_C(0) || c->quality > RR_C(1)) {
         return RR_E_STATE;

@@ -26,11 +26,6 @@ static int configured(const rr_pairing_config *cfg, uint8_t radar)
     return radar < (uint8_t)RR_MAX_RADARS && ((cfg->radar_mask >> radar) & 1u) != 0u;
 }
 
-static int positive_sph(const rr_sph *v)
-{
-    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
-}
-
 void rr_sample_noise(const rr_sph *a, const rr_sph *b, rr_sph *out)
 {
     if (a == NULL || b == NULL || out == NULL) {
@@ -70,7 +65,7 @@ rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
         cfg->noise[i] = noises[i];
         rr_sample_noise(&noises[i], &noises[main_radar], &sn);
         st = rr_estimator_config_default(&cfg->estimator[i], kind,
-                                         positive_sph(&sn) ? &sn : NULL);
+                                         rr_sph_positive(&sn) ? &sn : NULL);
         if (st != RR_OK) {
             return st;
         }
@@ -89,7 +84,7 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
         (cfg->radar_mask & ~(uint32_t)(((uint64_t)1u << RR_MAX_RADARS) - 1u)) != 0u ||
         !configured(cfg, cfg->main_radar) || cfg->max_gap_us <= 0 ||
         cfg->track_timeout_us <= 0 || !(cfg->gate_chi2 > RR_C(0)) || cfg->reacquire_after < 1u ||
-        !RR_FINITE(cfg->gate_chi2) || !positive_sph(&cfg->bias_prior)) {
+        !RR_FINITE(cfg->gate_chi2) || !rr_sph_positive(&cfg->bias_prior)) {
         return RR_E_CONFIG;
     }
     st = rr_sample_config_check(&cfg->sample);
@@ -100,7 +95,7 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
         if (!configured(cfg, i)) {
             continue;
         }
-        if (!rr_vec3_finite(&cfg->site[i]) || !positive_sph(&cfg->noise[i])) {
+        if (!rr_vec3_finite(&cfg->site[i]) || !rr_sph_positive(&cfg->noise[i])) {
             return RR_E_CONFIG;
         }
         if (i != cfg->main_radar) {

@@ -53,6 +53,23 @@ static inline int rr_vec3_finite(const rr_vec3 *v)
     return RR_FINITE(v->x) && RR_FINITE(v->y) && RR_FINITE(v->z);
 }
 
+/* Every component finite and > 0 (a noise, a bandwidth). */
+static inline int rr_sph_positive(const rr_sph *v)
+{
+    return rr_sph_finite(v) && v->r > RR_C(0) && v->az > RR_C(0) && v->el > RR_C(0);
+}
+
+/* The sample noise the estimators default to when given none: two radars of
+ * 100 m and 0.3 degree, sqrt(2) times each (141 m, 0.42 degree). */
+static inline rr_sph rr_default_sample_noise(void)
+{
+    rr_sph n;
+    n.r = RR_C(141.4213562373095);
+    n.az = RR_C(0.4242640687119285) * RR_PI / RR_C(180.0);
+    n.el = n.az;
+    return n;
+}
+
 /* Seconds from a microsecond difference. Converts straight to rr_real so a
  * float build does no double arithmetic (relative rounding 6e-8 in float). */
 static inline rr_real rr_us_to_s(rr_time_us dt)
