@@ -42,10 +42,9 @@
  *     newest plot of every other radar is held back (RR_E_TIME): one bad
  *     timestamp must not make every later plot of its radar look old. A
  *     plot held back this way counts as its radar's newest for the others,
- *     so after an outage of the whole bus (longer than the timeout) only the
- *     first plot to come back is lost: the next radar's confirms the time. A
- *     radar whose clock alone really jumped is followed after
- *     RR_PAIRING_JUMP_PLOTS consecutive, consistent plots ahead.
+ *     and a second consistent plot of the same radar is taken (a clock jump,
+ *     RR_PAIRING_JUMP_PLOTS), so after an outage of the whole bus longer than
+ *     the timeout only the first plot to come back is lost.
  *
  * Every plot pushed ends up in exactly one event (a sample or "unpaired"),
  * immediately or on a later push; nothing is dropped silently. When the
@@ -67,8 +66,10 @@ extern "C" {
 /** Plots kept per main-radar track for interpolation. */
 #define RR_TRACK_HISTORY 4u
 /** Consecutive plots of one radar, consistently ahead of the others by more
- *  than the track timeout, after which the engine takes them as a clock jump. */
-#define RR_PAIRING_JUMP_PLOTS 8u
+ *  than the track timeout (each within the timeout of the previous one), from
+ *  which on the engine takes them as a clock jump: a corrupted timestamp is
+ *  one plot; two in a row that agree are the radar's clock. */
+#define RR_PAIRING_JUMP_PLOTS 2u
 /** Most events one push can produce (every pending plot, plus one). A
  *  caller that wants events passes a buffer of at least this many. */
 #define RR_PAIRING_MAX_EVENTS ((size_t)RR_MAX_PENDING + 1u)
