@@ -43,9 +43,10 @@ if [ $setup = 1 ]; then
     jobs=$(nproc 2>/dev/null || echo 2)
     [ "$jobs" -gt 2 ] && jobs=2
     if [ ! -f "$build/CMakeCache.txt" ]; then
+        mkdir -p "$build"
         cmake -S "$top" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-            -DRADREG_PYTHON="$top/.venv/bin/python" >"$build.configure.log" 2>&1 \
-            || { cat "$build.configure.log"; exit 1; }
+            -DRADREG_PYTHON="$top/.venv/bin/python" >"$build/configure.log" 2>&1 \
+            || { cat "$build/configure.log"; exit 1; }
     fi
     cmake --build "$build" -j "$jobs" --target regd radreg_shared
     step "vcan: kernel and initramfs for the VM (tools/vcan/run-on-vcan --prepare)"
