@@ -43,12 +43,6 @@ from conftest import REPO, SCENARIOS, Suite
 
 JSON_REL_TOL = 1e-9    # relative, JSON vs in-process (same samples, same code)
 
-
-def compared_kinds(suite: Suite, build: str) -> tuple[str, ...]:
-    """Every estimator, in every build: the library rounds the same under
-    every build (test_igmsrt_same_in_every_build)."""
-    return tuple(E.KINDS)
-
 _INPROC: dict[str, E.InProcess] = {}
 _RECORDINGS: dict[str, E.Recording] = {}
 
@@ -103,7 +97,7 @@ def test_regd_ran_clean(suite: Suite, build: str, key: str) -> None:
 def test_json_estimates_equal_in_process(suite: Suite, build: str, key: str) -> None:
     job = suite.job(build, key)
     ip = inproc(suite, build, key)
-    kinds = compared_kinds(suite, build)
+    kinds = tuple(E.KINDS)  # every build rounds alike: test_igmsrt_same_in_every_build
     series = {r: {k: v for k, v in by.items() if k in kinds} for r, by in ip.series.items()}
     m = E.json_vs_series(job.dir / "est.jsonl", series)
     assert m.compared >= 100 * len(kinds) * len(series) // 2, f"only {m.compared} estimate lines"
@@ -151,7 +145,7 @@ def test_bus_estimates_equal_in_process(suite: Suite, build: str, key: str) -> N
     frame's resolution (0.01 m, 0.0001 degree)."""
     job = suite.job(build, key)
     ip = inproc(suite, build, key)
-    kinds = compared_kinds(suite, build)
+    kinds = tuple(E.KINDS)  # every build rounds alike: test_igmsrt_same_in_every_build
     series = {r: {k: v for k, v in by.items() if k in kinds} for r, by in ip.series.items()}
     _corr, bias, _ = E.regd_output(recording(job.dir).frames)
     m = E.bus_vs_series(bias, series)
@@ -170,7 +164,7 @@ def test_bus_accuracy_matches_in_process(suite: Suite, build: str, key: str) -> 
     assert sorted(bus) == sorted(ip.scores), "registered radars differ"
     for rid in ip.scores:
         assert sorted(bus[rid]) == sorted(E.KINDS), f"radar {rid}: estimators on the bus"
-        for kind in compared_kinds(suite, build):
+        for kind in E.KINDS:
             a_bus = bus[rid][kind]["accuracy"]
             a_ip = ip.scores[rid][kind]["accuracy"]
             for axis, name in enumerate(("range", "azimuth", "elevation")):

@@ -15,7 +15,7 @@ import pytest
 
 import e2elib as E
 from conftest import REPO, Suite, note
-from test_e2e import compared_kinds, guest_ok, recording
+from test_e2e import guest_ok, recording
 
 RSS_GROWTH_KIB = 256   # second half of the overload vs the first (see the test)
 
@@ -64,7 +64,7 @@ def test_bad_frames_counted_and_harmless(suite: Suite, build: str) -> None:
     assert not E.sanitizer_findings(lines)
     # the estimators saw exactly the surviving plots
     ip = E.in_process_of_plots(job.simdir, keep=lambda r, t: (r, t) not in bad.lost)
-    kinds = compared_kinds(suite, build)
+    kinds = tuple(E.KINDS)
     m = E.json_vs_series(job.dir / "est.jsonl",
                          {r: {k: v for k, v in by.items() if k in kinds}
                           for r, by in ip.series.items()})
