@@ -11,9 +11,11 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 apt_packages=(
     cmake ninja-build pkg-config gcc clang gcc-multilib
     gcc-arm-none-eabi libnewlib-arm-none-eabi binutils
-    check libsubunit-dev libinih-dev libsocketcan-dev
+    check libsubunit-dev libinih-dev libsocketcan-dev libsystemd-dev
+    libclang-rt-14-dev
     python3-venv
-    qemu-system-x86 busybox-static cpio can-utils iproute2
+    qemu-system-x86 qemu-system-arm busybox-static cpio can-utils iproute2
+    doxygen
 )
 
 if [ "${RADREG_NO_APT:-0}" != 1 ]; then
