@@ -26,8 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
-from radsim.reference import igmsr_iterate  # noqa: E402
+from radsim.reference import igmsr_iterate
 
 NOISE = np.array([141.42, 0.0074, 0.0074])
 H = 2.0 * NOISE  # the default bandwidth: RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * noise

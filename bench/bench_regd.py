@@ -125,7 +125,6 @@ def main() -> int:
               file=sys.stderr)
     args.work.mkdir(parents=True, exist_ok=True)
     run = generate(args.work, args.scenario, args.frames, args.python)
-    sys.path.insert(0, str(SRC / "tools"))
     from radsim import regdconf
 
     for name in args.configs.split(","):

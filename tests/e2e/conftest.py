@@ -21,7 +21,6 @@ import os
 import random
 import shutil
 import subprocess
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,10 +28,8 @@ from typing import Any
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "tools" / "e2e"))
-
-import e2elib as E  # noqa: E402
-import jobs as J  # noqa: E402
+import e2elib as E  # tools/e2e, on sys.path by tests/e2e/pytest.ini
+import jobs as J
 
 BUILDS = E.builds_from_env()
 os.environ.setdefault("RADREG_LIB", str(E.library_for(BUILDS)))

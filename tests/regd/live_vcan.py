@@ -28,8 +28,6 @@ HERE = Path(__file__).resolve().parent
 SRC = Path(os.environ.get("RADREG_SOURCE_DIR", HERE.parents[1]))
 REGD = os.environ.get("REGD", str(SRC / "build" / "tools" / "regd" / "regd"))
 RUN_ON_VCAN = SRC / "tools" / "vcan" / "run-on-vcan"
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(SRC / "tools"))
 
 # Runs inside (sh, can-utils): everything it needs is in the directory $1.
 INSIDE = r"""

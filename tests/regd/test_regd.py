@@ -27,9 +27,7 @@ from regdlog import (Decoder, Frame, check_corrections, counters, plot_index, re
 SRC = Path(os.environ.get("RADREG_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 REGD = os.environ.get("REGD", str(SRC / "build" / "tools" / "regd" / "regd"))
 DBC = SRC / "drivers" / "can" / "radreg.dbc"
-sys.path.insert(0, str(SRC / "tools"))
-
-from radsim import regdconf  # noqa: E402
+from radsim import regdconf
 
 EX_CONFIG = 78
 EX_USAGE = 64

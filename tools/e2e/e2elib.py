@@ -19,29 +19,27 @@ import math
 import os
 import random
 import subprocess
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-REPO = Path(__file__).resolve().parents[2]
-if str(REPO / "tools") not in sys.path:
-    sys.path.insert(0, str(REPO / "tools"))
+from radsim.canlog import Frame, LogFormatError, parse_line, read_log, write_log
+from radsim.protocol import KINDS, protocol
+from radsim.published import BiasPub, CorrPlot, decode_output
 
-from radsim.canlog import Frame, LogFormatError, parse_line, read_log, write_log  # noqa: E402
+REPO = Path(__file__).resolve().parents[2]
 
 GUEST = REPO / "tools" / "e2e" / "guest.py"
 RUN_ON_VCAN = REPO / "tools" / "vcan" / "run-on-vcan"
 VENV_PY = REPO / ".venv" / "bin" / "python"
 
-KINDS = ("igmsr", "msr", "ls", "rls", "kf", "igmsr-t")
+# Protocol constants: the DBC's value tables and message names (radsim.protocol).
+PROTOCOL = protocol()
 COMPARE = KINDS[1:]
-HB_COUNTERS = ("RxFrames", "UnknownId", "WrongDlc", "OutOfRange", "UnmatchedPart", "Duplicate",
-               "TimeBackwards", "ErrorFrames", "KernelDrops", "TxDrops")
-HB_STATES = {0: "starting", 1: "running", 2: "degraded", 3: "stopping"}
-STATUS_NAMES = {0: "converging", 1: "valid", 2: "stale", 3: "reset"}
-EST_IDS = {0: "igmsr", 1: "msr", 2: "ls", 3: "rls", 4: "kf", 5: "igmsr-t"}
+HB_COUNTERS = tuple(PROTOCOL.hb_counters[p] for p in sorted(PROTOCOL.hb_counters))
+HB_STATES = PROTOCOL.hb_states
+HB_ID = PROTOCOL.heartbeat_id
 
 # What the end-to-end INI changes from regd's defaults, and why:
 #  bias_period_s 0.05: regd publishes on its own (wall) clock; at the suite's
@@ -180,11 +178,15 @@ def regd_argv(build: Build, ini: Path, *, estimates: str | None = "est.jsonl",
 # --------------------------------------------------------------------------
 
 ERR_CLASSES = (0x001, 0x002, 0x004, 0x008, 0x010, 0x020, 0x080)  # not bus-off (0x040)
-PLOT_A, PLOT_B, PLOT_FD = 0x100, 0x108, 0x110
+PLOT_A, PLOT_B, PLOT_FD = (min(PROTOCOL.plot_a), min(PROTOCOL.plot_b),
+                           min(PROTOCOL.plot_fd))  # radar 0's ids; + radar id
+_PROTOCOL_IDS = frozenset(set(PROTOCOL.plot_a) | set(PROTOCOL.plot_b) | set(PROTOCOL.plot_fd)
+                          | set(PROTOCOL.corr_a) | set(PROTOCOL.corr_b) | set(PROTOCOL.corr_fd)
+                          | set(PROTOCOL.bias) | {PROTOCOL.heartbeat_id})
 
 
 def _protocol_id(i: int) -> bool:
-    return (0x100 <= i <= 0x117 or 0x180 <= i <= 0x197 or 0x200 <= i <= 0x207 or i == 0x700)
+    return i in _PROTOCOL_IDS
 
 
 def _unknown_id(rng: random.Random) -> int:
@@ -569,7 +571,7 @@ class Burst:
 
     @property
     def complete(self) -> bool:
-        return self.pages == set(range(11))
+        return self.pages == set(range(PROTOCOL.hb_pages))
 
     @property
     def state(self) -> str:
@@ -580,9 +582,9 @@ def heartbeats(frames: Iterable[Frame]) -> list[Burst]:
     """Heartbeat bursts in receive order (PROTOCOL.md section 6)."""
     out: list[Burst] = []
     cur: Burst | None = None
-    names = {i + 1: n for i, n in enumerate(HB_COUNTERS)}
+    names = PROTOCOL.hb_counters
     for f in frames:
-        if f.can_id != 0x700 or f.is_extended or f.is_error:
+        if f.can_id != HB_ID or f.is_extended or f.is_error:
             continue
         d = _decode(f)
         seq, page, state = int(d["Sequence"]), int(d["Page"]), int(d["State"])
@@ -596,81 +598,13 @@ def heartbeats(frames: Iterable[Frame]) -> list[Burst]:
     return out
 
 
-@dataclass(frozen=True)
-class CorrPlot:
-    radar: int
-    track: int
-    t_us: int
-    r: float
-    az: float       # rad
-    el: float       # rad
-    quality: int
-    rx_us: int
-    index: int      # position in the recording
-
-
-@dataclass(frozen=True)
-class BiasPub:
-    radar: int
-    estimator: str
-    counter: int
-    status: str
-    value: tuple[float, float, float]   # m, rad, rad
-    samples: int
-    quality: float
-    rx_us: int
-    index: int      # position of its page 0 in the recording
-
-
 def regd_output(frames: Sequence[Frame]) -> tuple[list[CorrPlot], list[BiasPub], int]:
-    """Corrected plots and bias estimates in a recording (cantools, the DBC),
-    and the number of parts that did not join (a CorrPlotB without its A,
-    a bias page 1 without its page 0)."""
-    corr: list[CorrPlot] = []
-    bias: list[BiasPub] = []
-    pend_a: dict[int, tuple[int, dict[str, float]]] = {}
-    pend_b0: dict[int, tuple[int, Frame, dict[str, float]]] = {}
-    unjoined = 0
-    for i, f in enumerate(frames):
-        if f.is_extended or f.is_error or f.is_remote:
-            continue
-        base, radar = f.can_id & ~7, f.can_id & 7
-        if base == 0x180:
-            if radar in pend_a:
-                unjoined += 1
-            pend_a[radar] = (i, _decode(f))
-        elif base == 0x188:
-            a = pend_a.pop(radar, None)
-            b = _decode(f)
-            if a is None or int(a[1]["Counter"]) != int(b["Counter"]):
-                unjoined += 1
-                continue
-            corr.append(CorrPlot(radar, int(a[1]["Track"]), int(a[1]["Timestamp"]), b["Range"],
-                                 math.radians(b["Azimuth"]), math.radians(b["Elevation"]),
-                                 int(b["Quality"]), f.timestamp_us, i))
-        elif base == 0x190:
-            d = _decode(f)
-            corr.append(CorrPlot(radar, int(d["Track"]), int(d["Timestamp"]), d["Range"],
-                                 math.radians(d["Azimuth"]), math.radians(d["Elevation"]),
-                                 int(d["Quality"]), f.timestamp_us, i))
-        elif base == 0x200:
-            d = _decode(f)
-            if int(d["Page"]) == 0:
-                if radar in pend_b0:
-                    unjoined += 1
-                pend_b0[radar] = (i, f, d)
-            else:
-                p0 = pend_b0.pop(radar, None)
-                if p0 is None or int(p0[2]["Counter"]) != int(d["Counter"]):
-                    unjoined += 1
-                    continue
-                v = p0[2]
-                bias.append(BiasPub(radar, EST_IDS[int(d["Estimator"])], int(v["Counter"]),
-                                    STATUS_NAMES[int(v["Status"])],
-                                    (v["BiasRange"], math.radians(v["BiasAzimuth"]),
-                                     math.radians(v["BiasElevation"])),
-                                    int(d["Samples"]), d["Quality"], p0[1].timestamp_us, p0[0]))
-    return corr, bias, unjoined + len(pend_a) + len(pend_b0)
+    """Corrected plots and bias estimates in a recording (radsim.published, the
+    decoder `radsim evaluate --from-log` uses), and the number of parts that
+    did not join (a CorrPlotB without its A, a bias page 1 without its page 0)
+    or that the DBC rejects."""
+    out = decode_output(frames)
+    return out.corr, out.bias, out.unjoined + out.undecodable
 
 
 def read_plots_csv(simdir: Path) -> list[dict[str, float]]:

@@ -64,7 +64,6 @@ kill9       cycles of: start argv, run a random time in [min_s, max_s], SIGKILL;
 """
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
 
 _STATUS_RX = re.compile(r"status: state=\S+ rx=(\d+)")
 

@@ -26,10 +26,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import e2elib as E  # noqa: E402
-import jobs as J  # noqa: E402
+import e2elib as E  # tools/e2e, this script's directory
+import jobs as J
 
 SPEED = 100.0
 

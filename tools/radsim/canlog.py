@@ -1,4 +1,7 @@
-"""candump -L log lines: ``(sec.usec) IFACE ID#HEX`` (classic), ``ID##FHEX``
+"""CAN logs: read in every format python-can reads (read_frames), and the
+candump -L format read and written here.
+
+candump -L log lines: ``(sec.usec) IFACE ID#HEX`` (classic), ``ID##FHEX``
 (CAN FD, F = flags nibble: 1 BRS, 2 ESI), ``ID#R`` / ``ID#R<len>`` (remote).
 
 The format of can-utils' ``candump -L`` / ``canplayer``: standard ids are three
@@ -6,6 +9,14 @@ hex digits, extended ids eight, data bytes upper-case hex without separators.
 Error frames carry CAN_ERR_FLAG (0x20000000) in an eight-digit id. Timestamps
 are kept as integer microseconds so that an epoch-sized value keeps its
 microsecond digit exactly.
+
+Why candump -L has its own reader and writer: python-can's CanutilsLogReader
+and CanutilsLogWriter go through float seconds and drop what the error
+frames carry (the error class bits in the id become a bare error flag, or an
+extended frame), and the bad-frame logs of tests/e2e and tests/regd are made
+of exactly those. Every other format (ASC, BLF, MF4 when asammdf is
+installed, TRC, CSV, SQLite, and candump files with other suffixes python-can
+recognises) is read through python-can's own readers (can.LogReader).
 """
 
 from __future__ import annotations
@@ -13,7 +24,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Iterable, Iterator
+from typing import IO, Any, Iterable, Iterator
 
 CAN_EFF_FLAG = 0x80000000
 CAN_RTR_FLAG = 0x40000000
@@ -140,3 +151,58 @@ def write_log(path: str | Path | IO[str], frames: Iterable[Frame]) -> int:
             path.write(format_line(f) + "\n")
             n += 1
     return n
+
+
+# Suffixes read as candump -L by the reader above (python-can maps .log to
+# its candump reader too; .txt is what `candump -l` users often choose).
+CANDUMP_SUFFIXES = (".log", ".candump", ".txt")
+
+
+def _is_candump(path: Path) -> bool:
+    if path.suffix.lower() in CANDUMP_SUFFIXES:
+        return True
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(64)
+    except OSError:
+        return False
+    return _LINE.match(head.split(b"\n", 1)[0].decode("ascii", "replace").strip()) is not None
+
+
+def frame_of_message(msg: Any, channel: str = "can0") -> Frame:
+    """A python-can Message as a Frame (timestamp rounded to microseconds)."""
+    ch = str(msg.channel) if msg.channel is not None else channel
+    ts = int(round(float(msg.timestamp) * 1e6))
+    if msg.is_error_frame:
+        return Frame(ts, ch, int(msg.arbitration_id) & CAN_EFF_MASK, bytes(msg.data or b""),
+                     is_error=True)
+    return Frame(ts, ch, int(msg.arbitration_id), bytes(msg.data or b""),
+                 is_extended=bool(msg.is_extended_id), is_fd=bool(msg.is_fd),
+                 brs=bool(msg.bitrate_switch), esi=bool(msg.error_state_indicator),
+                 is_remote=bool(msg.is_remote_frame),
+                 remote_len=int(msg.dlc) if msg.is_remote_frame else 0)
+
+
+def read_frames(path: str | Path) -> list[Frame]:
+    """Every frame of a CAN log in file order, in any format python-can reads:
+    candump -L through this module's reader (exact integer microseconds,
+    error classes), anything else through can.LogReader (ASC, BLF, MF4 with
+    asammdf, TRC, CSV, SQLite; gzip-compressed files too). Raises
+    LogFormatError for a file python-can cannot read, OSError for a missing one."""
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(2, "No such file or directory", str(p))
+    if _is_candump(p):
+        return read_log(p)
+    import can
+
+    try:
+        reader = can.LogReader(str(p))
+    except (ValueError, ImportError, NotImplementedError) as e:
+        raise LogFormatError(f"{p}: not a log python-can reads ({e})") from None
+    try:
+        return [frame_of_message(m) for m in reader]
+    except Exception as e:  # python-can's readers raise what their parsers raise
+        raise LogFormatError(f"{p}: {type(e).__name__}: {e}") from None
+    finally:
+        reader.stop()

@@ -10,9 +10,10 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import Sequence, TypeAlias
 
 from . import __version__
+from .protocol import KINDS
 
 EXAMPLES_SIM = """\
 examples:
@@ -78,6 +79,7 @@ Training seeds must be >= 1000, never the reported seeds 0..N-1.
 """
 
 ALL_IDS = "all"
+_Subparsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
 
 
 def seed_list(text: str) -> list[int]:
@@ -103,8 +105,6 @@ def seed_list(text: str) -> list[int]:
 
 
 def _estimators(text: str) -> list[str]:
-    from .evaluate import KINDS
-
     out = [k.strip().lower() for k in text.split(",") if k.strip()]
     bad = [k for k in out if k not in KINDS]
     if bad or not out:
@@ -156,15 +156,8 @@ def _resolve_ids(given: list[int] | str | None, dbc: str | None) -> list[int] | 
     return given
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="radsim",
-        description="radreg scenario simulator and CAN replay tools: simulate a scenario "
-                    "into a candump log and truth files, replay a log onto a CAN bus, "
-                    "record what regd publishes.")
-    p.add_argument("--version", action="version", version=f"radsim {__version__}")
-    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
+def _add_simulate(sub: _Subparsers) -> None:
+    """The parser of `radsim simulate`."""
     s = sub.add_parser(
         "simulate", help="simulate a scenario TOML into DIR",
         description="Simulate SCENARIO.toml: radars scanning asynchronously, targets, "
@@ -192,6 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="DBC file (default: $RADREG_DBC or drivers/can/radreg.dbc)")
     s.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
 
+
+def _add_inject(sub: _Subparsers) -> None:
+    """The parser of `radsim inject`."""
     i = sub.add_parser(
         "inject", help="replay a candump log onto a CAN interface",
         description="Replay LOG (candump -L format) onto a CAN interface with python-can, "
@@ -226,6 +222,9 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--dbc", metavar="FILE", help="DBC for the default --record-ids")
     i.add_argument("-q", "--quiet", action="store_true", help="print only errors")
 
+
+def _add_record(sub: _Subparsers) -> None:
+    """The parser of `radsim record`."""
     r = sub.add_parser(
         "record", help="record a CAN interface into a candump log",
         description="Listen on a CAN interface and write the frames with their receive "
@@ -251,11 +250,17 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--dbc", metavar="FILE", help="DBC for the default --ids")
     r.add_argument("-q", "--quiet", action="store_true", help="print only errors")
 
+
+def _add_regd_config(sub: _Subparsers) -> None:
+    """The parser of regd-config: listed for --help only."""
     # Listed for --help; its own parser (radsim.regdconf) handles the arguments.
     sub.add_parser("regd-config", add_help=False,
                    help="write a regd INI configuration for a simulated scenario "
                         "(radsim regd-config --help)")
 
+
+def _add_summary(sub: _Subparsers) -> None:
+    """The parser of `radsim summary`."""
     m = sub.add_parser(
         "summary", help="print the figures of simulated runs (Markdown tables)",
         description="Read back DIR/scenario.json, truth.csv and plots.csv of runs made by "
@@ -263,6 +268,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "relative-bias ranges as Markdown tables (docs/scenarios.md quotes them).")
     m.add_argument("dirs", metavar="DIR", type=Path, nargs="+", help="output directories")
 
+
+def _add_evaluate(sub: _Subparsers) -> None:
+    """The parser of `radsim evaluate`."""
     e = sub.add_parser(
         "evaluate", help="score the estimators on a scenario (Monte Carlo) or regd's output",
         description="Score bias estimators against the truth: accuracy per axis (the "
@@ -280,7 +288,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--duration", type=_positive, metavar="S",
                    help="override the scenario's duration, seconds")
     e.add_argument("--estimators", type=_estimators, metavar="LIST",
-                   help="comma list of estimators (default: igmsr,msr,ls,rls,kf,igmsr-t)")
+                   help="comma list of estimators (default: all, "
+                        f"{','.join(KINDS)}: the DBC's Estimator value table)")
     e.add_argument("--param", action="append", default=[], metavar="KIND.KEY=VALUE",
                    help="estimator parameter (rr_estimator_config_set key, SI units), e.g. "
                         "igmsr.window=64, kf.q_r=4; `pairing.KEY=VALUE` for the pairing "
@@ -320,6 +329,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--dbc", metavar="FILE", help="DBC (default: $RADREG_DBC or the repo's)")
     e.add_argument("-q", "--quiet", action="store_true", help="print only the timing line")
 
+
+def _add_reproduce(sub: _Subparsers) -> None:
+    """The parser of `radsim reproduce`."""
     rp = sub.add_parser(
         "reproduce", help="regenerate docs/results.md (every scenario, many seeds)",
         description="Evaluate every scenario in scenarios/ with seeds 0..N-1 and the "
@@ -344,6 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--tuning", type=Path, metavar="FILE",
                     help="a `radsim tune --markdown` output to include in the document")
 
+
+def _add_tune(sub: _Subparsers) -> None:
+    """The parser of `radsim tune`."""
     tu = sub.add_parser(
         "tune", help="grid search of estimator parameters on training seeds",
         description="Evaluate every combination of a grid on training seeds (1000 and up, "
@@ -366,6 +381,25 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--top", type=int, default=5, metavar="N",
                     help="settings to print per estimator (default 5)")
     tu.add_argument("--markdown", type=Path, metavar="FILE", help="also write the ranking here")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="radsim",
+        description="radreg scenario simulator and CAN replay tools: simulate a scenario "
+                    "into a candump log and truth files, replay a log onto a CAN bus, "
+                    "record what regd publishes.")
+    p.add_argument("--version", action="version", version=f"radsim {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    _add_simulate(sub)
+    _add_inject(sub)
+    _add_record(sub)
+    _add_regd_config(sub)
+    _add_summary(sub)
+    _add_evaluate(sub)
+    _add_reproduce(sub)
+    _add_tune(sub)
     return p
 
 

@@ -18,14 +18,17 @@ from typing import Any
 import cantools
 from cantools.database.can import Database, Message
 
-# tools/radsim/codec.py -> repository root
-REPO_ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_DBC = REPO_ROOT / "drivers" / "can" / "radreg.dbc"
+# The DBC shipped as package data. In a checkout data/radreg.dbc is a symbolic
+# link to drivers/can/radreg.dbc (the source of truth); a built wheel holds a
+# copy of it (tests/python/test_package.py checks the two are equal).
+PACKAGE_DBC = Path(__file__).resolve().parent / "data" / "radreg.dbc"
+DEFAULT_DBC = PACKAGE_DBC
 SIGNAL_NAMES = ("Counter", "Track", "Timestamp", "Range", "Azimuth", "Elevation", "Quality")
 
 
 def dbc_path(override: str | os.PathLike[str] | None = None) -> Path:
-    """The DBC to use: the argument, else $RADREG_DBC, else the repository's."""
+    """The DBC to use: the argument, else $RADREG_DBC, else the one shipped
+    with the package (radsim/data/radreg.dbc)."""
     if override:
         return Path(override)
     env = os.environ.get("RADREG_DBC")

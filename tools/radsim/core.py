@@ -7,8 +7,11 @@ layout. Only the small value types (rr_sph, rr_vec3, rr_plot, rr_estimate,
 rr_pair_event) are mirrored, and their sizes are checked against the
 library when it is loaded.
 
-Where the library comes from: $RADREG_LIB, else build/src/libradreg.so in
-the repository (`cmake -S . -B build && cmake --build build`).
+Where the library comes from (library_candidates): $RADREG_LIB; else the
+install prefix (lib/ under the Python environment's prefix, where
+`cmake --install build --prefix "$VIRTUAL_ENV"` puts it); else, when the
+package runs from a checkout, build/src/libradreg.so there; else the system
+loader (ldconfig's libradreg.so.0). The error names every place tried.
 
     from radsim.core import Estimator, PairingEngine, load
     est = Estimator("igmsr", noise=(141.4, 0.0074, 0.0074), window=128)
@@ -19,14 +22,20 @@ the repository (`cmake -S . -B build && cmake --build build`).
 from __future__ import annotations
 
 import ctypes
+import ctypes.util
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
 
+from .protocol import KIND_IDS
+
 REPO = Path(__file__).resolve().parents[2]
 
-KINDS = {"igmsr": 0, "msr": 1, "ls": 2, "rls": 3, "kf": 4, "igmsr-t": 5}
+# Estimator kinds and their numbers come from the DBC (radsim.protocol); load()
+# checks that the library numbers and names them alike.
+KINDS = dict(KIND_IDS)
 KIND_NAMES = {v: k for k, v in KINDS.items()}
 STATUS = {0: "ok", -1: "bad argument", -2: "non-finite input", -3: "range not positive",
           -4: "ill-conditioned", -5: "implausible sample", -6: "invalid configuration",
@@ -49,19 +58,55 @@ class RadregError(RuntimeError):
         return (RadregError, (self.what, self.status))
 
 
-def library_path() -> Path:
+LIB_NAMES = ("libradreg.so", "libradreg.so.0")
+
+
+def library_candidates() -> list[tuple[str, Path | None]]:
+    """Where libradreg is looked for, in order: (what, path); path None for
+    the system loader."""
+    out: list[tuple[str, Path | None]] = []
     env = os.environ.get("RADREG_LIB")
-    return Path(env) if env else REPO / "build" / "src" / "libradreg.so"
+    if env:
+        out.append(("$RADREG_LIB", Path(env)))
+    for prefix in dict.fromkeys((sys.prefix, sys.exec_prefix)):
+        for name in LIB_NAMES:
+            out.append(("the install prefix", Path(prefix) / "lib" / name))
+    if (REPO / "include" / "radreg").is_dir():
+        out.append(("the checkout's build", REPO / "build" / "src" / "libradreg.so"))
+    out.append(("the system loader", None))
+    return out
+
+
+def library_path() -> Path:
+    """The first existing candidate; raises FileNotFoundError naming every
+    place tried. (A library found by the system loader is returned by its
+    soname.)"""
+    tried: list[str] = [] if os.environ.get("RADREG_LIB") else ["$RADREG_LIB (not set)"]
+    for what, path in library_candidates():
+        if path is None:
+            found = ctypes.util.find_library("radreg")
+            if found:
+                return Path(found)
+            tried.append("the system loader (ldconfig -p: no libradreg)")
+            continue
+        if path.exists():
+            return path
+        tried.append(f"{what} ({path})")
+        if what == "$RADREG_LIB":
+            break  # an explicit choice that does not exist is an error, not a hint
+    raise FileNotFoundError(
+        "libradreg not found; tried " + ", ".join(tried) + ". Set RADREG_LIB to the "
+        "libradreg.so to use, install it into this environment's prefix "
+        "(cmake --install build --prefix \"$VIRTUAL_ENV\"), or into the system "
+        "(cmake --install build; ldconfig)")
 
 
 class _Lib:
     """The loaded library with its ctypes types (rr_real depends on the build)."""
 
     def __init__(self, path: Path) -> None:
-        if not path.exists():
-            raise FileNotFoundError(
-                f"libradreg not found at {path}: build it (cmake -S . -B build && "
-                f"cmake --build build) or set RADREG_LIB")
+        if path.is_absolute() and not path.exists():
+            raise FileNotFoundError(f"libradreg not found at {path}")
         lib = ctypes.CDLL(str(path))
         self.path = path
         self.lib = lib
@@ -110,6 +155,18 @@ class _Lib:
             if want != ctypes.sizeof(t):
                 raise RuntimeError(f"{path}: sizeof({name}) is {want}, the binding has "
                                    f"{ctypes.sizeof(t)}: library and binding disagree")
+        lib.rr_estimator_name.restype = ctypes.c_char_p
+        lib.rr_estimator_name.argtypes = [ctypes.c_int]
+        lib_kinds = {}
+        for k in range(64):
+            name = lib.rr_estimator_name(k).decode()
+            if name == "?":
+                break
+            lib_kinds[name] = k
+        if lib_kinds != KINDS:
+            raise RuntimeError(
+                f"{path}: the library's estimator kinds {lib_kinds} differ from the DBC's "
+                f"Estimator value table {KINDS}: add a kind to both, with one number")
         self.max_events = lib.rr_abi_limit(b"RR_PAIRING_MAX_EVENTS")
         self.max_radars = lib.rr_abi_limit(b"RR_MAX_RADARS")
         P = ctypes.POINTER

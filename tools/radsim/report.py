@@ -9,7 +9,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .evaluate import KINDS, LABELS, Series
+from .protocol import KINDS, LABELS
+from .runs import Series
 
 DEG = 180.0 / math.pi
 AXIS_LABEL = ("range", "azimuth", "elevation")

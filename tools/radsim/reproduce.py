@@ -23,7 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import evaluate as ev
-from .report import DEG, figures, tables
+from .report import figures, tables
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = {"igmsr": (91.2, 92.3, 88.6), "msr": (70.5, 71.3, 64.1)}

@@ -26,6 +26,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import evaluate as ev
+from .montecarlo import cached_codec
 
 TRAIN_MIN = 1000
 DEFAULT_TRAIN = list(range(1000, 1020))
@@ -98,7 +99,7 @@ def _run_job_(job: Job) -> dict[tuple[str, tuple[tuple[str, float], ...]], list[
 
     sc = with_overrides(load_scenario(job.scenario), seed=job.seed, duration_s=job.duration_s)
     path = dbc_path(None)
-    run = ev.run_from_sim(simulate(sc, codec=ev._codec(str(path))), path)
+    run = ev.run_from_sim(simulate(sc, codec=cached_codec(str(path))), path)
     base_samples = ev.pair_samples(run, job.fixed)
     out: dict[tuple[str, tuple[tuple[str, float], ...]], list[dict[str, Any]]] = {}
     for kind, items in job.candidates:
