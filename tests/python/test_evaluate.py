@@ -332,8 +332,9 @@ def test_cli_evaluate_writes_tables_figures_json(tmp_path: Path,
     assert md.read_text().startswith("**step, radar 1")
     doc = json.loads(js.read_text())
     assert [r["seed"] for r in doc["per_seed"]] == [0, 1]
-    assert sorted(p.name for p in fig.iterdir()) == [
-        "step_r1_azimuth.png", "step_r1_elevation.png", "step_r1_range.png"]
+    assert sorted(p.name for p in fig.iterdir()) == sorted(
+        f"step_r1_{what}.{ext}" for what in ("azimuth", "elevation", "range", "error")
+        for ext in ("png", "svg"))
 
 
 def test_cli_evaluate_usage_errors(tmp_path: Path) -> None:

@@ -10,10 +10,13 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import Sequence, TypeAlias
+from typing import TYPE_CHECKING, Any, Iterable, Sequence, TypeAlias
 
 from . import __version__
 from .protocol import KINDS
+
+if TYPE_CHECKING:
+    from .runs import Params
 
 EXAMPLES_SIM = """\
 examples:
@@ -58,12 +61,16 @@ examples:
   radsim evaluate scenarios/paper.toml --estimators igmsr,msr --param igmsr.window=64
   radsim evaluate --from-log out/paper/regd.log --truth out/paper
   radsim evaluate --from-json out/paper/estimates.jsonl --truth out/paper
+  radsim evaluate --from-log sea-trial.blf --config /etc/regd/regd.ini --figures out/trial
+  radsim evaluate scenarios/paper.toml --seeds 5 --estimates-out out/est.csv
 
 In-process it simulates every seed, pairs the plots with one libradreg pairing
 engine (primary IGMSR) and feeds the identical samples to every estimator.
 From regd's output it decodes the Bias_R<n> frames of a candump log (DBC,
 cantools) or the JSON lines, and scores them against DIR's truth (the run the
-log was made from). Metrics: docs/metrics.md. Seeds 0..N-1 are the reported
+log was made from). Without --truth, a recording is scored by the cross-radar
+residuals of its corrected plots against the main radar's tracks (RMS per axis
+before and after correction; sites from regd's INI). Metrics: docs/metrics.md. Seeds 0..N-1 are the reported
 seeds; `radsim tune` uses 1000 and up.
 """
 
@@ -189,15 +196,17 @@ def _add_simulate(sub: _Subparsers) -> None:
 def _add_inject(sub: _Subparsers) -> None:
     """The parser of `radsim inject`."""
     i = sub.add_parser(
-        "inject", help="replay a candump log onto a CAN interface",
-        description="Replay LOG (candump -L format) onto a CAN interface with python-can, "
+        "inject", help="replay a CAN log onto a CAN interface",
+        description="Replay LOG (candump -L, or any format python-can reads: ASC, BLF, MF4 "
+                    "with asammdf, TRC, CSV) onto a CAN interface with python-can, "
                     "keeping the log's timing (scaled by --speed) or as fast as possible. "
                     "Pacing uses time.monotonic against the log's timestamps, so it does "
                     "not drift. A full transmit queue (ENOBUFS) is retried with a short "
                     "bounded backoff; frames that still fail are counted and make the exit "
                     "status non-zero.",
         epilog=EXAMPLES_INJECT, formatter_class=argparse.RawDescriptionHelpFormatter)
-    i.add_argument("log", metavar="LOG", type=Path, help="candump -L log to replay")
+    i.add_argument("log", metavar="LOG", type=Path,
+                   help="log to replay (candump -L, .asc, .blf, .mf4, .trc, ...)")
     i.add_argument("--channel", default="vcan0", help="CAN interface (default: vcan0)")
     i.add_argument("--interface", default="socketcan",
                    help="python-can interface (default: socketcan; 'virtual' for tests)")
@@ -311,13 +320,29 @@ def _add_evaluate(sub: _Subparsers) -> None:
     e.add_argument("--band-fraction", type=_positive, default=None, metavar="F",
                    help="convergence band: or F times the true bias (default 0.1)")
     e.add_argument("--from-log", type=Path, metavar="LOG",
-                   help="score the Bias_R<n> frames of a candump log (regd --replay-out or "
-                        "`radsim record`) instead of running the estimators")
+                   help="score the Bias_R<n> frames of a CAN log (regd --replay-out or "
+                        "`radsim record`; candump -L or any format python-can reads) instead "
+                        "of running the estimators; without --truth, the cross-radar "
+                        "residuals of its corrected plots (needs --config)")
     e.add_argument("--from-json", type=Path, metavar="FILE",
                    help="score regd's --estimates-out JSON lines")
     e.add_argument("--truth", type=Path, metavar="DIR",
                    help="with --from-log/--from-json: the `radsim simulate` output the log "
                         "was produced from")
+    e.add_argument("--config", type=Path, metavar="REGD.ini",
+                   help="with --from-log and no --truth: regd's configuration (radar sites, "
+                        "main radar) for the cross-radar residuals")
+    e.add_argument("--bin", type=_positive, default=60.0, metavar="S",
+                   help="with --from-log and no --truth: residual RMS over time in bins of "
+                        "S seconds (default 60)")
+    e.add_argument("--gate", type=_positive, default=None, metavar="M",
+                   help="with --from-log and no --truth: largest distance (m) between a "
+                        "corrected plot and the main radar's track it is compared with "
+                        "(default: radsim.residuals.DEFAULT_GATE_M)")
+    e.add_argument("--estimates-out", type=Path, metavar="FILE",
+                   help="export the estimate series (radar, estimator, time, values, "
+                        "samples) as CSV, or as Parquet when FILE ends in .parquet "
+                        "(needs pyarrow)")
     e.add_argument("--clock", default="auto", metavar="CLOCK",
                    help="with --from-log: mission time of a bias frame: corrplot (newest "
                         "corrected-plot Timestamp before it), epoch (log time - the scenario's "
@@ -342,11 +367,13 @@ def _add_reproduce(sub: _Subparsers) -> None:
     rp.add_argument("--jobs", type=int, default=None, metavar="N",
                     help="worker processes (default: 2, or fewer CPUs)")
     rp.add_argument("--out", type=Path, default=None, metavar="FILE",
-                    help="output Markdown (default: docs/results.md in the repository)")
+                    help="output Markdown (default: docs/results.md when radsim runs from "
+                         "a checkout, else ./results.md)")
     rp.add_argument("--figures", type=Path, default=None, metavar="DIR",
                     help="figure directory (default: figures/ next to --out)")
     rp.add_argument("--scenarios", type=Path, nargs="*", metavar="SCENARIO.toml",
-                    help="only these scenarios (default: scenarios/*.toml)")
+                    help="only these scenarios (default: the checkout's scenarios/*.toml, or "
+                         "./scenarios/*.toml for an installed radsim; none found: exit 2)")
     rp.add_argument("--duration", type=_positive, metavar="S",
                     help="override every scenario's duration (for a quick look; the "
                          "document says so)")
@@ -425,12 +452,15 @@ def cmd_simulate(a: argparse.Namespace) -> int:
 
 def cmd_inject(a: argparse.Namespace) -> int:
     from .canio import Recorder, open_bus, replay
-    from .canlog import LogFormatError, read_log
+    from .canlog import LogFormatError, read_frames
 
     try:
-        frames = read_log(a.log)
+        frames = read_frames(a.log)
     except (LogFormatError, OSError, UnicodeDecodeError) as e:
         print(f"radsim inject: {e}", file=sys.stderr)
+        return 2
+    if not frames:
+        print(f"radsim inject: {a.log}: no frames to send", file=sys.stderr)
         return 2
     fd = a.fd or any(f.is_fd for f in frames)
     progress = sys.stderr.isatty() if a.progress is None else a.progress
@@ -504,105 +534,220 @@ def _write(path: Path, text: str) -> None:
     path.write_text(text, encoding="utf-8")
 
 
+PROG_EVALUATE = "radsim evaluate"
+
+
+def _fail(prog: str, msg: object) -> int:
+    print(f"{prog}: {msg}", file=sys.stderr)
+    return 2
+
+
 def cmd_evaluate(a: argparse.Namespace) -> int:
-    import json as _json
-
+    """`radsim evaluate`: in-process Monte Carlo, regd's output against a
+    truth, or a recording without truth (cross-radar residuals)."""
     from . import evaluate as ev
-    from .report import figures, tables
 
-    prog = "radsim evaluate"
-    kinds = tuple(a.estimators or ev.KINDS)
+    prog = PROG_EVALUATE
+    if a.from_log is not None and a.from_json is not None:
+        return _fail(prog, "give --from-log or --from-json, not both")
+    from_output = a.from_log is not None or a.from_json is not None
+    if from_output and (a.scenario is not None or a.seeds is not None
+                        or a.seed_list is not None):
+        return _fail(prog, "a scenario or seeds make no sense with --from-log/--from-json "
+                           "(the truth is DIR's, or the recording's own)")
+    if not from_output and a.scenario is None:
+        return _fail(prog, "give SCENARIO.toml, or --from-log/--from-json with --truth, or "
+                           "--from-log with --config")
+    if a.figures:
+        from .report import check_plotting
+
+        try:
+            check_plotting()
+        except RuntimeError as e:
+            return _fail(prog, e)
     try:
         params = ev.parse_params(a.param)
     except ValueError as e:
-        print(f"{prog}: {e}", file=sys.stderr)
-        return 2
-    k_sigma = a.band_sigma if a.band_sigma is not None else ev.DEFAULT_K_SIGMA
-    frac = a.band_fraction if a.band_fraction is not None else ev.DEFAULT_FRACTION
-    jobs = a.jobs if a.jobs is not None else ev.default_jobs()
-    from_output = a.from_log is not None or a.from_json is not None
-    if a.from_log is not None and a.from_json is not None:
-        print(f"{prog}: give --from-log or --from-json, not both", file=sys.stderr)
-        return 2
-    t0 = time.perf_counter()
+        return _fail(prog, e)
+    if from_output and a.truth is None:
+        if a.from_json is not None:
+            return _fail(prog, "--from-json needs --truth DIR (the JSON lines hold no plots "
+                               "to compare the radars with)")
+        return _evaluate_without_truth(a)
     if from_output:
-        if a.truth is None:
-            print(f"{prog}: --from-log/--from-json need --truth DIR", file=sys.stderr)
-            return 2
-        if a.scenario is not None or a.seeds is not None or a.seed_list is not None:
-            print(f"{prog}: a scenario or seeds make no sense with --from-log/--from-json "
-                  f"(the truth is DIR's)", file=sys.stderr)
-            return 2
-        try:
-            run = ev.load_run(a.truth)
-            extra = ""
-            if a.from_log is not None:
-                clock, offset = a.clock, 0
-                if clock.startswith("offset:"):
-                    clock, offset = "offset", int(a.clock.split(":", 1)[1])
-                dec = ev.decode_bias_log(a.from_log, run, a.dbc, clock, offset)
-                pub = dec.published
-                extra = (f"{dec.frames} frames, {dec.bias_pages} bias pages, clock {dec.clock}, "
-                         f"{dec.unpaired_pages} unpaired pages, {dec.undecodable} undecodable, "
-                         f"{dec.no_clock} before the first corrected plot")
-                src = str(a.from_log)
-            else:
-                pub = ev.decode_json(a.from_json)
-                src = str(a.from_json)
-            pub = {k: v for k, v in pub.items() if k[1] in kinds}
-            statuses = None if a.status == "all" else [1]
-            scores, series = ev.score_published(run, pub, params, statuses, k_sigma, frac)
-        except (ev.EvaluationError, ValueError, OSError) as e:
-            print(f"{prog}: {e}", file=sys.stderr)
-            return 2
-        res = ev.SeedResult(int(run.scenario["seed"]), str(run.scenario["name"]), scores, {}, {})
-        agg = ev.aggregate([res])
-        title = f"{run.scenario['name']} (seed {run.scenario['seed']}), from {src}"
-        text = tables(agg, title)
-        if not a.quiet:
-            print(text)
-            if extra:
-                print(extra)
-        if a.markdown:
-            _write(a.markdown, text + "\n")
-        if a.figures:
-            figures(series, run.t_s(), run.relbias, run.start_us, a.figures,
-                    f"{run.scenario['name']}_log", title)
-        if a.json:
-            _write(a.json, _json.dumps({"source": src, "scores": _jsonable(scores),
-                                        "aggregate": _jsonable(agg)}, indent=1) + "\n")
-        print(f"scored {sum(len(v) for v in series.values())} series in "
-              f"{time.perf_counter() - t0:.2f} s")
-        return 0
-    if a.scenario is None:
-        print(f"{prog}: give SCENARIO.toml, or --from-log/--from-json with --truth",
-              file=sys.stderr)
-        return 2
+        return _evaluate_output(a, params)
+    return _evaluate_in_process(a, params)
+
+
+def _band(a: argparse.Namespace) -> tuple[float, float]:
+    from .scoring import DEFAULT_FRACTION, DEFAULT_K_SIGMA
+
+    return (a.band_sigma if a.band_sigma is not None else DEFAULT_K_SIGMA,
+            a.band_fraction if a.band_fraction is not None else DEFAULT_FRACTION)
+
+
+def _export(a: argparse.Namespace, rows: Iterable[tuple[Any, ...]]) -> str | None:
+    """--estimates-out: write the rows; the error message if that failed."""
+    from .export import write_estimates
+    from .runs import EvaluationError
+
+    if a.estimates_out is None:
+        return None
+    try:
+        n = write_estimates(a.estimates_out, rows)
+    except (EvaluationError, OSError) as e:
+        return str(e)
+    if not a.quiet:
+        print(f"wrote {n} estimates to {a.estimates_out}")
+    return None
+
+
+def _evaluate_output(a: argparse.Namespace, params: Params) -> int:
+    """--from-log / --from-json with --truth: score regd's estimates."""
+    import json as _json
+
+    from . import evaluate as ev
+    from .export import estimate_rows
+    from .report import figures, tables
+
+    prog = PROG_EVALUATE
+    t0 = time.perf_counter()
+    kinds = tuple(a.estimators or ev.KINDS)
+    k_sigma, frac = _band(a)
+    try:
+        run = ev.load_run(a.truth)
+        extra = ""
+        if a.from_log is not None:
+            clock, offset = a.clock, 0
+            if clock.startswith("offset:"):
+                clock, offset = "offset", int(a.clock.split(":", 1)[1])
+            dec = ev.decode_bias_log(a.from_log, run, a.dbc, clock, offset)
+            pub = dec.published
+            extra = (f"{dec.frames} frames, {dec.bias_pages} bias pages, clock {dec.clock}, "
+                     f"{dec.unpaired_pages} unpaired pages, {dec.undecodable} undecodable, "
+                     f"{dec.no_clock} before the first corrected plot")
+            src = str(a.from_log)
+        else:
+            pub = ev.decode_json(a.from_json)
+            src = str(a.from_json)
+        pub = {k: v for k, v in pub.items() if k[1] in kinds}
+        statuses = None if a.status == "all" else [ev.STATUS_BY_NAME["valid"]]
+        scores, series = ev.score_published(run, pub, params,
+                                            statuses, k_sigma, frac)
+    except (ev.EvaluationError, ValueError, OSError) as e:
+        return _fail(prog, e)
+    res = ev.SeedResult(int(run.scenario["seed"]), str(run.scenario["name"]), scores, {}, {})
+    agg = ev.aggregate([res])
+    title = f"{run.scenario['name']} (seed {run.scenario['seed']}), from {src}"
+    text = tables(agg, title)
+    if not a.quiet:
+        print(text)
+        if extra:
+            print(extra)
+    if a.markdown:
+        _write(a.markdown, text + "\n")
+    if a.figures:
+        figures(series, run.t_s(), run.relbias, run.start_us, a.figures,
+                f"{run.scenario['name']}_log", title)
+    if a.json:
+        _write(a.json, _json.dumps({"source": src, "scores": _jsonable(scores),
+                                    "aggregate": _jsonable(agg)}, indent=1) + "\n")
+    err = _export(a, estimate_rows(series, run.start_us, int(run.scenario["seed"])))
+    if err:
+        return _fail(prog, err)
+    print(f"scored {sum(len(v) for v in series.values())} series in "
+          f"{time.perf_counter() - t0:.2f} s")
+    return 0
+
+
+def _evaluate_without_truth(a: argparse.Namespace) -> int:
+    """--from-log without --truth: the cross-radar residuals of the corrected
+    plots, and the estimates as published."""
+    from . import residuals as rs
+    from .export import estimate_rows
+    from .published import published_of, read_output
+    from .runs import EvaluationError
+
+    prog = PROG_EVALUATE
+    t0 = time.perf_counter()
+    if a.config is None:
+        return _fail(prog, "--from-log without --truth scores the cross-radar residuals and "
+                           "needs the radar sites: --config REGD.ini (regd's configuration); "
+                           "or give --truth DIR")
+    try:
+        geo = rs.geometry_from_ini(a.config)
+        out = read_output(a.from_log, a.dbc)
+        res = rs.residuals(out, geo, gate_m=a.gate if a.gate is not None else rs.DEFAULT_GATE_M,
+                           bin_s=a.bin)
+        pub, _clock, _n = published_of(out, "corrplot" if out.corr_frames else "offset")
+    except EvaluationError as e:
+        return _fail(prog, e)
+    title = f"{Path(a.from_log).name}"
+    text = rs.residual_table(res, title)
+    if not a.quiet:
+        print(text)
+        print(f"{out.frames} frames: {len(out.corr)} corrected plots, {len(out.plots)} radar "
+              f"plots, {len(out.bias)} estimates, {out.unjoined} unjoined, "
+              f"{out.undecodable} undecodable")
+    if a.markdown:
+        _write(a.markdown, text + "\n")
+    if a.figures:
+        rs.residual_figures(res, a.figures, Path(a.from_log).stem, title)
+    if a.json:
+        import json as _json
+
+        _write(a.json, _json.dumps(_jsonable({
+            "source": str(a.from_log), "main_radar": geo.main,
+            "residuals": {rid: {"compared": int(r.after.shape[0]), "unmatched": r.unmatched,
+                                "rms_before": [float(x) for x in r.rms_before],
+                                "rms_after": [float(x) for x in r.rms_after]}
+                          for rid, r in res.items()}}), indent=1) + "\n")
+    series = {rid: {k: p.series() for (r2, k), p in pub.items() if r2 == rid}
+              for rid in {r for r, _ in pub}}
+    err = _export(a, estimate_rows(series, 0))
+    if err:
+        return _fail(prog, err)
+    print(f"scored {len(res)} radar(s) without truth in {time.perf_counter() - t0:.2f} s")
+    return 0
+
+
+def _evaluate_in_process(a: argparse.Namespace, params: Params) -> int:
+    """SCENARIO.toml: simulate every seed and evaluate it in-process."""
+    import json as _json
+
+    from . import evaluate as ev
+    from .export import estimate_rows
+    from .report import error_figures, figures, tables
+    from .scenario import ScenarioError, load_scenario
+    from .scoring import mean_error_curves
+
+    prog = PROG_EVALUATE
+    t0 = time.perf_counter()
+    kinds = tuple(a.estimators or ev.KINDS)
+    k_sigma, frac = _band(a)
+    jobs = a.jobs if a.jobs is not None else ev.default_jobs()
     seeds = a.seed_list if a.seed_list is not None else list(range(a.seeds if a.seeds else 10))
     fig_seed = a.figure_seed if a.figure_seed is not None else seeds[0]
     if a.figures and fig_seed not in seeds:
         seeds = seeds + [fig_seed]
-    spec = ev.EvalSpec(a.scenario, kinds, params, a.duration, a.dbc, False, k_sigma, frac)
+    spec = ev.EvalSpec(a.scenario, kinds, params, a.duration, a.dbc,
+                       False, k_sigma, frac)
     try:
-        from .scenario import ScenarioError, load_scenario
-
-        load_scenario(a.scenario)
-        results = ev.evaluate_seeds(spec, seeds, jobs, fig_seed if a.figures else None)
+        sc = load_scenario(a.scenario)
+        results = ev.evaluate_seeds(spec, seeds, jobs, fig_seed if a.figures else None,
+                                    all_series=a.estimates_out is not None)
     except (ScenarioError, OSError, ev.EvaluationError) as e:
-        print(f"{prog}: {e}", file=sys.stderr)
-        return 2
+        return _fail(prog, e)
     except Exception as e:  # a RadregError (bad --param value) from the library
         from .core import RadregError
 
         if isinstance(e, RadregError):
-            print(f"{prog}: {e}", file=sys.stderr)
-            return 2
+            return _fail(prog, e)
         raise
     wall = time.perf_counter() - t0
     agg = ev.aggregate(results)
     name = results[0].scenario
-    title = f"{name}"
-    text = tables(agg, title)
+    text = tables(agg, name)
     if not a.quiet:
         print(text)
     if a.markdown:
@@ -610,9 +755,10 @@ def cmd_evaluate(a: argparse.Namespace) -> int:
     if a.figures:
         r = next(x for x in results if x.series is not None)
         assert r.series is not None and r.truth_t_s is not None and r.truth_rel is not None
-        start = int(load_scenario(a.scenario).mission_start_us)
-        figures(r.series, r.truth_t_s, r.truth_rel, start, a.figures, name,
+        figures(r.series, r.truth_t_s, r.truth_rel, int(sc.mission_start_us), a.figures, name,
                 f"{name}, seed {r.seed}")
+        curves = [x.curves for x in results if x.curves is not None]
+        error_figures(mean_error_curves(curves), a.figures, name, name)
     if a.json:
         _write(a.json, _json.dumps({"scenario": str(a.scenario), "seeds": seeds,
                                     "params": params,
@@ -620,6 +766,11 @@ def cmd_evaluate(a: argparse.Namespace) -> int:
                                                   "timing_s": r.timing_s, "counts": r.counts}
                                                  for r in results],
                                     "aggregate": _jsonable(agg)}, indent=1) + "\n")
+    rows = [row for r in results if r.series is not None
+            for row in estimate_rows(r.series, int(sc.mission_start_us), r.seed)]
+    err = _export(a, rows)
+    if err:
+        return _fail(prog, err)
     per = {k: sum(r.timing_s[k] for r in results) / len(results)
            for k in ("simulate", "pairing", "estimators", "scoring", "total")}
     print(f"evaluated {len(results)} seed(s) x {len(kinds)} estimators in {wall:.2f} s wall "

@@ -17,7 +17,7 @@ import numpy as np
 from .inprocess import pair_samples, run_series
 from .protocol import KINDS
 from .runs import EvaluationError, Params, RunData, Samples, Series, run_from_sim, sample_noise
-from .scoring import DEFAULT_FRACTION, DEFAULT_K_SIGMA, score_run
+from .scoring import DEFAULT_FRACTION, DEFAULT_K_SIGMA, ErrorCurves, score_run
 
 __all__ = ["EvalSpec", "SeedResult", "evaluate_run", "evaluate_seed", "evaluate_seeds",
            "default_jobs", "cached_codec"]
@@ -48,14 +48,16 @@ class SeedResult:
     truth_t_s: np.ndarray | None = None
     truth_rel: dict[int, np.ndarray] | None = None
     samples: dict[int, Samples] | None = None
+    curves: ErrorCurves | None = None   # error on the truth grid (figures over seeds)
 
 
 
 def evaluate_run(run: RunData, kinds: Sequence[str], params: Params,
-                 k_sigma: float = DEFAULT_K_SIGMA, fraction: float = DEFAULT_FRACTION
+                 k_sigma: float = DEFAULT_K_SIGMA, fraction: float = DEFAULT_FRACTION,
+                 curves: ErrorCurves | None = None
                  ) -> tuple[dict[int, dict[str, dict[str, Any]]], dict[int, dict[str, Series]],
                             dict[int, Samples], dict[str, float]]:
-    """Pair, estimate and score one run in-process."""
+    """Pair, estimate and score one run in-process (curves: see score_run)."""
     tm: dict[str, float] = {}
     t0 = time.perf_counter()
     samples = pair_samples(run, params)
@@ -63,7 +65,7 @@ def evaluate_run(run: RunData, kinds: Sequence[str], params: Params,
     series = {rid: run_series(s, kinds, params, sample_noise(run, rid))
               for rid, s in samples.items()}
     t2 = time.perf_counter()
-    scores = score_run(run, series, samples, params, k_sigma, fraction)
+    scores = score_run(run, series, samples, params, k_sigma, fraction, curves)
     t3 = time.perf_counter()
     tm.update(pairing=t1 - t0, estimators=t2 - t1, scoring=t3 - t2)
     return scores, series, samples, tm
@@ -81,13 +83,14 @@ def evaluate_seed(spec: EvalSpec, seed: int) -> SeedResult:
     res = simulate(sc, codec=cached_codec(str(path)))
     run = run_from_sim(res, path)
     t1 = time.perf_counter()
+    curves = ErrorCurves(run.t_s())
     scores, series, samples, tm = evaluate_run(run, spec.kinds, spec.params, spec.k_sigma,
-                                               spec.fraction)
+                                               spec.fraction, curves)
     tm["simulate"] = t1 - t0
     tm["total"] = time.perf_counter() - t0
     counts = {"plots": int(res.counts["plots"]),
               "samples": {str(k): int(v.t_us.size) for k, v in samples.items()}}
-    r = SeedResult(seed, sc.name, scores, tm, counts)
+    r = SeedResult(seed, sc.name, scores, tm, counts, curves=curves)
     if spec.keep_series:
         r.series, r.truth_t_s, r.truth_rel, r.samples = series, run.t_s(), run.relbias, samples
     return r
@@ -117,12 +120,14 @@ def _job(args: tuple[EvalSpec, int]) -> SeedResult:
 
 
 def evaluate_seeds(spec: EvalSpec, seeds: Sequence[int], jobs: int = 1,
-                   series_seed: int | None = None) -> list[SeedResult]:
+                   series_seed: int | None = None,
+                   all_series: bool = False) -> list[SeedResult]:
     """evaluate_seed for every seed, in `jobs` worker processes (fork). The
-    series are kept only for series_seed (figures)."""
+    series are kept only for series_seed (figures), or for every seed with
+    all_series (an export of the estimates)."""
     from dataclasses import replace
 
-    work = [(replace(spec, keep_series=(s == series_seed)), int(s)) for s in seeds]
+    work = [(replace(spec, keep_series=all_series or s == series_seed), int(s)) for s in seeds]
     if jobs <= 1 or len(work) <= 1:
         return [_job(w) for w in work]
     ctx = multiprocessing.get_context("fork")

@@ -64,11 +64,13 @@ class BiasPub:
 class Output:
     corr: list[CorrPlot] = field(default_factory=list)
     bias: list[BiasPub] = field(default_factory=list)
+    plots: list[CorrPlot] = field(default_factory=list)  # the radars' own (uncorrected) plots
     frames: int = 0
     bias_pages: int = 0
     corr_frames: int = 0       # CorrPlotA / CorrPlotFD frames (they set the plot clock)
     unpaired_bias: int = 0     # a bias page 0 without its page 1 (or the reverse)
     unjoined_corr: int = 0     # a CorrPlotB without its A (or the reverse)
+    unjoined_plots: int = 0    # the same for the radars' PlotA / PlotB
     undecodable: int = 0       # the DBC rejects the frame, or an unknown estimator id
 
     @property
@@ -84,56 +86,64 @@ def _signals(db: Any, can_id: int, data: bytes) -> dict[str, float]:
 
 
 def decode_output(frames: Iterable[Frame], dbc: str | None = None) -> Output:
-    """Corrected plots and bias estimates among frames, in log order. Frames
-    that are not regd output (plots, heartbeat, extended, remote, error) are
-    only counted in `frames`."""
+    """Corrected plots, bias estimates and the radars' own plots among frames,
+    in log order. Other frames (heartbeat, extended, remote, error, unknown
+    ids) are only counted in `frames`."""
     from .codec import load_dbc
 
     db = load_dbc(dbc)
     pr = protocol(dbc)
+    family: dict[int, tuple[str, int]] = {}
+    for tag, ids in (("pa", pr.plot_a), ("pb", pr.plot_b), ("pfd", pr.plot_fd),
+                     ("ca", pr.corr_a), ("cb", pr.corr_b), ("cfd", pr.corr_fd),
+                     ("bias", pr.bias)):
+        family.update({cid: (tag, radar) for cid, radar in ids.items()})
     out = Output()
-    pend_a: dict[int, tuple[int, dict[str, float]]] = {}
+    pend_a: dict[tuple[str, int], tuple[int, dict[str, float]]] = {}
     pend_b0: dict[int, tuple[int, Frame, dict[str, float], int | None]] = {}
     clock: int | None = None
     for i, f in enumerate(frames):
         out.frames += 1
-        if f.is_extended or f.is_error or f.is_remote:
+        if f.is_extended or f.is_error or f.is_remote or f.can_id not in family:
             continue
-        cid = f.can_id
-        family = (pr.corr_a if cid in pr.corr_a else pr.corr_b if cid in pr.corr_b
-                  else pr.corr_fd if cid in pr.corr_fd else pr.bias if cid in pr.bias else None)
-        if family is None:
-            continue
-        radar = family[cid]
-        if family is pr.bias:
+        tag, radar = family[f.can_id]
+        if tag == "bias":
             out.bias_pages += 1
-        elif family is not pr.corr_b:
+        elif tag in ("ca", "cfd"):
             out.corr_frames += 1
         try:
-            d = _signals(db, cid, f.data)
+            d = _signals(db, f.can_id, f.data)
         except Exception:  # cantools raises several types for a frame the DBC rejects
             out.undecodable += 1
             continue
-        if family is pr.corr_a or family is pr.corr_fd:
+        if tag in ("ca", "cfd"):
             ts = int(d["Timestamp"])
             clock = ts if clock is None else max(clock, ts)
-        if family is pr.corr_a:
-            if radar in pend_a:
-                out.unjoined_corr += 1
-            pend_a[radar] = (i, d)
-        elif family is pr.corr_b:
-            a = pend_a.pop(radar, None)
+        if tag in ("ca", "pa"):
+            if (tag, radar) in pend_a:
+                if tag == "ca":
+                    out.unjoined_corr += 1
+                else:
+                    out.unjoined_plots += 1
+            pend_a[(tag, radar)] = (i, d)
+        elif tag in ("cb", "pb"):
+            a = pend_a.pop(("ca" if tag == "cb" else "pa", radar), None)
+            dest = out.corr if tag == "cb" else out.plots
             if a is None or int(a[1]["Counter"]) != int(d["Counter"]):
-                out.unjoined_corr += 1
+                if tag == "cb":
+                    out.unjoined_corr += 1
+                else:
+                    out.unjoined_plots += 1
                 continue
-            out.corr.append(CorrPlot(radar, int(a[1]["Track"]), int(a[1]["Timestamp"]),
-                                     d["Range"], math.radians(d["Azimuth"]),
-                                     math.radians(d["Elevation"]), int(d["Quality"]),
-                                     f.timestamp_us, i))
-        elif family is pr.corr_fd:
-            out.corr.append(CorrPlot(radar, int(d["Track"]), int(d["Timestamp"]), d["Range"],
-                                     math.radians(d["Azimuth"]), math.radians(d["Elevation"]),
-                                     int(d["Quality"]), f.timestamp_us, i))
+            dest.append(CorrPlot(radar, int(a[1]["Track"]), int(a[1]["Timestamp"]),
+                                 d["Range"], math.radians(d["Azimuth"]),
+                                 math.radians(d["Elevation"]), int(d["Quality"]),
+                                 f.timestamp_us, i))
+        elif tag in ("cfd", "pfd"):
+            dest = out.corr if tag == "cfd" else out.plots
+            dest.append(CorrPlot(radar, int(d["Track"]), int(d["Timestamp"]), d["Range"],
+                                 math.radians(d["Azimuth"]), math.radians(d["Elevation"]),
+                                 int(d["Quality"]), f.timestamp_us, i))
         elif int(d["Page"]) == 0:
             if radar in pend_b0:
                 out.unpaired_bias += 1
@@ -155,7 +165,8 @@ def decode_output(frames: Iterable[Frame], dbc: str | None = None) -> Output:
                                      math.radians(v["BiasElevation"])),
                                     int(d["Samples"]), d["Quality"], p0[1].timestamp_us, p0[0],
                                     code, p0[3]))
-    out.unjoined_corr += len(pend_a)
+    out.unjoined_corr += sum(1 for tag, _ in pend_a if tag == "ca")
+    out.unjoined_plots += sum(1 for tag, _ in pend_a if tag == "pa")
     out.unpaired_bias += len(pend_b0)
     return out
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from .protocol import KINDS, LABELS
 from .runs import Series
+from .scoring import MeanErrorCurves
 
 DEG = 180.0 / math.pi
 AXIS_LABEL = ("range", "azimuth", "elevation")
@@ -108,31 +109,69 @@ def tables(agg: Mapping[int, Mapping[str, Mapping[str, Any]]], title: str) -> st
     return "\n".join(out)
 
 
-def figures(series: Mapping[int, Mapping[str, Series]], t_s: np.ndarray,
-            truth: Mapping[int, np.ndarray], start_us: int, out_dir: Path, stem: str,
-            title: str, dpi: int = 100) -> list[Path]:
-    """One PNG per registered radar and axis: truth and every estimator's
-    estimate over time (as the paper's Figures 2 to 4)."""
-    import matplotlib
+# The paper's estimator, drawn prominently in every figure; the others lighter.
+PAPER_KIND = "igmsr"
+_COLORS = ("tab:blue", "tab:green", "tab:olive", "tab:purple", "tab:orange", "tab:cyan",
+           "tab:brown", "tab:pink", "tab:gray")
+FIGURE_FORMATS = ("png", "svg")
 
+
+def _style(kind: str) -> dict[str, Any]:
+    """Line style of an estimator: IGMSR red, thick, on top; every other kind
+    (in KINDS order, so a new kind gets a colour of its own) thin and lighter."""
+    if kind == PAPER_KIND:
+        return {"color": "tab:red", "lw": 2.0, "alpha": 1.0, "zorder": 5}
+    others = [k for k in KINDS if k != PAPER_KIND]
+    i = others.index(kind) if kind in others else len(others)
+    return {"color": _COLORS[i % len(_COLORS)], "lw": 0.8, "alpha": 0.55, "zorder": 3}
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+    except ImportError:
+        raise RuntimeError("figures need matplotlib: pip install 'radsim[plot]' "
+                           "(or matplotlib)") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def check_plotting() -> None:
+    """Raise RuntimeError now (before any work) if figures cannot be drawn."""
+    _pyplot()
+
+
+def _save(fig: Any, stem: Path, dpi: int) -> list[Path]:
+    out = []
+    for ext in FIGURE_FORMATS:
+        p = stem.with_name(f"{stem.name}.{ext}")
+        fig.savefig(p, dpi=dpi)
+        out.append(p)
+    return out
+
+
+def figures(series: Mapping[int, Mapping[str, Series]], t_s: np.ndarray,
+            truth: Mapping[int, np.ndarray], start_us: int, out_dir: Path, stem: str,
+            title: str, dpi: int = 100) -> list[Path]:
+    """Per registered radar and axis, PNG and SVG: truth and every estimator's
+    estimate over time for one seed (as the paper's Figures 2 to 4). Returns
+    the PNG paths."""
+    plt = _pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
-    colors = {"igmsr": "tab:red", "msr": "tab:blue", "ls": "tab:green", "rls": "tab:olive",
-              "kf": "tab:purple", "igmsr-t": "tab:orange"}
     for rid, by_kind in series.items():
         for a in range(3):
             fig, ax = plt.subplots(figsize=(7.0, 3.4))
-            ax.plot(t_s / 60.0, truth[rid][:, a] * AXIS_SCALE[a], color="black", lw=2.0,
-                    label="truth")
+            ax.plot(t_s / 60.0, truth[rid][:, a] * AXIS_SCALE[a], color="black", lw=1.6,
+                    label="truth", zorder=4)
             for k in _order(list(by_kind)):
                 s = by_kind[k]
                 if s.t_us.size == 0:
                     continue
                 ax.plot((s.t_us - start_us) * 1e-6 / 60.0, s.x[:, a] * AXIS_SCALE[a],
-                        color=colors.get(k), lw=0.9, drawstyle="steps-post", label=LABELS[k])
+                        drawstyle="steps-post", label=LABELS[k], **_style(k))
             ax.set_xlabel("time (min)")
             ax.set_ylabel(f"relative {AXIS_LABEL[a]} bias ({AXIS_UNIT[a]})")
             ax.set_title(f"{title}: radar {rid}, {AXIS_LABEL[a]}", fontsize=10)
@@ -142,8 +181,43 @@ def figures(series: Mapping[int, Mapping[str, Series]], t_s: np.ndarray,
             ax.grid(True, alpha=0.3)
             ax.legend(fontsize=7, ncol=4, loc="best")
             fig.tight_layout()
-            p = out_dir / f"{stem}_r{rid}_{AXIS_LABEL[a]}.png"
-            fig.savefig(p, dpi=dpi)
+            paths.append(_save(fig, out_dir / f"{stem}_r{rid}_{AXIS_LABEL[a]}", dpi)[0])
             plt.close(fig)
-            paths.append(p)
+    return paths
+
+
+def error_figures(mec: MeanErrorCurves, out_dir: Path, stem: str, title: str,
+                  dpi: int = 100) -> list[Path]:
+    """Per registered radar, PNG and SVG: the estimation error (estimate -
+    truth) against time, mean over the seeds, of every estimator, with the
+    +-2 sigma band of the Cramer-Rao bound (window of W pairs, the sigma
+    the root of the mean bound over the seeds); one panel per axis. IGMSR
+    drawn prominently. Returns the PNG paths."""
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths: list[Path] = []
+    t_min = mec.t_s / 60.0
+    for rid, by_kind in mec.mean.items():
+        fig, axes = plt.subplots(3, 1, figsize=(7.0, 7.2), sharex=True)
+        for a, ax in enumerate(axes):
+            sig = mec.crb_sigma[rid][:, a] * AXIS_SCALE[a]
+            ax.fill_between(t_min, -2.0 * sig, 2.0 * sig, color="0.80", lw=0, zorder=1,
+                            label=f"±2σ Cramér-Rao bound (W = {mec.window})")
+            ax.axhline(0.0, color="black", lw=0.6, zorder=2)
+            for k in _order(list(by_kind)):
+                ax.plot(t_min, by_kind[k][:, a] * AXIS_SCALE[a], label=LABELS[k], **_style(k))
+            fin = np.isfinite(sig)
+            if fin.any():  # the band sets the scale; early transients may leave it
+                lim = 6.0 * float(np.nanmedian(sig[fin]))
+                if lim > 0:
+                    ax.set_ylim(-lim, lim)
+            ax.set_ylabel(f"{AXIS_LABEL[a]} error ({AXIS_UNIT[a]})")
+            ax.grid(True, alpha=0.3)
+        axes[0].set_title(f"{title}: radar {rid}, estimate - truth, mean over "
+                          f"{mec.seeds} seed(s)", fontsize=10)
+        axes[0].legend(fontsize=7, ncol=4, loc="upper right")
+        axes[-1].set_xlabel("time (min)")
+        fig.tight_layout()
+        paths.append(_save(fig, out_dir / f"{stem}_r{rid}_error", dpi)[0])
+        plt.close(fig)
     return paths

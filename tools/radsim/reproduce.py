@@ -23,17 +23,27 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import evaluate as ev
-from .report import figures, tables
+from .report import error_figures, figures, tables
+from .scoring import mean_error_curves
 
 REPO = Path(__file__).resolve().parents[2]
+# A checkout (an editable install): its scenarios/ and docs/ are the defaults.
+CHECKOUT = REPO if (REPO / "scenarios").is_dir() and (REPO / "include" / "radreg").is_dir() \
+    else None
 PAPER = {"igmsr": (91.2, 92.3, 88.6), "msr": (70.5, 71.3, 64.1)}
 ORDER = ("paper", "constant", "step", "outliers", "platform", "async", "many")
 
 
+def scenario_dirs() -> list[Path]:
+    """Where scenarios are looked for without --scenarios: the checkout's
+    scenarios/ when radsim runs from one, else ./scenarios."""
+    return [CHECKOUT / "scenarios"] if CHECKOUT is not None else [Path.cwd() / "scenarios"]
+
+
 def _scenarios(given: Sequence[Path] | None) -> list[Path]:
-    if given:
+    if given is not None:  # `--scenarios` with no file is an empty list: nothing to do
         return list(given)
-    found = {p.stem: p for p in sorted((REPO / "scenarios").glob("*.toml"))}
+    found = {p.stem: p for d in scenario_dirs() for p in sorted(d.glob("*.toml"))}
     return [found[n] for n in ORDER if n in found] + [p for n, p in found.items()
                                                       if n not in ORDER]
 
@@ -231,6 +241,14 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
                      f"algorithm):", ""]
         sections += [f"![{p.stem}]({rel}/{p.name})" for p in pngs]
         sections.append("")
+        errs = error_figures(mean_error_curves([r.curves for r in results
+                                                if r.curves is not None]),
+                             fig_dir, sc.name, sc.name)
+        sections += [f"Estimation error against time, mean over the {len(results)} seeds, "
+                     f"with the ±2σ band of the Cramér-Rao bound (window of IGMSR's W pairs; "
+                     f"SVG beside each PNG):", ""]
+        sections += [f"![{p.stem}]({rel}/{p.name})" for p in errs]
+        sections.append("")
         print(f"{sc.name}: {len(results)} seeds in {wall:.1f} s", file=sys.stderr)
     total = time.perf_counter() - t_all
     cmd = "radsim " + " ".join(shlex.quote(x) for x in argv)
@@ -297,13 +315,30 @@ def reproduce_main(a: argparse.Namespace) -> int:
     if a.seeds < 1:
         print(f"{prog}: --seeds must be >= 1", file=sys.stderr)
         return 2
-    out = a.out if a.out is not None else REPO / "docs" / "results.md"
+    scenarios = _scenarios(a.scenarios)
+    if not scenarios:
+        print(f"{prog}: nothing to do: no scenarios given (--scenarios) and no *.toml in "
+              f"{', '.join(str(d) for d in scenario_dirs())}", file=sys.stderr)
+        return 2
+    missing = [str(p) for p in scenarios if not p.is_file()]
+    if missing:
+        print(f"{prog}: no such scenario: {', '.join(missing)}", file=sys.stderr)
+        return 2
+    out = a.out if a.out is not None else (CHECKOUT / "docs" / "results.md" if CHECKOUT
+                                           else Path("results.md"))
     fig = a.figures if a.figures is not None else out.parent / "figures"
     jobs = a.jobs if a.jobs is not None else ev.default_jobs()
     argv = ["reproduce"] + sys.argv[2:] if len(sys.argv) > 1 and sys.argv[1] == "reproduce" \
         else ["reproduce", "--seeds", str(a.seeds), "--jobs", str(jobs)]
     t0 = time.perf_counter()
-    reproduce(_scenarios(a.scenarios), list(range(a.seeds)), jobs, out, fig, params,
+    try:
+        from .report import check_plotting
+
+        check_plotting()
+    except RuntimeError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return 2
+    reproduce(scenarios, list(range(a.seeds)), jobs, out, fig, params,
               a.duration, argv, a.tuning)
     print(f"wrote {out} and its figures in {fig} in {time.perf_counter() - t0:.0f} s")
     return 0

@@ -10,6 +10,7 @@ radar.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
@@ -26,7 +27,7 @@ if TYPE_CHECKING:
 
 __all__ = ["DEFAULT_K_SIGMA", "DEFAULT_FRACTION", "OWN_WINDOW", "capacity", "warmup_samples",
            "pair_positions", "bounds_for_radar", "score_series", "score_run", "score_published",
-           "aggregate", "PER_AXIS"]
+           "aggregate", "PER_AXIS", "ErrorCurves", "MeanErrorCurves", "mean_error_curves"]
 
 DEFAULT_K_SIGMA = 5.0
 DEFAULT_FRACTION = 0.10
@@ -167,18 +168,36 @@ def score_series(run: RunData, rid: int, series: Series, bounds: crb.Bounds, war
 
 
 
+@dataclass
+class ErrorCurves:
+    """The estimation error of every series on the truth grid, and the window
+    bound there: what the error-against-time figures average over seeds."""
+
+    t_s: np.ndarray                                   # truth grid, s from mission start
+    error: dict[int, dict[str, np.ndarray]] = field(default_factory=dict)  # (n, 3) est - truth
+    crb_var: dict[int, np.ndarray] = field(default_factory=dict)  # (n, 3) window bound
+    window: int = 0                                   # pairs in the window bound
+
+
 def score_run(run: RunData, series: Mapping[int, Mapping[str, Series]],
               samples: Mapping[int, Samples], params: Params,
               k_sigma: float = DEFAULT_K_SIGMA,
-              fraction: float = DEFAULT_FRACTION) -> dict[int, dict[str, dict[str, Any]]]:
+              fraction: float = DEFAULT_FRACTION,
+              curves: ErrorCurves | None = None) -> dict[int, dict[str, dict[str, Any]]]:
     """Score every (radar, kind) series; the bounds come from `samples` (the
-    pairs), with the reference window (IGMSR's)."""
+    pairs), with the reference window (IGMSR's). With `curves`, also fill it
+    with the error of every series on the truth grid and the window bound."""
     out: dict[int, dict[str, dict[str, Any]]] = {}
     for rid, by_kind in series.items():
         noise = sample_noise(run, rid)
         ref = capacity("igmsr", params, noise)
         assert ref is not None
         b = bounds_for_radar(run, rid, samples[rid], ref)
+        if curves is not None:
+            curves.crb_var[rid] = np.asarray(b.window, dtype=float)
+            curves.window = int(b.window_size)
+            curves.error[rid] = {k: metrics.hold(s.t_us, s.x, run.t_us) - run.relbias[rid]
+                                 for k, s in by_kind.items()}
         out[rid] = {k: score_series(run, rid, s, b, warmup_samples(k, params, noise),
                                     k_sigma, fraction, capacity(k, params, noise))
                     for k, s in by_kind.items()}
@@ -260,3 +279,46 @@ def _stats(a: np.ndarray) -> dict[str, list[float]]:
         std.append(float(v.std(ddof=1)) if v.size > 1 else math.nan)
     return {"mean": mean, "std": std, "n": n}
 
+
+
+@dataclass
+class MeanErrorCurves:
+    """ErrorCurves averaged over seeds: per radar and kind the mean and the RMS
+    over seeds of the error (NaN where no seed has an estimate yet), and the
+    window bound's standard deviation (root of the mean variance)."""
+
+    t_s: np.ndarray
+    mean: dict[int, dict[str, np.ndarray]]
+    rms: dict[int, dict[str, np.ndarray]]
+    crb_sigma: dict[int, np.ndarray]
+    seeds: int
+    window: int
+
+
+def mean_error_curves(curves: Sequence[ErrorCurves]) -> MeanErrorCurves:
+    """Average the error curves of several seeds of one scenario (one grid)."""
+    if not curves:
+        raise EvaluationError("no error curves to average")
+    t = curves[0].t_s
+    n = min(c.t_s.size for c in curves)  # equal for one scenario; min guards a shorter run
+    mean: dict[int, dict[str, np.ndarray]] = {}
+    rms: dict[int, dict[str, np.ndarray]] = {}
+    sig: dict[int, np.ndarray] = {}
+    for rid in curves[0].error:
+        var = np.stack([c.crb_var[rid][:n] for c in curves])
+        vfin = np.isfinite(var)
+        vcnt = vfin.sum(axis=0)
+        vsum = np.where(vfin, var, 0.0).sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sig[rid] = np.where(vcnt > 0, np.sqrt(vsum / np.maximum(vcnt, 1)), np.nan)
+        mean[rid], rms[rid] = {}, {}
+        for kind in curves[0].error[rid]:
+            e = np.stack([c.error[rid][kind][:n] for c in curves if kind in c.error.get(rid, {})])
+            fin = np.isfinite(e)
+            cnt = fin.sum(axis=0)
+            s1 = np.where(fin, e, 0.0).sum(axis=0)
+            s2 = np.where(fin, e * e, 0.0).sum(axis=0)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                mean[rid][kind] = np.where(cnt > 0, s1 / np.maximum(cnt, 1), np.nan)
+                rms[rid][kind] = np.where(cnt > 0, np.sqrt(s2 / np.maximum(cnt, 1)), np.nan)
+    return MeanErrorCurves(t[:n], mean, rms, sig, len(curves), curves[0].window)
