@@ -88,3 +88,50 @@ def sph(d: np.ndarray) -> np.ndarray:
     az = np.mod(np.arctan2(x, y), 2 * np.pi)
     el = np.arcsin(z / r)
     return np.stack([r, az, el], axis=1)
+
+
+def corrected_log(sim: Path) -> Path:
+    """plots.log with the corrected plots interleaved, as a bus recording of
+    radars and regd: every plot through libradreg's pairing engine
+    (rr_pairing_correct), encoded as CorrPlotA/B with the DBC."""
+    import math
+
+    from radsim import core
+    from radsim import evaluate as ev
+    from radsim.canlog import Frame, read_log, write_log
+
+    run = ev.load_run(sim)
+    db = cantools.database.load_file(str(DBC))
+    radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]),
+                                            tuple(run.sigma(int(r["id"]))))
+              for r in run.scenario["radars"]}
+    eng = core.PairingEngine(radars, run.main, "igmsr")
+    frames = read_log(sim / "plots.log")
+    p = run.plots
+    out: list[Frame] = []
+    counter: dict[int, int] = {}
+    plot_frames = iter(frames)
+    for rid, trk, t, r, az, el, q in zip(p["radar"], p["track"], p["time_us"], p["range_m"],
+                                         p["azimuth_rad"], p["elevation_rad"], p["quality"]):
+        m = (float(r), float(az), float(el))
+        own = [next(plot_frames)]
+        if not own[0].is_fd:
+            own.append(next(plot_frames))
+        out += own
+        eng.push(int(rid), int(trk), int(t), m, int(q))
+        st, c = eng.correct(int(rid), int(trk), int(t), m)
+        if st != core.RR_OK:
+            continue
+        k = counter.get(int(rid), 0)
+        counter[int(rid)] = (k + 1) % 16
+        a = db.get_message_by_name(f"CorrPlotA_R{int(rid)}")
+        b = db.get_message_by_name(f"CorrPlotB_R{int(rid)}")
+        ts = own[-1].timestamp_us + 50
+        out.append(Frame(ts, "vcan0", a.frame_id, bytes(a.encode(
+            {"Counter": k, "Track": int(trk), "Timestamp": int(t)}))))
+        out.append(Frame(ts + 1, "vcan0", b.frame_id, bytes(b.encode(
+            {"Counter": k, "Range": c[0], "Azimuth": math.degrees(c[1]) % 360.0,
+             "Elevation": math.degrees(c[2]), "Quality": int(q)}))))
+    log = sim / "bus.log"
+    write_log(log, out)
+    return log

@@ -11,18 +11,16 @@ import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import cantools
 import numpy as np
 import pytest
 
 from radsim import evaluate as ev
-from radsim.canlog import Frame, read_log, write_log
 from radsim.cli import main
 from radsim.published import CorrPlot, Output
 from radsim.residuals import Geometry, geometry_from_ini, residuals
 from radsim.scoring import ErrorCurves, mean_error_curves
 
-from conftest import DBC, SCENARIOS
+from conftest import SCENARIOS, corrected_log
 
 
 # --------------------------------------------------------------------------
@@ -153,49 +151,6 @@ def test_geometry_from_regd_ini(tmp_path: Path) -> None:
         geometry_from_ini(bad)
 
 
-def _corrected_log(sim: Path) -> Path:
-    """plots.log with the corrected plots interleaved, as a bus recording of
-    radars and regd: every plot through libradreg's pairing engine
-    (rr_pairing_correct), encoded as CorrPlotA/B with the DBC."""
-    from radsim import core
-
-    run = ev.load_run(sim)
-    db = cantools.database.load_file(str(DBC))
-    radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]),
-                                            tuple(run.sigma(int(r["id"]))))
-              for r in run.scenario["radars"]}
-    eng = core.PairingEngine(radars, run.main, "igmsr")
-    frames = read_log(sim / "plots.log")
-    p = run.plots
-    out: list[Frame] = []
-    counter: dict[int, int] = {}
-    plot_frames = iter(frames)
-    for rid, trk, t, r, az, el, q in zip(p["radar"], p["track"], p["time_us"], p["range_m"],
-                                         p["azimuth_rad"], p["elevation_rad"], p["quality"]):
-        m = (float(r), float(az), float(el))
-        own = [next(plot_frames)]
-        if not own[0].is_fd:
-            own.append(next(plot_frames))
-        out += own
-        eng.push(int(rid), int(trk), int(t), m, int(q))
-        st, c = eng.correct(int(rid), int(trk), int(t), m)
-        if st != core.RR_OK:
-            continue
-        k = counter.get(int(rid), 0)
-        counter[int(rid)] = (k + 1) % 16
-        a = db.get_message_by_name(f"CorrPlotA_R{int(rid)}")
-        b = db.get_message_by_name(f"CorrPlotB_R{int(rid)}")
-        ts = own[-1].timestamp_us + 50
-        out.append(Frame(ts, "vcan0", a.frame_id, bytes(a.encode(
-            {"Counter": k, "Track": int(trk), "Timestamp": int(t)}))))
-        out.append(Frame(ts + 1, "vcan0", b.frame_id, bytes(b.encode(
-            {"Counter": k, "Range": c[0], "Azimuth": math.degrees(c[1]) % 360.0,
-             "Elevation": math.degrees(c[2]), "Quality": int(q)}))))
-    log = sim / "bus.log"
-    write_log(log, out)
-    return log
-
-
 def test_cli_truthless_residuals_shrink_after_correction(tmp_path: Path,
                                                          capsys: pytest.CaptureFixture[str]
                                                          ) -> None:
@@ -204,7 +159,7 @@ def test_cli_truthless_residuals_shrink_after_correction(tmp_path: Path,
     sim = tmp_path / "sim"
     assert main(["simulate", str(SCENARIOS / "paper.toml"), "--out", str(sim), "-q",
                  "--duration", "600", "--seed", "4", "--noise-free"]) == 0
-    log = _corrected_log(sim)
+    log = corrected_log(sim)
     ini = write_regd_ini(sim / "scenario.json", tmp_path / "regd.ini")
     # without --config there is nothing to compare the radars with: a usage error
     assert main(["evaluate", "--from-log", str(log)]) == 2

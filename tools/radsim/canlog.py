@@ -198,8 +198,11 @@ def read_frames(path: str | Path) -> list[Frame]:
 
     try:
         reader = can.LogReader(str(p))
-    except (ValueError, ImportError, NotImplementedError) as e:
-        raise LogFormatError(f"{p}: not a log python-can reads ({e})") from None
+    except OSError:
+        raise
+    except Exception as e:  # an unknown suffix, a missing optional reader, a bad header
+        raise LogFormatError(f"{p}: not a log python-can reads ({type(e).__name__}: "
+                             f"{e})") from None
     try:
         return [frame_of_message(m) for m in reader]
     except Exception as e:  # python-can's readers raise what their parsers raise
