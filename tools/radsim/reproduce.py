@@ -295,7 +295,8 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
     doc += ["## Timing", "",
             f"Per seed (one process), mean over the seeds, seconds; wall = the whole scenario "
             f"with {jobs} worker process(es).", "",
-            "| scenario | seeds | plots | simulate | pairing | 6 estimators | scoring | total "
+            f"| scenario | seeds | plots | simulate | pairing | {len(ev.KINDS)} estimators | "
+            "scoring | total "
             "| wall |", "|---|---|---|---|---|---|---|---|---|"] + timing + [""]
     if tuning is not None:
         doc += ["## Tuning (training seeds, not the seeds above)", "",
