@@ -71,9 +71,8 @@ def test_candump_keeps_error_classes_and_microseconds(tmp_path: Path) -> None:
     write_log(p, [err, ok])
     assert read_frames(p) == [err, ok]
     theirs = list(can.LogReader(str(p)))
-    assert not (theirs[0].is_error_frame and theirs[0].arbitration_id & 0x004
-                and not theirs[0].arbitration_id & CAN_ERR_FLAG), \
-        "python-can now keeps error classes: read candump through it too (radsim.canlog)"
+    lost = not theirs[0].is_error_frame or (theirs[0].arbitration_id & ~CAN_ERR_FLAG) != 0x004
+    assert lost, "python-can now keeps error classes: read candump through it too (radsim.canlog)"
 
 
 def test_unreadable_and_missing_logs(tmp_path: Path) -> None:

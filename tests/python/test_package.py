@@ -175,3 +175,18 @@ def test_api_is_documented_and_its_example_runs(tmp_path: Path) -> None:
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     assert "| IGMSR |" in r.stdout
+
+
+def test_figures_without_matplotlib_fail_before_the_work(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch,
+                                                         capsys: pytest.CaptureFixture[str]
+                                                         ) -> None:
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    rc = main(["evaluate", str(SCENARIOS / "paper.toml"), "--seeds", "1", "--duration", "30",
+               "--figures", str(tmp_path / "fig")])
+    cap = capsys.readouterr()
+    assert rc == 2 and "radsim[plot]" in cap.err
+    assert "evaluated" not in cap.out and not (tmp_path / "fig").exists()
+    assert main(["reproduce", "--scenarios", str(SCENARIOS / "paper.toml"), "--seeds", "1",
+                 "--out", str(tmp_path / "r.md")]) == 2
+    assert not (tmp_path / "r.md").exists()

@@ -134,6 +134,11 @@ def id_filters(ids: Iterable[int] | None) -> list[dict[str, Any]] | None:
 class Recorder:
     """Receive frames on a bus in a thread and write them as candump -L lines
     (receive timestamps from python-can, i.e. the kernel's for socketcan).
+    radsim's own candump writer, not python-can's CanutilsLogWriter: it keeps
+    an error frame's class bits in the id (python-can's writes every error
+    frame as a bus error), keeps a timestamp that goes backwards (python-can's
+    replaces it with the previous one) and prints the microseconds from an
+    integer.
 
     Stops on stop(), after duration_s, or once idle_s passes without a recorded
     frame (counted from the start or from the last frame)."""

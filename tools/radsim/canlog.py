@@ -11,10 +11,12 @@ are kept as integer microseconds so that an epoch-sized value keeps its
 microsecond digit exactly.
 
 Why candump -L has its own reader and writer: python-can's CanutilsLogReader
-and CanutilsLogWriter go through float seconds and drop what the error
-frames carry (the error class bits in the id become a bare error flag, or an
-extended frame), and the bad-frame logs of tests/e2e and tests/regd are made
-of exactly those. Every other format (ASC, BLF, MF4 when asammdf is
+and CanutilsLogWriter go through float seconds, drop what the error frames
+carry (the reader turns an error frame of another class than bus error into
+an extended data frame, the writer writes every error frame as a bus error)
+and the writer replaces a timestamp that goes backwards with the previous
+one; the bad-frame logs of tests/e2e and tests/regd are made of exactly
+those. Every other format (ASC, BLF, MF4 when asammdf is
 installed, TRC, CSV, SQLite, and candump files with other suffixes python-can
 recognises) is read through python-can's own readers (can.LogReader).
 """

@@ -13,8 +13,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Sequence, TypeAlias
 
 from . import __version__
-from .protocol import KINDS
-
 if TYPE_CHECKING:
     from .runs import Params
 
@@ -112,6 +110,8 @@ def seed_list(text: str) -> list[int]:
 
 
 def _estimators(text: str) -> list[str]:
+    from .protocol import KINDS  # here, not at import: inject and record need no DBC
+
     out = [k.strip().lower() for k in text.split(",") if k.strip()]
     bad = [k for k in out if k not in KINDS]
     if bad or not out:
@@ -297,8 +297,8 @@ def _add_evaluate(sub: _Subparsers) -> None:
     e.add_argument("--duration", type=_positive, metavar="S",
                    help="override the scenario's duration, seconds")
     e.add_argument("--estimators", type=_estimators, metavar="LIST",
-                   help="comma list of estimators (default: all, "
-                        f"{','.join(KINDS)}: the DBC's Estimator value table)")
+                   help="comma list of estimator kinds (default: every kind in the DBC's "
+                        "Estimator value table; a wrong name lists them)")
     e.add_argument("--param", action="append", default=[], metavar="KIND.KEY=VALUE",
                    help="estimator parameter (rr_estimator_config_set key, SI units), e.g. "
                         "igmsr.window=64, kf.q_r=4; `pairing.KEY=VALUE` for the pairing "
