@@ -237,3 +237,43 @@ def test_parquet_without_pyarrow_is_a_clear_error(tmp_path: Path,
                "--estimators", "igmsr", "--estimates-out", str(tmp_path / "e.parquet"), "-q"])
     assert rc == 2
     assert "pyarrow" in capsys.readouterr().err
+
+
+def _regd() -> Path | None:
+    import os
+
+    from radsim.core import library_path
+
+    env = os.environ.get("RADREG_REGD")
+    guess = Path(env) if env else library_path().parents[1] / "tools" / "regd" / "regd"
+    return guess if guess.exists() else None
+
+
+@pytest.mark.skipif(_regd() is None, reason="no regd binary ($RADREG_REGD, or tools/regd/regd "
+                                            "in the library's build directory)")
+def test_truthless_on_regds_own_replay_output(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """regd --replay-out holds regd's output only: the main radar's tracks come
+    from the replayed plots (--plots); without them the error says so."""
+    import json
+    import subprocess
+
+    from radsim.regdconf import write_regd_ini
+
+    sim = tmp_path / "sim"
+    assert main(["simulate", str(SCENARIOS / "paper.toml"), "--out", str(sim), "-q",
+                 "--duration", "600", "--seed", "6"]) == 0
+    ini = write_regd_ini(sim / "scenario.json", tmp_path / "regd.ini", state_file="")
+    rec = tmp_path / "out.log"
+    subprocess.run([str(_regd()), "--config", str(ini), "--replay", str(sim / "plots.log"),
+                    "--replay-out", str(rec), "--no-state", "-q"], check=True, timeout=120)
+    capsys.readouterr()
+    assert main(["evaluate", "--from-log", str(rec), "--config", str(ini)]) == 2
+    assert "--plots" in capsys.readouterr().err
+    js = tmp_path / "r.json"
+    assert main(["evaluate", "--from-log", str(rec), "--plots", str(sim / "plots.log"),
+                 "--config", str(ini), "--json", str(js), "-q"]) == 0
+    r = json.loads(js.read_text())["residuals"]["1"]
+    assert r["compared"] > 300
+    for a in range(3):
+        assert r["rms_after"][a] < 0.6 * r["rms_before"][a], r

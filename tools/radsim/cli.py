@@ -332,6 +332,10 @@ def _add_evaluate(sub: _Subparsers) -> None:
     e.add_argument("--config", type=Path, metavar="REGD.ini",
                    help="with --from-log and no --truth: regd's configuration (radar sites, "
                         "main radar) for the cross-radar residuals")
+    e.add_argument("--plots", type=Path, metavar="LOG",
+                   help="with --from-log and no --truth: the radars' own plots, when the "
+                        "recording holds only regd's output (regd --replay-out): the main "
+                        "radar's tracks and the residuals before correction come from here")
     e.add_argument("--bin", type=_positive, default=60.0, metavar="S",
                    help="with --from-log and no --truth: residual RMS over time in bins of "
                         "S seconds (default 60)")
@@ -677,6 +681,8 @@ def _evaluate_without_truth(a: argparse.Namespace) -> int:
     try:
         geo = rs.geometry_from_ini(a.config)
         out = read_output(a.from_log, a.dbc)
+        if a.plots is not None:
+            out.plots += read_output(a.plots, a.dbc).plots
         res = rs.residuals(out, geo, gate_m=a.gate if a.gate is not None else rs.DEFAULT_GATE_M,
                            bin_s=a.bin)
         pub, _clock, _n = published_of(out, "corrplot" if out.corr_frames else "offset")

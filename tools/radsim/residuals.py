@@ -8,8 +8,10 @@ time is interpolated linearly between two of its plots (at most
 taken, and the residual is the plot minus that position seen from radar j's
 site, in radar j's coordinates (range m, azimuth rad wrapped to [-pi, pi),
 elevation rad). "Before" is the same for the radar's own uncorrected plot of
-the same track and time, when the recording holds the radars' plots too; it
-is compared with the main track chosen for the corrected plot.
+the same track and time, when the recording holds the radars' plots too (a
+bus recording) or they are given beside it (`--plots`, e.g. the plots.log
+regd replayed); it is compared with the main track chosen for the corrected
+plot.
 
 The residual's RMS per axis includes both radars' measurement noise; what
 registration removes is its systematic part (the relative bias). RMS before
@@ -154,7 +156,10 @@ def residuals(out: Output, geo: Geometry, *, gate_m: float = DEFAULT_GATE_M,
     main_plots = [p for p in out.plots if p.radar == geo.main] or \
         [p for p in out.corr if p.radar == geo.main]
     if not main_plots:
-        raise EvaluationError(f"no plots of the main radar {geo.main} in the recording")
+        raise EvaluationError(f"no plots of the main radar {geo.main} in the recording (regd "
+                              f"does not publish the main radar's plots: record the radars' "
+                              f"ids too, e.g. `radsim record --ids all`, or give their log "
+                              f"with --plots)")
     tracks = _tracks(main_plots, main_site)
     raw = {(p.radar, p.track, p.t_us): p for p in out.plots}
     t0 = min(p.t_us for p in out.corr)
