@@ -10,7 +10,8 @@
 /* Radar ids index 32-bit masks; track history indices are uint8_t. */
 typedef char rr_assert_radars[(RR_MAX_RADARS >= 2 && RR_MAX_RADARS <= 32) ? 1 : -1];
 typedef char rr_assert_history[(RR_TRACK_HISTORY >= 2u && RR_TRACK_HISTORY <= 255u) ? 1 : -1];
-typedef char rr_assert_pending[(RR_MAX_PENDING >= 1 && RR_MAX_PENDING <= 255 &&
+/* order[] holds uint16_t slot indices. */
+typedef char rr_assert_pending[(RR_MAX_PENDING >= 1 && RR_MAX_PENDING <= 65535 &&
                                 RR_MAX_TRACKS >= 1) ? 1 : -1];
 
 /* The pending plot at position i of the time order. */
@@ -24,6 +25,11 @@ typedef struct event_sink {
 static int configured(const rr_pairing_config *cfg, uint8_t radar)
 {
     return radar < (uint8_t)RR_MAX_RADARS && ((cfg->radar_mask >> radar) & 1u) != 0u;
+}
+
+static int is_registered_cfg(const rr_pairing *e, uint8_t radar)
+{
+    return configured(&e->cfg, radar) && radar != e->cfg.main_radar;
 }
 
 void rr_sample_noise(const rr_sph *a, const rr_sph *b, rr_sph *out)
@@ -57,6 +63,8 @@ rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
     cfg->bias_prior.el = RR_C(2.0) * RR_PI / RR_C(180.0);
     cfg->min_count_for_gate = 20u;
     cfg->reacquire_after = 10u;
+    cfg->jump_plots = RR_PAIRING_JUMP_PLOTS;
+    cfg->clock_reset_plots = RR_PAIRING_CLOCK_RESET_PLOTS;
     rr_sample_config_default(&cfg->sample);
     for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
         rr_sph sn;
@@ -84,6 +92,7 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
         (cfg->radar_mask & ~(uint32_t)(((uint64_t)1u << RR_MAX_RADARS) - 1u)) != 0u ||
         !configured(cfg, cfg->main_radar) || cfg->max_gap_us <= 0 ||
         cfg->track_timeout_us <= 0 || !(cfg->gate_chi2 > RR_C(0)) || cfg->reacquire_after < 1u ||
+        cfg->jump_plots < 1u || cfg->clock_reset_plots < 1u ||
         !RR_FINITE(cfg->gate_chi2) || !rr_sph_positive(&cfg->bias_prior)) {
         return RR_E_CONFIG;
     }
@@ -136,14 +145,19 @@ rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double 
         cfg->bias_prior.az = (rr_real)value;
     } else if (strcmp(key, "bias_prior_el") == 0) {
         cfg->bias_prior.el = (rr_real)value;
-    } else if (strcmp(key, "min_count_for_gate") == 0 || strcmp(key, "reacquire_after") == 0) {
+    } else if (strcmp(key, "min_count_for_gate") == 0 || strcmp(key, "reacquire_after") == 0 ||
+               strcmp(key, "jump_plots") == 0 || strcmp(key, "clock_reset_plots") == 0) {
         if (!(value >= 0.0) || !(value < 4294967296.0) || value != (double)(uint32_t)value) {
             return RR_E_CONFIG;
         }
         if (key[0] == 'm') {
             cfg->min_count_for_gate = (uint32_t)value;
-        } else {
+        } else if (key[0] == 'r') {
             cfg->reacquire_after = (uint32_t)value;
+        } else if (key[0] == 'j') {
+            cfg->jump_plots = (uint32_t)value;
+        } else {
+            cfg->clock_reset_plots = (uint32_t)value;
         }
     } else if (strcmp(key, "sample_method") == 0) {
         if (value != 0.0 && value != 1.0) {
@@ -188,6 +202,13 @@ rr_status rr_pairing_config_set_estimator(rr_pairing_config *cfg, uint8_t radar,
     return RR_OK;
 }
 
+static void count(uint32_t *c)
+{
+    if (*c < UINT32_MAX) {
+        (*c)++;
+    }
+}
+
 rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
 {
     rr_status st;
@@ -200,22 +221,18 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
         return st;
     }
     e->cfg = *cfg;
+    memset(&e->stats, 0, sizeof e->stats);
     for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
-        e->decided[i] = 0;
-        e->any_decided[i] = 0u;
         e->reacquiring[i] = 0u;
         e->latest[i] = 0;
         e->any_latest[i] = 0u;
+        e->restored[i] = 0u;
         e->ahead_last[i] = 0;
         e->ahead_run[i] = 0u;
+        e->behind_last[i] = 0;
+        e->behind_run[i] = 0u;
         e->starved[i] = 0u;
         e->reacquired[i] = 0u;
-        e->stats.plots[i] = 0u;
-        e->stats.samples[i] = 0u;
-        e->stats.unpaired[i] = 0u;
-        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-            e->tracks[i][k].used = 0u;
-        }
         if (configured(cfg, (uint8_t)i) && i != cfg->main_radar) {
             st = rr_estimator_init(&e->est[i], &cfg->estimator[i]);
             if (st != RR_OK) {
@@ -227,20 +244,17 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
         e->main[k].used = 0u;
     }
-    for (k = 0; k < (uint32_t)RR_STATUS_COUNT; ++k) {
-        e->stats.rejected[k] = 0u;
-    }
-    e->stats.estimator_rejects = 0u;
-    e->stats.forced = 0u;
-    e->stats.reacquisitions = 0u;
-    e->stats.track_evictions = 0u;
     e->n_pending = 0u;
     for (k = 0; k < (uint32_t)RR_MAX_PENDING; ++k) {
-        e->order[k] = (uint8_t)k;
+        e->order[k] = (uint16_t)k;
     }
     e->main_latest = 0;
-    e->now = 0;
     e->expired_at = 0;
+    e->last_drop = 0;
+    e->behind_first = 0;
+    e->stats.last_time.verdict = RR_TIME_IN_ORDER;
+    e->stats.last_time.shift_us = 0;
+    e->stats.last_time.cold_started = 0u;
     e->any_main = 0u;
     e->magic = PAIRING_MAGIC;
     return RR_OK;
@@ -248,9 +262,17 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
 
 /* ---- tracks ------------------------------------------------------------ */
 
-static rr_time_us main_last_t(const rr_main_track *tr)
+/* |a - b| <= limit, without overflow. */
+static int within(rr_time_us a, rr_time_us b, rr_time_us limit)
 {
-    return tr->last;
+    const uint64_t d = (a >= b) ? rr_time_span(b, a) : rr_time_span(a, b);
+    return d <= (uint64_t)limit;
+}
+
+/* a is more than limit after b. */
+static int after_by_more(rr_time_us a, rr_time_us b, rr_time_us limit)
+{
+    return a > b && rr_time_span(b, a) > (uint64_t)limit;
 }
 
 static rr_main_track *main_find(rr_pairing *e, uint16_t number)
@@ -264,116 +286,84 @@ static rr_main_track *main_find(rr_pairing *e, uint16_t number)
     return NULL;
 }
 
-static void expire_tracks(rr_pairing *e, int force);
-
-static int main_table_full(const rr_pairing *e)
+/* Forget main tracks silent for longer than the timeout (on the main
+ * radar's own time, so a glitch of another radar's clock forgets nothing).
+ * The sweep is O(RR_MAX_TRACKS), so it runs when the main time has advanced
+ * by 1/16 of the timeout since the last one (a track is then forgotten at
+ * most 6 % late), or when the table is full (force). */
+static void expire_tracks(rr_pairing *e, int force)
 {
     uint32_t k;
+    if (!force && e->main_latest >= e->expired_at &&
+        rr_time_span(e->expired_at, e->main_latest) < (uint64_t)(e->cfg.track_timeout_us / 16)) {
+        return;
+    }
+    e->expired_at = e->main_latest;
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-        if (!e->main[k].used) {
-            return 0;
+        if (e->main[k].used &&
+            after_by_more(e->main_latest, e->main[k].last, e->cfg.track_timeout_us)) {
+            e->main[k].used = 0u;
         }
     }
-    return 1;
 }
 
-static int radar_table_full(const rr_pairing *e, uint8_t radar)
+/* A capacity drop (a track refused, a pending plot forced): the first after
+ * a quiet track_timeout_us starts an episode. */
+static void capacity_drop(rr_pairing *e)
 {
-    uint32_t k;
-    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-        if (!e->tracks[radar][k].used) {
-            return 0;
-        }
+    if (!e->stats.capacity_exceeded) {
+        e->stats.capacity_exceeded = 1u;
+        count(&e->stats.capacity_episodes);
     }
-    return 1;
+    e->last_drop = e->main_latest;
 }
 
-/* A free slot, or the stalest track's (counted as an eviction). */
-static rr_main_track *main_alloc(rr_pairing *e, uint16_t number)
+static void capacity_quiet(rr_pairing *e)
 {
-    uint32_t k, best = 0u;
-    if (main_table_full(e)) {
-        expire_tracks(e, 1); /* forget the silent ones before evicting */
+    if (e->stats.capacity_exceeded &&
+        after_by_more(e->main_latest, e->last_drop, e->cfg.track_timeout_us)) {
+        e->stats.capacity_exceeded = 0u;
     }
-    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-        if (!e->main[k].used) {
-            best = k;
-            break;
+}
+
+/* A slot for a new main track at time t (pairing.h, 6.): a free one, one
+ * freed by expiry, or the stalest track's if it is silent for more than
+ * max_gap_us (counted as an eviction). NULL: every track is still being
+ * followed; the new one is not kept. */
+static rr_main_track *main_alloc(rr_pairing *e, uint16_t number, rr_time_us t)
+{
+    uint32_t k, best = (uint32_t)RR_MAX_TRACKS;
+    int pass;
+    for (pass = 0; pass < 2 && best == (uint32_t)RR_MAX_TRACKS; ++pass) {
+        if (pass == 1) {
+            expire_tracks(e, 1); /* forget the silent ones before evicting */
         }
-        if (main_last_t(&e->main[k]) < main_last_t(&e->main[best])) {
-            best = k;
+        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+            if (!e->main[k].used) {
+                best = k;
+                break;
+            }
         }
     }
-    if (k == (uint32_t)RR_MAX_TRACKS) {
-        e->stats.track_evictions++;
+    if (best == (uint32_t)RR_MAX_TRACKS) {
+        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+            if (after_by_more(t, e->main[k].last, e->cfg.max_gap_us) &&
+                (best == (uint32_t)RR_MAX_TRACKS || e->main[k].last < e->main[best].last)) {
+                best = k;
+            }
+        }
+        if (best == (uint32_t)RR_MAX_TRACKS) {
+            count(&e->stats.tracks_refused);
+            capacity_drop(e);
+            return NULL;
+        }
+        count(&e->stats.track_evictions);
     }
     e->main[best].used = 1u;
     e->main[best].number = number;
     e->main[best].head = 0u;
     e->main[best].n = 0u;
     return &e->main[best];
-}
-
-static rr_radar_track *radar_find(rr_pairing *e, uint8_t radar, uint16_t number)
-{
-    uint32_t k;
-    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-        if (e->tracks[radar][k].used && e->tracks[radar][k].number == number) {
-            return &e->tracks[radar][k];
-        }
-    }
-    return NULL;
-}
-
-static rr_radar_track *radar_alloc(rr_pairing *e, uint8_t radar, uint16_t number)
-{
-    uint32_t k, best = 0u;
-    rr_radar_track *tab = e->tracks[radar];
-    if (radar_table_full(e, radar)) {
-        expire_tracks(e, 1);
-    }
-    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-        if (!tab[k].used) {
-            best = k;
-            break;
-        }
-        if (tab[k].t_last < tab[best].t_last) {
-            best = k;
-        }
-    }
-    if (k == (uint32_t)RR_MAX_TRACKS) {
-        e->stats.track_evictions++;
-    }
-    tab[best].used = 1u;
-    tab[best].number = number;
-    tab[best].t_last = 0;
-    return &tab[best];
-}
-
-/* Forget tracks silent for longer than the timeout. The sweep is O(tables),
- * so it runs when the clock has advanced by 1/16 of the timeout since the
- * last one (a track is then forgotten at most 6 % late), or when a table is
- * full (force). */
-static void expire_tracks(rr_pairing *e, int force)
-{
-    const rr_time_us limit = e->now - e->cfg.track_timeout_us;
-    uint32_t i, k;
-    if (!force && e->now - e->expired_at < e->cfg.track_timeout_us / 16) {
-        return;
-    }
-    e->expired_at = e->now;
-    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-        if (e->main[k].used && main_last_t(&e->main[k]) < limit) {
-            e->main[k].used = 0u;
-        }
-    }
-    for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
-        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-            if (e->tracks[i][k].used && e->tracks[i][k].t_last < limit) {
-                e->tracks[i][k].used = 0u;
-            }
-        }
-    }
 }
 
 /* ---- candidates and decisions ------------------------------------------ */
@@ -405,7 +395,10 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
     rr_status st;
     int trusted;
 
-    f = (tb > ta) ? rr_us_to_s(p->plot.t - ta) / rr_us_to_s(tb - ta) : RR_C(0);
+    /* Spans as unsigned counts: no overflow whatever the times. */
+    f = (tb > ta) ? (rr_real)((double)rr_time_span(ta, p->plot.t) /
+                              (double)rr_time_span(ta, tb))
+                  : RR_C(0);
     q.x = tr->p[a].x + f * (tr->p[b].x - tr->p[a].x);
     q.y = tr->p[a].y + f * (tr->p[b].y - tr->p[a].y);
     q.z = tr->p[a].z + f * (tr->p[b].z - tr->p[a].z);
@@ -458,7 +451,7 @@ static void consider_track(rr_pairing *e, rr_pending *p, const rr_main_track *tr
         const uint32_t a = (tr->head + i) % RR_TRACK_HISTORY;
         const uint32_t b = (tr->head + i + 1u) % RR_TRACK_HISTORY;
         if (tr->t[a] <= p->plot.t && p->plot.t <= tr->t[b] &&
-            tr->t[b] - tr->t[a] <= e->cfg.max_gap_us) {
+            rr_time_span(tr->t[a], tr->t[b]) <= (uint64_t)e->cfg.max_gap_us) {
             consider(e, p, tr, a, b);
             return;
         }
@@ -472,13 +465,15 @@ static int is_decidable(const rr_pairing *e, const rr_pending *p)
     if (!e->any_main) {
         return 0;
     }
-    if (e->main_latest - p->plot.t >= e->cfg.max_gap_us) {
+    if (e->main_latest >= p->plot.t &&
+        rr_time_span(p->plot.t, e->main_latest) >= (uint64_t)e->cfg.max_gap_us) {
         return 1;
     }
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
         if (e->main[k].used) {
             const rr_time_us last = e->main[k].last;
-            if (last < p->plot.t && last >= p->plot.t - e->cfg.max_gap_us) {
+            if (last < p->plot.t &&
+                rr_time_span(last, p->plot.t) <= (uint64_t)e->cfg.max_gap_us) {
                 return 0; /* its next plot may still bracket p */
             }
         }
@@ -515,7 +510,7 @@ static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *s
             e->starved[j]++;
         }
         if (e->starved[j] >= e->cfg.reacquire_after) {
-            e->stats.reacquisitions++;
+            count(&e->stats.reacquisitions);
             e->reacquiring[j] = 1u;
             e->reacquired[j] = 0u;
             take_wide = 1;
@@ -529,9 +524,14 @@ static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *s
         ev.wide = (uint8_t)(take_wide ? 1u : 0u);
         ev.status = rr_estimator_push(&e->est[j], &ev.sample, p->plot.t);
         if (ev.status == RR_OK) {
-            e->stats.samples[j]++;
+            count(&e->stats.samples[j]);
         } else {
-            e->stats.estimator_rejects++;
+            count(&e->stats.estimator_rejects);
+            if (ev.status == RR_E_NONFINITE) {
+                /* the sample was finite (checked by rr_bias_sample): the
+                 * estimate was not, and the estimator reset itself */
+                count(&e->stats.estimator_resets);
+            }
         }
     } else {
         ev.kind = (uint8_t)RR_PAIR_UNPAIRED;
@@ -539,15 +539,12 @@ static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *s
         ev.chi2 = RR_C(0);
         ev.main_track = 0u;
         ev.status = p->last_reject;
-        e->stats.unpaired[j]++;
+        count(&e->stats.unpaired[j]);
     }
     if (forced) {
-        e->stats.forced++;
+        count(&e->stats.forced);
+        capacity_drop(e);
     }
-    if (!e->any_decided[j] || p->plot.t > e->decided[j]) {
-        e->decided[j] = p->plot.t;
-    }
-    e->any_decided[j] = 1u;
     if (sink->buf != NULL) {
         sink->buf[sink->n] = ev;
     }
@@ -555,10 +552,10 @@ static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *s
 }
 
 /* order[] is a permutation of the slots: the first n_pending in time order,
- * the rest free; moving one-byte indices keeps insert and remove cheap. */
+ * the rest free; moving two-byte indices keeps insert and remove cheap. */
 static void remove_pending(rr_pairing *e, uint32_t i)
 {
-    const uint8_t slot = e->order[i];
+    const uint16_t slot = e->order[i];
     for (; i + 1u < e->n_pending; ++i) {
         e->order[i] = e->order[i + 1u];
     }
@@ -585,7 +582,7 @@ static void decide_ready(rr_pairing *e, int force_all, event_sink *sink)
     }
 }
 
-/* ---- push ---------------------------------------------------------------- */
+/* ---- time order (pairing.h, 5.) ---------------------------------------- */
 
 static rr_status validate_plot(const rr_pairing *e, const rr_plot *plot)
 {
@@ -604,44 +601,211 @@ static rr_status validate_plot(const rr_pairing *e, const rr_plot *plot)
     return RR_OK;
 }
 
-/* Hold back a plot far ahead of every other radar (see pairing.h, 5.). */
-static rr_status check_ahead(rr_pairing *e, const rr_plot *plot)
+static void shift_all(rr_pairing *e, rr_time_us delta_us)
+{
+    uint32_t i, k, h;
+    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+        for (h = 0; h < RR_TRACK_HISTORY; ++h) {
+            e->main[k].t[h] = rr_time_shift(e->main[k].t[h], delta_us);
+        }
+        e->main[k].last = rr_time_shift(e->main[k].last, delta_us);
+    }
+    for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
+        e->latest[i] = rr_time_shift(e->latest[i], delta_us);
+        e->ahead_last[i] = rr_time_shift(e->ahead_last[i], delta_us);
+        e->behind_last[i] = rr_time_shift(e->behind_last[i], delta_us);
+        if (is_registered_cfg(e, (uint8_t)i)) {
+            (void)rr_estimator_shift_time(&e->est[i], delta_us);
+        }
+    }
+    for (k = 0; k < e->n_pending; ++k) {
+        PENDING(e, k)->plot.t = rr_time_shift(PENDING(e, k)->plot.t, delta_us);
+    }
+    e->main_latest = rr_time_shift(e->main_latest, delta_us);
+    e->expired_at = rr_time_shift(e->expired_at, delta_us);
+    e->last_drop = rr_time_shift(e->last_drop, delta_us);
+    e->behind_first = rr_time_shift(e->behind_first, delta_us);
+}
+
+/* Radar r's clock came back to the others' at t after a jump (5b): drop
+ * what it stored at or after t, so that t and its later plots are taken. */
+static void clock_return(rr_pairing *e, uint8_t r, rr_time_us t, event_sink *sink)
+{
+    uint32_t i, k;
+    if (r == e->cfg.main_radar) {
+        int any = 0;
+        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
+            if (e->main[k].used && e->main[k].last >= t) {
+                e->main[k].used = 0u;
+            } else if (e->main[k].used && (!any || e->main[k].last > e->main_latest)) {
+                e->main_latest = e->main[k].last;
+                any = 1;
+            }
+        }
+        if (!any) {
+            e->main_latest = t;
+            e->any_main = 0u;
+        }
+        e->expired_at = e->main_latest;
+        e->last_drop = e->main_latest;
+        return;
+    }
+    /* Its pending plots newer than t are decided now (time order per radar). */
+    i = 0u;
+    while (i < e->n_pending) {
+        const rr_pending *p = PENDING(e, i);
+        if (p->plot.radar == r && p->plot.t >= t) {
+            decide(e, p, 0, sink);
+            remove_pending(e, i);
+        } else {
+            ++i;
+        }
+    }
+    {
+        rr_estimate est;
+        if (rr_estimator_get(&e->est[r], &est) == RR_OK && est.t >= t) {
+            /* samples taken on the jumped clock: keep the estimate, move its
+             * time just before t so that the estimator takes t again */
+            (void)rr_estimator_shift_time(&e->est[r], -(rr_time_us)rr_time_span(t, est.t) - 1);
+        }
+    }
+}
+
+/* The time rules of pairing.h, 5a-5c, for a valid plot. RR_OK: the plot is
+ * taken (e->stats.last_time.verdict says under which rule). */
+static rr_status check_time(rr_pairing *e, const rr_plot *plot, event_sink *sink)
 {
     const uint8_t r = plot->radar;
-    const rr_time_us limit = e->cfg.track_timeout_us;
-    rr_time_us ref = 0;
-    int have_ref = 0;
+    const rr_time_us t = plot->t, limit = e->cfg.track_timeout_us;
+    rr_time_us acc = 0, ref = 0;
+    int have_acc = 0, have_ref = 0;
     uint8_t k;
-    /* The other radars' newest plots, including one held back as ahead:
-     * after an outage of the whole bus every radar comes back "ahead", and
-     * the second one to speak confirms the first's time. */
+    if (!rr_time_ok(t)) {
+        e->stats.last_time.verdict = RR_TIME_OUT_OF_DOMAIN;
+        return RR_E_ARG;
+    }
+    /* The others' time: their newest accepted plots (acc), and also their
+     * plots held back as ahead (ref): after an outage of the whole bus every
+     * radar comes back "ahead", and the second one to speak confirms the
+     * first's time. */
     for (k = 0; k < (uint8_t)RR_MAX_RADARS; ++k) {
-        if (k != r && e->any_latest[k] && (!have_ref || e->latest[k] > ref)) {
-            ref = e->latest[k];
-            have_ref = 1;
+        if (k == r) {
+            continue;
         }
-        if (k != r && e->ahead_run[k] > 0u && (!have_ref || e->ahead_last[k] > ref)) {
+        if (e->any_latest[k] && (!have_acc || e->latest[k] > acc)) {
+            acc = e->latest[k];
+            have_acc = 1;
+        }
+        if (e->ahead_run[k] > 0u && (!have_ref || e->ahead_last[k] > ref)) {
             ref = e->ahead_last[k];
             have_ref = 1;
         }
     }
-    if (!have_ref || plot->t - ref <= limit) {
-        e->ahead_run[r] = 0u;
-        return RR_OK;
+    if (have_acc && (!have_ref || acc > ref)) {
+        ref = acc;
+        have_ref = 1;
     }
-    if (e->ahead_run[r] > 0u && plot->t >= e->ahead_last[r] &&
-        plot->t - e->ahead_last[r] <= limit) {
-        e->ahead_run[r]++;
-    } else {
-        e->ahead_run[r] = 1u;
+    if (e->any_latest[r] && t <= e->latest[r]) {
+        if (!after_by_more(e->latest[r], t, limit)) {
+            e->stats.last_time.verdict = RR_TIME_BACKWARDS; /* duplicate, reordered frame */
+            count(&e->stats.time_backwards[r]);
+            return RR_E_TIME;
+        }
+        if (have_acc && within(t, acc, limit)) {
+            clock_return(e, r, t, sink);
+            e->stats.last_time.verdict = RR_TIME_RETURN;
+            count(&e->stats.clock_returns);
+            return RR_OK;
+        }
+        if (r == e->cfg.main_radar) {
+            if (e->behind_run[r] > 0u && t >= e->behind_last[r] &&
+                !after_by_more(t, e->behind_last[r], limit)) {
+                count(&e->behind_run[r]);
+            } else {
+                e->behind_run[r] = 1u;
+                e->behind_first = t;
+            }
+            e->behind_last[r] = t;
+            if (e->behind_run[r] >= e->cfg.clock_reset_plots) {
+                /* Every stored time goes before the run's first plot, so that
+                 * every radar's plots on the new clock come after its own.
+                 * newest - first <= 2 RR_TIME_LIMIT_US: representable. */
+                rr_time_us newest = e->latest[r], shift;
+                for (k = 0; k < (uint8_t)RR_MAX_RADARS; ++k) {
+                    if (e->any_latest[k] && e->latest[k] > newest) {
+                        newest = e->latest[k];
+                    }
+                }
+                shift = -(rr_time_us)rr_time_span(e->behind_first, newest) - 1;
+                shift_all(e, shift);
+                e->stats.last_time.verdict = RR_TIME_RESET;
+                e->stats.last_time.shift_us = shift;
+                count(&e->stats.clock_resets);
+                return RR_OK;
+            }
+        }
+        e->stats.last_time.verdict = RR_TIME_BACKWARDS;
+        count(&e->stats.time_backwards[r]);
+        return RR_E_TIME;
     }
-    e->ahead_last[r] = plot->t;
-    if (e->ahead_run[r] >= RR_PAIRING_JUMP_PLOTS) {
-        e->ahead_run[r] = 0u; /* consistent: the radar's clock jumped */
-        return RR_OK;
+    if (have_ref && after_by_more(t, ref, limit)) {
+        if (e->ahead_run[r] > 0u && t >= e->ahead_last[r] &&
+            !after_by_more(t, e->ahead_last[r], limit)) {
+            count(&e->ahead_run[r]);
+        } else {
+            e->ahead_run[r] = 1u;
+        }
+        e->ahead_last[r] = t;
+        if (e->ahead_run[r] < e->cfg.jump_plots) {
+            e->stats.last_time.verdict = RR_TIME_AHEAD;
+            count(&e->stats.time_ahead[r]);
+            return RR_E_TIME;
+        }
+        e->stats.last_time.verdict = RR_TIME_JUMP; /* consistent: the radar's clock jumped */
+        count(&e->stats.clock_jumps);
     }
-    return RR_E_TIME;
+    return RR_OK;
 }
+
+/* Bookkeeping of a taken plot of radar r at t. */
+static void taken(rr_pairing *e, uint8_t r, rr_time_us t)
+{
+    uint8_t k;
+    e->latest[r] = t;
+    e->any_latest[r] = 1u;
+    e->ahead_run[r] = 0u;
+    e->behind_run[r] = 0u;
+    /* A plot on the old time contradicts another radar's run of plots
+     * ahead: that run was corrupted timestamps, not a clock. */
+    for (k = 0; k < (uint8_t)RR_MAX_RADARS; ++k) {
+        if (k != r && e->ahead_run[k] > 0u &&
+            after_by_more(e->ahead_last[k], t, e->cfg.track_timeout_us)) {
+            e->ahead_run[k] = 0u;
+        }
+    }
+}
+
+/* 5d: a restored estimator newer than the data starts cold. */
+static void check_restored(rr_pairing *e, const rr_plot *plot)
+{
+    const uint8_t r = plot->radar;
+    rr_estimate est;
+    if (!e->restored[r]) {
+        return;
+    }
+    e->restored[r] = 0u;
+    if (rr_estimator_get(&e->est[r], &est) == RR_OK &&
+        after_by_more(est.t, plot->t, e->cfg.max_gap_us) &&
+        rr_estimator_init(&e->est[r], &e->cfg.estimator[r]) == RR_OK) {
+        e->reacquiring[r] = 0u;
+        e->starved[r] = 0u;
+        e->reacquired[r] = 0u;
+        e->stats.last_time.cold_started = 1u;
+        count(&e->stats.cold_starts);
+    }
+}
+
+/* ---- push ---------------------------------------------------------------- */
 
 static rr_status push_main(rr_pairing *e, const rr_plot *plot, event_sink *sink)
 {
@@ -652,44 +816,40 @@ static rr_status push_main(rr_pairing *e, const rr_plot *plot, event_sink *sink)
     if (st != RR_OK) {
         return st;
     }
-    if (tr != NULL && tr->n > 0u && plot->t <= main_last_t(tr)) {
-        if (main_last_t(tr) - plot->t <= e->cfg.track_timeout_us) {
-            return RR_E_TIME;
-        }
-        tr->n = 0u; /* far in the past: the radar restarted its clock; restart the track */
-        tr->head = 0u;
-    }
-    if (tr == NULL) {
-        tr = main_alloc(e, plot->track);
-    }
-    if (tr->n == RR_TRACK_HISTORY) {
-        tr->head = (uint8_t)((tr->head + 1u) % RR_TRACK_HISTORY);
-        tr->n--;
-    }
-    slot = (tr->head + tr->n) % RR_TRACK_HISTORY;
-    tr->t[slot] = plot->t;
-    tr->p[slot] = q;
-    tr->last = plot->t;
-    tr->n++;
     if (!e->any_main || plot->t > e->main_latest) {
         e->main_latest = plot->t;
     }
     e->any_main = 1u;
-    if (plot->t > e->now) {
-        e->now = plot->t;
+    count(&e->stats.plots[plot->radar]);
+    if (tr != NULL && tr->n > 0u && plot->t <= tr->last) {
+        tr->n = 0u; /* cannot happen after the time rules; restart the track */
+        tr->head = 0u;
     }
-    e->stats.plots[plot->radar]++;
-    expire_tracks(e, 0);
-    if (tr->n >= 2u) {
-        const uint32_t a = (tr->head + tr->n - 2u) % RR_TRACK_HISTORY;
-        for (i = 0; i < e->n_pending; ++i) {
-            rr_pending *p = PENDING(e, i);
-            if (tr->t[a] <= p->plot.t && p->plot.t <= plot->t &&
-                plot->t - tr->t[a] <= e->cfg.max_gap_us) {
-                consider(e, p, tr, a, slot);
+    if (tr == NULL) {
+        tr = main_alloc(e, plot->track, plot->t);
+    }
+    if (tr != NULL) {
+        if (tr->n == RR_TRACK_HISTORY) {
+            tr->head = (uint8_t)((tr->head + 1u) % RR_TRACK_HISTORY);
+            tr->n--;
+        }
+        slot = (tr->head + tr->n) % RR_TRACK_HISTORY;
+        tr->t[slot] = plot->t;
+        tr->p[slot] = q;
+        tr->last = plot->t;
+        tr->n++;
+        if (tr->n >= 2u) {
+            const uint32_t a = (tr->head + tr->n - 2u) % RR_TRACK_HISTORY;
+            for (i = 0; i < e->n_pending; ++i) {
+                rr_pending *p = PENDING(e, i);
+                if (tr->t[a] <= p->plot.t && p->plot.t <= plot->t &&
+                    rr_time_span(tr->t[a], plot->t) <= (uint64_t)e->cfg.max_gap_us) {
+                    consider(e, p, tr, a, slot);
+                }
             }
         }
     }
+    expire_tracks(e, 0);
     decide_ready(e, 0, sink);
     return RR_OK;
 }
@@ -697,27 +857,16 @@ static rr_status push_main(rr_pairing *e, const rr_plot *plot, event_sink *sink)
 static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink)
 {
     const uint8_t j = plot->radar;
-    rr_radar_track *tr = radar_find(e, j, plot->track);
     rr_pending *p;
     uint32_t i, k;
-    if (tr != NULL && plot->t <= tr->t_last) {
-        return RR_E_TIME;
-    }
-    if (e->any_decided[j] && plot->t < e->decided[j]) {
-        return RR_E_TIME;
-    }
     if (e->n_pending == (uint32_t)RR_MAX_PENDING) {
         decide(e, PENDING(e, 0u), 1, sink); /* make room: oldest first */
         remove_pending(e, 0u);
     }
-    if (tr == NULL) {
-        tr = radar_alloc(e, j, plot->track);
-    }
-    tr->t_last = plot->t;
     /* Insert in time order (after equal times: arrival order kept), into the
      * first free slot. */
     {
-        const uint8_t slot = e->order[e->n_pending];
+        const uint16_t slot = e->order[e->n_pending];
         i = e->n_pending;
         while (i > 0u && PENDING(e, i - 1u)->plot.t > plot->t) {
             e->order[i] = e->order[i - 1u];
@@ -726,6 +875,9 @@ static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink
         e->order[i] = slot;
         p = &e->pending[slot];
         e->n_pending++;
+        if (e->n_pending > e->stats.pending_high_water) {
+            e->stats.pending_high_water = e->n_pending;
+        }
     }
     p->plot = *plot;
     p->has_candidate = 0u;
@@ -746,16 +898,12 @@ static rr_status push_other(rr_pairing *e, const rr_plot *plot, event_sink *sink
             p->reach = mx->r + (plot->m.r + mx->r) * (mx->az + mx->el);
         }
     }
-    if (plot->t > e->now) {
-        e->now = plot->t;
-    }
-    e->stats.plots[j]++;
+    count(&e->stats.plots[j]);
     for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
         if (e->main[k].used) {
             consider_track(e, p, &e->main[k]);
         }
     }
-    expire_tracks(e, 0);
     decide_ready(e, 0, sink);
     return RR_OK;
 }
@@ -776,20 +924,25 @@ rr_status rr_pairing_push(rr_pairing *e, const rr_plot *plot, rr_pair_event *eve
     }
     sink.buf = events;
     sink.n = 0u;
+    e->stats.last_time.verdict = RR_TIME_IN_ORDER;
+    e->stats.last_time.shift_us = 0;
+    e->stats.last_time.cold_started = 0u;
     st = validate_plot(e, plot);
     if (st == RR_OK) {
-        st = check_ahead(e, plot);
+        st = check_time(e, plot, &sink);
     }
     if (st == RR_OK) {
-        st = (plot->radar == e->cfg.main_radar) ? push_main(e, plot, &sink)
-                                                 : push_other(e, plot, &sink);
-    }
-    if (st == RR_OK && (!e->any_latest[plot->radar] || plot->t > e->latest[plot->radar])) {
-        e->latest[plot->radar] = plot->t;
-        e->any_latest[plot->radar] = 1u;
+        taken(e, plot->radar, plot->t);
+        if (plot->radar == e->cfg.main_radar) {
+            st = push_main(e, plot, &sink);
+        } else {
+            check_restored(e, plot);
+            st = push_other(e, plot, &sink);
+        }
+        capacity_quiet(e);
     }
     if (st != RR_OK) {
-        e->stats.rejected[-(int)st]++;
+        count(&e->stats.rejected[-(int)st]);
     }
     if (n_events != NULL) {
         *n_events = sink.n;
@@ -886,6 +1039,7 @@ rr_status rr_pairing_restore_estimator(rr_pairing *e, uint8_t radar, const rr_es
         return RR_E_STATE;
     }
     e->est[radar] = *state;
+    e->restored[radar] = 1u;
     return RR_OK;
 }
 
@@ -894,34 +1048,20 @@ const rr_pairing_stats *rr_pairing_get_stats(const rr_pairing *e)
     return (e != NULL) ? &e->stats : NULL;
 }
 
+rr_status rr_pairing_time_info(const rr_pairing *e, rr_pairing_time *out)
+{
+    if (e == NULL || out == NULL || e->magic != PAIRING_MAGIC) {
+        return RR_E_ARG;
+    }
+    *out = e->stats.last_time;
+    return RR_OK;
+}
+
 rr_status rr_pairing_shift_time(rr_pairing *e, rr_time_us delta_us)
 {
-    uint32_t i, k, h;
     if (e == NULL || e->magic != PAIRING_MAGIC) {
         return RR_E_ARG;
     }
-    for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-        for (h = 0; h < RR_TRACK_HISTORY; ++h) {
-            e->main[k].t[h] += delta_us;
-        }
-        e->main[k].last += delta_us;
-    }
-    for (i = 0; i < (uint32_t)RR_MAX_RADARS; ++i) {
-        for (k = 0; k < (uint32_t)RR_MAX_TRACKS; ++k) {
-            e->tracks[i][k].t_last += delta_us;
-        }
-        e->decided[i] += delta_us;
-        e->latest[i] += delta_us;
-        e->ahead_last[i] += delta_us;
-        if (is_registered(e, (uint8_t)i)) {
-            (void)rr_estimator_shift_time(&e->est[i], delta_us);
-        }
-    }
-    for (k = 0; k < e->n_pending; ++k) {
-        PENDING(e, k)->plot.t += delta_us;
-    }
-    e->main_latest += delta_us;
-    e->now += delta_us;
-    e->expired_at += delta_us;
+    shift_all(e, delta_us);
     return RR_OK;
 }

@@ -77,4 +77,28 @@ static inline rr_real rr_us_to_s(rr_time_us dt)
     return (rr_real)dt * RR_C(1e-6);
 }
 
+/* b - a for a <= b as an unsigned count of microseconds: well defined over
+ * the whole int64 range (two's complement wrap-around of unsigned maths). */
+static inline uint64_t rr_time_span(rr_time_us a, rr_time_us b)
+{
+    return (uint64_t)b - (uint64_t)a;
+}
+
+/* x + d, saturated to [-RR_TIME_LIMIT_US, RR_TIME_LIMIT_US] (for shifts of
+ * stored times after a clock jump): never overflows. */
+static inline rr_time_us rr_time_shift(rr_time_us x, rr_time_us d)
+{
+    const rr_time_us lim = RR_TIME_LIMIT_US;
+    x = (x > lim) ? lim : (x < -lim) ? -lim : x;
+    d = (d > 2 * lim) ? 2 * lim : (d < -2 * lim) ? -2 * lim : d;
+    x += d; /* |x + d| <= 3e18 < INT64_MAX */
+    return (x > lim) ? lim : (x < -lim) ? -lim : x;
+}
+
+/* t in the core's time domain. */
+static inline int rr_time_ok(rr_time_us t)
+{
+    return t >= -RR_TIME_LIMIT_US && t <= RR_TIME_LIMIT_US;
+}
+
 #endif

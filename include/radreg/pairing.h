@@ -38,20 +38,68 @@
  *     min_count_for_gate samples in a row are consistent with the estimate
  *     again.
  *
- *  5. Clock glitches. A plot stamped more than track_timeout_us ahead of the
- *     newest plot of every other radar is held back (RR_E_TIME): one bad
- *     timestamp must not make every later plot of its radar look old. A
- *     plot held back this way counts as its radar's newest for the others,
- *     and a second consistent plot of the same radar is taken (a clock jump,
- *     RR_PAIRING_JUMP_PLOTS), so after an outage of the whole bus longer than
- *     the timeout only the first plot to come back is lost.
+ *  5. Time order (the one owner of it: a caller applies no rule of its
+ *     own). Let "the others' time" be the newest accepted plot time of every
+ *     other radar (and, for 5b, a plot of theirs held back as ahead). For a
+ *     plot of radar r at t, in this order (rr_pairing_time_info tells which
+ *     rule decided the latest push):
+ *     a. |t| > RR_TIME_LIMIT_US: refused (RR_E_ARG, RR_TIME_OUT_OF_DOMAIN).
+ *     b. Per radar (PROTOCOL.md): t must be after radar r's newest accepted
+ *        plot. Otherwise refused (RR_E_TIME, RR_TIME_BACKWARDS: a duplicate,
+ *        a reordered frame), except when t is more than track_timeout_us
+ *        behind it:
+ *        - and within track_timeout_us of the others' time: radar r's clock
+ *          came back after a jump taken by 5c (a stuck timestamp bit, say).
+ *          Its time is taken again (RR_TIME_RETURN): radar r's state newer
+ *          than t is dropped (its pending plots newer than t are decided
+ *          now, main tracks with plots at or after t forgotten), so a radar
+ *          is never locked out by plots it sent itself;
+ *        - of the main radar, and clock_reset_plots consecutive such plots,
+ *          each within track_timeout_us after the previous one: the shared
+ *          mission clock went back. Every stored time (tracks, pending plots,
+ *          estimators, the per-radar times) is shifted by
+ *          shift_us = t1 - newest - 1 (t1 the run's first plot, newest the
+ *          newest plot of any radar), so that every radar's plots on the new
+ *          clock come after its stored ones; the estimates and their sample
+ *          ages are kept, and the plot is taken (RR_TIME_RESET). A caller holding estimators of its own
+ *          shifts them by the same shift_us. Until then: RR_TIME_BACKWARDS.
+ *     c. A plot more than track_timeout_us ahead of the others' time is held
+ *        back (RR_E_TIME, RR_TIME_AHEAD): one bad timestamp must not make
+ *        every later plot of its radar look old. jump_plots consecutive
+ *        such plots, each within track_timeout_us after the previous one,
+ *        with no plot of another radar accepted on the old time meanwhile,
+ *        are the radar's clock: taken (RR_TIME_JUMP). A held-back plot
+ *        counts as its radar's time for the others, so after an outage of
+ *        the whole bus only the first plot to come back is lost.
+ *     d. A radar's estimator restored (rr_pairing_restore_estimator) with a
+ *        newest sample more than max_gap_us after its radar's first taken
+ *        plot is newer than the data (an old log replayed, a reset clock):
+ *        it is started cold (rr_pairing_time_info.cold_started).
+ *     Rejected plots change nothing but counters and the runs of 5b and 5c.
+ *
+ *  6. Capacity. Beyond RR_MAX_TRACKS main-radar tracks or RR_MAX_PENDING
+ *     pending plots the engine keeps registering with the tracks most
+ *     useful for it: a new main track takes a free slot, else that of a
+ *     track silent for longer than track_timeout_us (forgotten), else that
+ *     of the stalest track silent for more than max_gap_us (it can no longer
+ *     be interpolated across: stats.track_evictions); a track still being
+ *     followed is never evicted, so a new track that finds no such slot is
+ *     not kept (stats.tracks_refused) and the established ones keep pairing.
+ *     A full pending list decides its oldest plot early (stats.forced).
+ *     Each refusal or forced decision is a capacity drop; the first drop
+ *     after track_timeout_us of main-radar time without any starts a
+ *     capacity episode (stats.capacity_episodes, stats.capacity_exceeded
+ *     set until the episode ends), so a caller can warn once per episode.
  *
  * Every plot pushed ends up in exactly one event (a sample or "unpaired"),
  * immediately or on a later push; nothing is dropped silently. When the
  * pending list is full the oldest pending plot is decided early.
  *
- * Memory: everything in rr_pairing (no heap); sizeof is dominated by
- * RR_MAX_RADARS estimators (sizeof(rr_estimator) each).
+ * Memory: everything in rr_pairing (no heap): RR_MAX_RADARS estimators
+ * (sizeof(rr_estimator) each), RR_MAX_TRACKS main-radar tracks and
+ * RR_MAX_PENDING pending plots; nothing scales as radars x tracks. All
+ * three limits are CMake cache variables (RADREG_MAX_*), baked into
+ * rr_build.h. bench/rr_sizes prints sizeof(rr_pairing) for a build.
  */
 #ifndef RADREG_PAIRING_H
 #define RADREG_PAIRING_H
@@ -65,11 +113,15 @@ extern "C" {
 
 /** Plots kept per main-radar track for interpolation. */
 #define RR_TRACK_HISTORY 4u
-/** Consecutive plots of one radar, consistently ahead of the others by more
- *  than the track timeout (each within the timeout of the previous one), from
- *  which on the engine takes them as a clock jump: a corrupted timestamp is
- *  one plot; two in a row that agree are the radar's clock. */
-#define RR_PAIRING_JUMP_PLOTS 2u
+/** Default jump_plots (5c): consecutive plots of one radar, consistently
+ *  ahead of the others by more than the track timeout, from which on the
+ *  engine takes them as a clock jump. A stuck timestamp bit can corrupt a
+ *  few frames in a row; a radar whose clock really jumped keeps agreeing. */
+#define RR_PAIRING_JUMP_PLOTS 8u
+/** Default clock_reset_plots (5b): consecutive main-radar plots, each more
+ *  than the track timeout behind its newest, taken as a reset of the shared
+ *  mission clock (regd's former REGD_CLOCK_RESET_PLOTS). */
+#define RR_PAIRING_CLOCK_RESET_PLOTS 8u
 /** Most events one push can produce (every pending plot, plus one). A
  *  caller that wants events passes a buffer of at least this many. */
 #define RR_PAIRING_MAX_EVENTS ((size_t)RR_MAX_PENDING + 1u)
@@ -91,6 +143,10 @@ typedef struct rr_pairing_config {
                                           back to the bias_prior gate (re-acquisition). Default 10 */
     rr_sample_config sample;         /**< sample method and rejection bounds */
     rr_estimator_config estimator[RR_MAX_RADARS]; /**< estimator of each non-main radar */
+    uint32_t jump_plots;             /**< >= 1: plots ahead taken as a clock jump (5c).
+                                          Default RR_PAIRING_JUMP_PLOTS */
+    uint32_t clock_reset_plots;      /**< >= 1: main-radar plots behind taken as a reset of the
+                                          shared clock (5b). Default RR_PAIRING_CLOCK_RESET_PLOTS */
 } rr_pairing_config;
 
 /**
@@ -111,7 +167,7 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg);
  * Set one engine parameter by name, in SI units, as a configuration file or
  * a binding would: max_gap_s, track_timeout_s (seconds), gate_chi2,
  * bias_prior_r, bias_prior_az, bias_prior_el, min_count_for_gate,
- * reacquire_after, sample_method (0 linearised, 1 exact), min_cos_el,
+ * reacquire_after, jump_plots, clock_reset_plots, sample_method (0 linearised, 1 exact), min_cos_el,
  * max_abs_r, max_abs_az, max_abs_el. RR_E_ARG for NULL; RR_E_CONFIG for an unknown key, NaN, or a
  * non-integer where an integer is needed. Ranges are checked by
  * rr_pairing_config_check / rr_pairing_init. O(number of keys).
@@ -145,16 +201,56 @@ typedef struct rr_pair_event {
                                 the last rejection of a candidate sample (e.g. RR_E_IMPLAUSIBLE) */
 } rr_pair_event;
 
+/** Which time rule decided the latest push (pairing.h, 5.). */
+typedef enum rr_time_verdict {
+    RR_TIME_IN_ORDER = 0,      /**< after its radar's newest plot: taken */
+    RR_TIME_OUT_OF_DOMAIN = 1, /**< |t| > RR_TIME_LIMIT_US: refused, RR_E_ARG (5a) */
+    RR_TIME_BACKWARDS = 2,     /**< not after its radar's newest plot: refused, RR_E_TIME (5b) */
+    RR_TIME_AHEAD = 3,         /**< far ahead of the other radars: held back, RR_E_TIME (5c) */
+    RR_TIME_JUMP = 4,          /**< the radar's clock jumped ahead: taken (5c) */
+    RR_TIME_RETURN = 5,        /**< the radar's clock came back to the others': taken (5b) */
+    RR_TIME_RESET = 6          /**< the shared clock went back: every stored time shifted by
+                                    shift_us, taken (5b) */
+} rr_time_verdict;
+
+/** What the time rules did on the latest push (rr_pairing_time_info). */
+typedef struct rr_pairing_time {
+    rr_time_verdict verdict;  /**< RR_TIME_IN_ORDER for a push refused before the time rules */
+    rr_time_us shift_us;      /**< RR_TIME_RESET: the shift applied to every stored time (< 0) */
+    uint8_t cold_started;     /**< 1: the plot's radar's restored estimator was newer than the
+                                   data and was started cold (5d) */
+} rr_pairing_time;
+
+/** Counters since init. Every counter saturates at UINT32_MAX. */
 typedef struct rr_pairing_stats {
     uint32_t plots[RR_MAX_RADARS];        /**< plots accepted, per radar */
     uint32_t samples[RR_MAX_RADARS];      /**< samples produced, per radar */
     uint32_t unpaired[RR_MAX_RADARS];     /**< plots of non-main radars left without a partner */
     uint32_t rejected[RR_STATUS_COUNT];   /**< plots rejected by push, indexed by -status */
     uint32_t estimator_rejects;           /**< samples the estimator refused */
-    uint32_t forced;                      /**< pending plots decided early (list full) */
+    uint32_t forced;                      /**< pending plots decided early (list full): capacity */
     uint32_t reacquisitions;              /**< times a radar went back to the wide gate */
-    uint32_t track_evictions;             /**< tracks dropped to make room (tables full) */
+    uint32_t track_evictions;             /**< main tracks silent > max_gap_us replaced (table full) */
+    /* time order (5.) */
+    uint32_t time_backwards[RR_MAX_RADARS]; /**< refused: not after the radar's newest plot (5b) */
+    uint32_t time_ahead[RR_MAX_RADARS];   /**< held back: far ahead of the others (5c) */
+    uint32_t clock_jumps;                 /**< RR_TIME_JUMP verdicts */
+    uint32_t clock_returns;               /**< RR_TIME_RETURN verdicts */
+    uint32_t clock_resets;                /**< RR_TIME_RESET verdicts (shared clock went back) */
+    uint32_t cold_starts;                 /**< restored estimators newer than the data (5d) */
+    uint32_t estimator_resets;            /**< estimators that reset themselves on a non-finite
+                                               estimate (their push returned RR_E_NONFINITE) */
+    /* capacity (6.) */
+    uint32_t tracks_refused;              /**< main plots of a new track not kept: table full of
+                                               followed tracks */
+    uint32_t capacity_episodes;           /**< capacity episodes started */
+    uint32_t pending_high_water;          /**< most plots pending at once */
+    uint8_t capacity_exceeded;            /**< 1 while a capacity episode lasts */
+    rr_pairing_time last_time;            /**< not a counter: the latest push's time verdict
+                                               (rr_pairing_time_info) */
 } rr_pairing_stats;
+
+
 
 typedef struct rr_main_track {
     rr_time_us t[RR_TRACK_HISTORY];  /* ring, chronological from `head` */
@@ -165,12 +261,6 @@ typedef struct rr_main_track {
     uint8_t used;
     uint16_t number;
 } rr_main_track;
-
-typedef struct rr_radar_track {
-    rr_time_us t_last;
-    uint16_t number;
-    uint8_t used;
-} rr_radar_track;
 
 typedef struct rr_pending {
     rr_plot plot;
@@ -190,19 +280,20 @@ typedef struct rr_pending {
 typedef struct rr_pairing {
     rr_pairing_config cfg;
     rr_main_track main[RR_MAX_TRACKS];
-    rr_radar_track tracks[RR_MAX_RADARS][RR_MAX_TRACKS]; /* non-main radars: order checks */
     rr_pending pending[RR_MAX_PENDING];  /* slots */
-    uint8_t order[RR_MAX_PENDING];       /* slot indices: the first n_pending by plot time */
+    uint16_t order[RR_MAX_PENDING];      /* slot indices: the first n_pending by plot time */
     uint32_t n_pending;
     rr_time_us main_latest;              /* newest main-radar plot time */
-    rr_time_us now;                      /* newest plot time of any radar */
-    rr_time_us expired_at;               /* `now` at the last expiry sweep */
-    rr_time_us decided[RR_MAX_RADARS];   /* newest decided plot time per radar */
-    uint8_t any_decided[RR_MAX_RADARS];
+    rr_time_us expired_at;               /* main_latest at the last expiry sweep */
+    rr_time_us last_drop;                /* main_latest at the latest capacity drop */
     rr_time_us latest[RR_MAX_RADARS];    /* newest accepted plot time per radar */
     uint8_t any_latest[RR_MAX_RADARS];
+    uint8_t restored[RR_MAX_RADARS];     /* estimator restored, not yet checked against data */
     rr_time_us ahead_last[RR_MAX_RADARS];/* newest plot held back as ahead */
     uint32_t ahead_run[RR_MAX_RADARS];   /* consecutive consistent plots ahead */
+    rr_time_us behind_last[RR_MAX_RADARS];/* newest main plot held back as behind (5b) */
+    uint32_t behind_run[RR_MAX_RADARS];  /* consecutive consistent plots far behind */
+    rr_time_us behind_first;             /* the main radar's first plot of that run */
     uint8_t reacquiring[RR_MAX_RADARS];  /* gating with bias_prior again */
     uint32_t starved[RR_MAX_RADARS];     /* consecutive plots paired only in the wide gate */
     uint32_t reacquired[RR_MAX_RADARS];  /* consecutive consistent samples while re-acquiring */
@@ -225,13 +316,14 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg);
  * RR_PAIRING_MAX_EVENTS. *n_events (may be NULL) receives their number.
  *
  * Returns RR_OK if the plot was accepted. A rejected plot changes nothing
- * but the counters (stats.rejected, and the run of plots ahead that
- * recognises a clock jump): RR_E_ARG (NULL, capacity too small,
- * radar not configured, elevation beyond +-pi/2), RR_E_NONFINITE,
- * RR_E_RANGE (range <= 0), RR_E_TIME (not after the previous plot of its
- * track, or, for a non-main radar, older than its newest decided plot: a
- * duplicate, a reordered frame or a clock that went backwards; or more than
- * track_timeout_us ahead of every other radar, see 5. above).
+ * but the counters (stats.rejected and the time counters, and the runs of
+ * plots ahead or behind that recognise a clock jump or reset): RR_E_ARG
+ * (NULL, capacity too small, radar not configured, elevation beyond
+ * +-pi/2, |t| > RR_TIME_LIMIT_US), RR_E_NONFINITE, RR_E_RANGE (range <= 0),
+ * RR_E_TIME (not after the previous plot of its radar: a duplicate, a
+ * reordered frame or a clock that went backwards; or more than
+ * track_timeout_us ahead of every other radar; see 5. above).
+ * rr_pairing_time_info says which time rule decided.
  *
  * Worst-case cost: O(RR_MAX_PENDING * (RR_MAX_TRACKS + RR_TRACK_HISTORY))
  * sample computations and checks, plus at most RR_MAX_PENDING + 1 estimator
@@ -276,8 +368,17 @@ rr_status rr_pairing_restore_estimator(rr_pairing *e, uint8_t radar, const rr_es
 /** Counters since init. O(1). */
 const rr_pairing_stats *rr_pairing_get_stats(const rr_pairing *e);
 
-/** Shift every stored time (tracks, pending plots, estimators) by delta_us,
- *  for a caller that detected a jump of the shared clock. O(size). */
+/** What the time rules (5.) did on the latest rr_pairing_push: the verdict,
+ *  the shift of a clock reset, a cold start. A caller that keeps estimators
+ *  of its own applies the same: rr_estimator_shift_time(shift_us) on
+ *  RR_TIME_RESET, a cold start of that radar's on cold_started. RR_E_ARG
+ *  for NULL or an uninitialised engine. O(1). */
+rr_status rr_pairing_time_info(const rr_pairing *e, rr_pairing_time *out);
+
+/** Shift every stored time (tracks, pending plots, estimators) by delta_us.
+ *  Times saturate at +-RR_TIME_LIMIT_US. The engine does this itself on a
+ *  reset of the shared clock (5b); a caller needs it only for a clock it
+ *  knows moved. RR_E_ARG for NULL. O(size). */
 rr_status rr_pairing_shift_time(rr_pairing *e, rr_time_us delta_us);
 
 /** Sample noise per axis of a pair of radars: sqrt(a^2 + b^2). No-op on NULL. */

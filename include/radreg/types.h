@@ -46,6 +46,13 @@ typedef double rr_real;
 /** Microseconds on the shared clock of all radars. */
 typedef int64_t rr_time_us;
 
+/** The time domain of the core: |t| <= RR_TIME_LIMIT_US (1e18 us, about
+ *  31,700 years either side of the clock's epoch). Plots and samples outside
+ *  it are refused, and stored times saturate at it when shifted, so that the
+ *  difference of any two times (<= 2e18) and the sum of a time and any
+ *  duration below 7e18 us fit int64 without overflow. */
+#define RR_TIME_LIMIT_US INT64_C(1000000000000000000)
+
 /** Status codes. RR_OK is 0; errors are negative and stable (part of the ABI). */
 typedef enum rr_status {
     RR_OK = 0,
