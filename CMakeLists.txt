@@ -14,10 +14,10 @@ endif()
 # ---- ABI-relevant build choices (baked into the installed rr_build.h) ------
 option(RADREG_REAL_FLOAT "rr_real is float (default: double)" OFF)
 set(RADREG_MAX_RADARS 8 CACHE STRING "Radars per pairing engine, main radar included")
-set(RADREG_MAX_TRACKS 32 CACHE STRING "Tracks held per radar by the pairing engine")
+set(RADREG_MAX_TRACKS 64 CACHE STRING "Main-radar tracks held by the pairing engine (PROTOCOL.md design load: 64 per radar)")
 set(RADREG_IGMSR_MAX_WINDOW 512 CACHE STRING "Largest IGMSR / IGMSR-T window W (samples)")
 set(RADREG_MSR_MAX_WINDOW 1024 CACHE STRING "MSR baseline window (samples): the largest the build allows")
-set(RADREG_MAX_PENDING 64 CACHE STRING "Plots of non-main radars waiting for time alignment")
+set(RADREG_MAX_PENDING 2048 CACHE STRING "Plots of non-main radars waiting for time alignment (design load: 7 radars x 64 tracks waiting up to one main scan)")
 
 # ---- What to build ----------------------------------------------------------
 option(RADREG_CORE_ONLY "Only the OS-free libraries (core and CAN codec), e.g. for a microcontroller" OFF)

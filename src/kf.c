@@ -56,6 +56,7 @@ void rr_kf_reset(rr_kf *s)
     s->p.az = s->cfg.noise.az * s->cfg.noise.az;
     s->p.el = s->cfg.noise.el * s->cfg.noise.el;
     s->quality = RR_C(0);
+    s->nonfinite_resets = 0u;
 }
 
 /* One scalar update; returns the squared normalised innovation. */
@@ -83,6 +84,9 @@ rr_status rr_kf_push(rr_kf *s, const rr_sph *sample, rr_time_us t)
     if (!rr_sph_finite(sample)) {
         return RR_E_NONFINITE;
     }
+    if (!rr_time_ok(t)) {
+        return RR_E_ARG;
+    }
     if (s->count > 0u && t < s->t_latest) {
         return RR_E_TIME;
     }
@@ -101,6 +105,18 @@ rr_status rr_kf_push(rr_kf *s, const rr_sph *sample, rr_time_us t)
         s->count++;
     }
     s->t_latest = t;
+    {
+        /* Never RR_OK with an estimate that overflowed (absurd noise): reset,
+         * count, report. */
+        rr_estimate e;
+        (void)rr_kf_get(s, &e);
+        if (!rr_estimate_finite(&e)) {
+            const uint32_t n = s->nonfinite_resets;
+            rr_kf_reset(s);
+            s->nonfinite_resets = rr_count_up(n);
+            return RR_E_NONFINITE;
+        }
+    }
     return RR_OK;
 }
 
@@ -126,7 +142,7 @@ rr_status rr_kf_shift_time(rr_kf *s, rr_time_us delta_us)
     if (s == NULL) {
         return RR_E_ARG;
     }
-    s->t_latest += delta_us;
+    s->t_latest = rr_time_shift(s->t_latest, delta_us);
     return RR_OK;
 }
 

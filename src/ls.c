@@ -65,6 +65,7 @@ void rr_ls_reset(rr_ls *s)
     s->t_latest = 0;
     s->x.r = s->x.az = s->x.el = RR_C(0);
     s->quality = RR_C(0);
+    s->nonfinite_resets = 0u;
 }
 
 rr_status rr_ls_push(rr_ls *s, const rr_sph *sample, rr_time_us t)
@@ -80,6 +81,9 @@ rr_status rr_ls_push(rr_ls *s, const rr_sph *sample, rr_time_us t)
     }
     if (!rr_sph_finite(sample)) {
         return RR_E_NONFINITE;
+    }
+    if (!rr_time_ok(t)) {
+        return RR_E_ARG;
     }
     if (s->count > 0u && t < s->t_latest) {
         return RR_E_TIME;
@@ -113,6 +117,17 @@ rr_status rr_ls_push(rr_ls *s, const rr_sph *sample, rr_time_us t)
         inside += in_gate(&y, &s->x, &s->cfg.noise, RR_C(1)) ? RR_C(1) : RR_C(0);
     }
     s->quality = inside / (rr_real)s->n;
+    {
+        /* Never RR_OK with an estimate that overflowed: reset, count, report. */
+        rr_estimate e;
+        (void)rr_ls_get(s, &e);
+        if (!rr_estimate_finite(&e)) {
+            const uint32_t n = s->nonfinite_resets;
+            rr_ls_reset(s);
+            s->nonfinite_resets = rr_count_up(n);
+            return RR_E_NONFINITE;
+        }
+    }
     return RR_OK;
 }
 
@@ -142,9 +157,9 @@ rr_status rr_ls_shift_time(rr_ls *s, rr_time_us delta_us)
         return RR_E_ARG;
     }
     for (i = 0; i < s->n; ++i) {
-        s->t[i] += delta_us;
+        s->t[i] = rr_time_shift(s->t[i], delta_us);
     }
-    s->t_latest += delta_us;
+    s->t_latest = rr_time_shift(s->t_latest, delta_us);
     return RR_OK;
 }
 
@@ -218,6 +233,7 @@ void rr_rls_reset(rr_rls *s)
     s->x.r = s->x.az = s->x.el = RR_C(0);
     s->p = RR_C(1);
     s->quality = RR_C(0);
+    s->nonfinite_resets = 0u;
 }
 
 rr_status rr_rls_push(rr_rls *s, const rr_sph *sample, rr_time_us t)
@@ -231,6 +247,9 @@ rr_status rr_rls_push(rr_rls *s, const rr_sph *sample, rr_time_us t)
     }
     if (!rr_sph_finite(sample)) {
         return RR_E_NONFINITE;
+    }
+    if (!rr_time_ok(t)) {
+        return RR_E_ARG;
     }
     if (s->count > 0u && t < s->t_latest) {
         return RR_E_TIME;
@@ -255,6 +274,17 @@ rr_status rr_rls_push(rr_rls *s, const rr_sph *sample, rr_time_us t)
         s->count++;
     }
     s->t_latest = t;
+    {
+        /* Never RR_OK with an estimate that overflowed: reset, count, report. */
+        rr_estimate e;
+        (void)rr_rls_get(s, &e);
+        if (!rr_estimate_finite(&e)) {
+            const uint32_t n = s->nonfinite_resets;
+            rr_rls_reset(s);
+            s->nonfinite_resets = rr_count_up(n);
+            return RR_E_NONFINITE;
+        }
+    }
     return RR_OK;
 }
 
@@ -282,7 +312,7 @@ rr_status rr_rls_shift_time(rr_rls *s, rr_time_us delta_us)
     if (s == NULL) {
         return RR_E_ARG;
     }
-    s->t_latest += delta_us;
+    s->t_latest = rr_time_shift(s->t_latest, delta_us);
     return RR_OK;
 }
 

@@ -250,6 +250,7 @@ void rr_ms_core_reset(rr_ms_core *c, const rr_ms_params *p)
         c->cusum_len[i] = 0u;
     }
     c->changes = 0u;
+    c->nonfinite_resets = 0u;
     c->h = p->adaptive ? p->noise : p->bandwidth;
     c->std_error = p->noise;
     c->quality = RR_C(0);
@@ -712,6 +713,9 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
     if (!rr_sph_finite(sample)) {
         return RR_E_NONFINITE;
     }
+    if (!rr_time_ok(t)) {
+        return RR_E_ARG;
+    }
     if (c->count > 0u && t < c->t_latest) {
         return RR_E_TIME;
     }
@@ -804,6 +808,15 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
         c->std_error.el = p->noise.el * se;
     }
     c->quality = quality(c, a, p);
+    if (!rr_sph_finite(&c->value) || !rr_sph_finite(&c->std_error) || !RR_FINITE(c->quality) ||
+        !rr_sph_finite(&c->x) || !rr_sph_finite(&c->slope) || !rr_sph_positive(&c->h)) {
+        /* Never RR_OK with an estimate that overflowed (a bandwidth far
+         * below the noise, absurd samples): reset, count, report. */
+        const uint32_t n = c->nonfinite_resets;
+        rr_ms_core_reset(c, p);
+        c->nonfinite_resets = rr_count_up(n);
+        return RR_E_NONFINITE;
+    }
     return RR_OK;
 }
 
@@ -822,9 +835,9 @@ void rr_ms_shift_time(rr_ms_core *c, const rr_ms_arrays *a, rr_time_us delta_us)
 {
     uint32_t i;
     for (i = 0; i < c->n; ++i) {
-        a->t[i] += delta_us;
+        a->t[i] = rr_time_shift(a->t[i], delta_us);
     }
-    c->t_latest += delta_us;
+    c->t_latest = rr_time_shift(c->t_latest, delta_us);
 }
 
 rr_status rr_ms_core_check(const rr_ms_core *c, const rr_ms_view *a,

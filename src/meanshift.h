@@ -72,7 +72,9 @@ void rr_ms_core_reset(rr_ms_core *c, const rr_ms_params *p);
 
 /* Validate, store a sample and update the estimate (see igmsr.h for the
  * algorithm). RR_E_STATE (core not initialised or inconsistent with p),
- * RR_E_NONFINITE, RR_E_TIME; nothing changes on error. */
+ * RR_E_NONFINITE, RR_E_TIME, RR_E_ARG (|t| > RR_TIME_LIMIT_US); nothing changes
+ * on error, except an estimate that overflowed: reset, counted in
+ * nonfinite_resets, RR_E_NONFINITE (estimate.h). */
 rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
                      const rr_sph *sample, rr_time_us t);
 

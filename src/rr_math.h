@@ -6,6 +6,7 @@
 
 #include <math.h>
 
+#include "radreg/estimate.h"
 #include "radreg/types.h"
 
 #define RR_C(x) ((rr_real)(x))
@@ -99,6 +100,18 @@ static inline rr_time_us rr_time_shift(rr_time_us x, rr_time_us d)
 static inline int rr_time_ok(rr_time_us t)
 {
     return t >= -RR_TIME_LIMIT_US && t <= RR_TIME_LIMIT_US;
+}
+
+/* Every reported number of an estimate is finite. */
+static inline int rr_estimate_finite(const rr_estimate *e)
+{
+    return rr_sph_finite(&e->value) && rr_sph_finite(&e->std_error) && RR_FINITE(e->quality);
+}
+
+/* A counter that saturates. */
+static inline uint32_t rr_count_up(uint32_t n)
+{
+    return (n < UINT32_MAX) ? n + 1u : n;
 }
 
 #endif

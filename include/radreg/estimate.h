@@ -14,8 +14,14 @@
  * program that restores it into the same build (same rr_build.h).
  *
  * Samples must come in non-decreasing time order: a push with a time before
- * the newest accepted sample returns RR_E_TIME and changes nothing. Every
- * rejected push leaves the state exactly as it was.
+ * the newest accepted sample returns RR_E_TIME and changes nothing; one with
+ * |t| > RR_TIME_LIMIT_US returns RR_E_ARG. Every rejected push leaves the
+ * state exactly as it was, with one exception: a push whose estimate would
+ * not be finite (value, std_error or quality overflowed, e.g. with a noise
+ * of 1e300 or a bandwidth far below the noise) never returns RR_OK; the
+ * estimator resets itself (as rr_<est>_reset), counts it in its state's
+ * nonfinite_resets and returns RR_E_NONFINITE. A sample that is itself not
+ * finite is refused with RR_E_NONFINITE without a reset.
  */
 #ifndef RADREG_ESTIMATE_H
 #define RADREG_ESTIMATE_H

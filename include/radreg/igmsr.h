@@ -89,6 +89,8 @@ typedef struct rr_ms_core {
     rr_real cusum[6];     /* IGMSR-T change detector: +/- per axis */
     uint32_t cusum_len[6];/* samples since each statistic left zero */
     uint32_t changes;     /* changes detected since init/reset */
+    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+                                  (its push returned RR_E_NONFINITE); cleared by init/reset only */
     uint32_t magic;
 } rr_ms_core;
 

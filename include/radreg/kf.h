@@ -31,6 +31,8 @@ typedef struct rr_kf {
     rr_sph x;
     rr_sph p;     /* variance per axis */
     rr_real quality;
+    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+                                  (its push returned RR_E_NONFINITE); cleared by init/reset only */
     uint32_t magic;
 } rr_kf;
 

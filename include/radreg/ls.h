@@ -38,6 +38,8 @@ typedef struct rr_ls {
     rr_time_us t_latest;
     rr_sph x;
     rr_real quality;
+    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+                                  (its push returned RR_E_NONFINITE); cleared by init/reset only */
     uint32_t magic;
 } rr_ls;
 
@@ -69,6 +71,8 @@ typedef struct rr_rls {
     rr_sph x;
     rr_real p;        /* estimate variance in units of the sample variance */
     rr_real quality;
+    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+                                  (its push returned RR_E_NONFINITE); cleared by init/reset only */
     uint32_t magic;
 } rr_rls;
 

@@ -474,9 +474,10 @@ START_TEST(pending_full_forces_oldest)
      * the rest. Nothing is lost. */
     rr_plot p;
     size_t n, total = 0, forced = 0, k;
+    const int n_push = RR_MAX_PENDING + 86; /* 150 with the former limit of 64 */
     int i;
     init_engine(0, 0);
-    for (i = 0; i < 150; ++i) {
+    for (i = 0; i < n_push; ++i) {
         p.t = 1000000 + (rr_time_us)i * 100000;
         p.m = sph(20000, 1.0, 0.05);
         p.track = (uint16_t)(i % 5);
@@ -490,12 +491,12 @@ START_TEST(pending_full_forces_oldest)
         }
         total += n;
     }
-    ck_assert_uint_eq(forced, 150 - RR_MAX_PENDING);
+    ck_assert_uint_eq(forced, (unsigned)(n_push - RR_MAX_PENDING));
     ck_assert_int_eq(rr_pairing_flush(&eng, events, RR_PAIRING_MAX_EVENTS, &n), RR_OK);
     total += n;
-    ck_assert_uint_eq(total, 150);
-    ck_assert_uint_eq(eng.stats.unpaired[REG], 150);
-    ck_assert_uint_eq(eng.stats.forced, 150 - RR_MAX_PENDING);
+    ck_assert_uint_eq(total, (unsigned)n_push);
+    ck_assert_uint_eq(eng.stats.unpaired[REG], (unsigned)n_push);
+    ck_assert_uint_eq(eng.stats.forced, (unsigned)(n_push - RR_MAX_PENDING));
 }
 END_TEST
 
