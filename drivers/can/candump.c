@@ -11,7 +11,7 @@
 
 #define CAN_ERR_FLAG 0x20000000u   /* as in <linux/can.h> */
 #define CAN_ID_FLAGS 0xE0000000u   /* EFF | RTR | ERR bits of a Linux can_id */
-#define SECONDS_DIGITS_MAX 13u     /* 13 digits: < 1e13 s, so t_us < 1e19 > INT64_MAX: checked */
+#define SECONDS_DIGITS_MAX 13u     /* 13 digits: < 1e13 s, no overflow; bounded below */
 #define MICROS_DIGITS 6u
 #define FD_FLAG_BRS 0x1u
 #define FD_FLAG_ESI 0x2u
@@ -217,8 +217,8 @@ int rr_candump_parse(const char *line, size_t len, rr_candump_rec *out)
     if (i - start != MICROS_DIGITS || i >= len || line[i] != ')') {
         return RR_CAN_E_TIMESTAMP;
     }
-    if (sec > (INT64_MAX - 999999) / 1000000) {
-        return RR_CAN_E_TIMESTAMP;
+    if (sec > RR_CANDUMP_MAX_T_US / 1000000) {
+        return RR_CAN_E_TIMESTAMP; /* a time later code could overflow on */
     }
     rec.t_us = sec * 1000000 + usec;
     i++;
@@ -320,7 +320,7 @@ static int record_ok(const rr_candump_rec *r)
     size_t n, i;
     int fd = (f->flags & RR_CAN_FLAG_FD) != 0;
 
-    if (r->t_us < 0) {
+    if (r->t_us < 0 || r->t_us > RR_CANDUMP_MAX_T_US) {
         return 0;
     }
     for (n = 0; n <= RR_CANDUMP_IFNAME_MAX && r->ifname[n] != '\0'; n++) {

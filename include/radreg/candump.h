@@ -13,8 +13,11 @@
  *     (SECONDS.MICROS) IFNAME FRAME[ DIR]
  *
  *  - SECONDS: 1..13 decimal digits, MICROS: exactly 6 decimal digits. The
- *    timestamp becomes integer microseconds (int64_t, never a float);
- *    anything else is RR_CAN_E_TIMESTAMP.
+ *    timestamp becomes integer microseconds (int64_t, never a float), at
+ *    most RR_CANDUMP_MAX_T_US (999999999999.999999 s, about 31,700 years):
+ *    a time the core can hold (below RR_TIME_LIMIT_US) and to which a
+ *    reader can add any period below 8e18 us without overflow. Anything
+ *    else, a larger time included, is RR_CAN_E_TIMESTAMP.
  *  - IFNAME: 1..15 printable non-blank ASCII characters (Linux IFNAMSIZ),
  *    otherwise RR_CAN_E_IFNAME.
  *  - FRAME, where ID is 3 hex digits (standard id, at most 7FF) or 8 hex
@@ -73,9 +76,13 @@ enum rr_candump_result {
     RR_CANDUMP_EOF = 2    /**< reader only: end of file */
 };
 
+/** Largest timestamp a line may carry, microseconds (see SECONDS above). */
+#define RR_CANDUMP_MAX_T_US INT64_C(999999999999999999)
+
 /** One log line. */
 typedef struct rr_candump_rec {
-    int64_t t_us;       /**< timestamp, microseconds (seconds * 1e6 + micros), >= 0 */
+    int64_t t_us;       /**< timestamp, microseconds (seconds * 1e6 + micros),
+                             0 .. RR_CANDUMP_MAX_T_US */
     rr_can_frame frame; /**< id (no flag bits), len, flags RR_CAN_FLAG_*, data */
     char ifname[RR_CANDUMP_IFNAME_MAX + 1]; /**< NUL-terminated, 1..15 characters */
     uint8_t fdf;        /**< FD frames: the flags digit carried FDF (4); 0 or 1 */
@@ -97,7 +104,7 @@ int rr_candump_parse(const char *line, size_t len, rr_candump_rec *out);
  * Format `rec` as one line (no line terminator) into `buf` of `size` bytes,
  * NUL-terminated. Returns the line length in characters (excluding the NUL).
  * Errors: RR_CAN_E_ARG if rec or buf is NULL, or rec is not a record the
- * parser could produce (t_us < 0; ifname empty, longer than 15 or not
+ * parser could produce (t_us < 0 or > RR_CANDUMP_MAX_T_US; ifname empty, longer than 15 or not
  * printable non-blank ASCII; id beyond 7FF (standard) or 1FFFFFFF; len not
  * valid for the frame type; RTR with FD, error or a len above 8; error frame
  * with FD or EFF; BRS / ESI / fdf without FD; len8_dlc outside 0, 9..15 or on

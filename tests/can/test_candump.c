@@ -100,8 +100,8 @@ START_TEST(test_every_frame_form)
     check_form(&r, "(0000000000.000007) vcan0 100#11 T");
     r.dir = 'R';
     check_form(&r, "(0000000000.000007) vcan0 100#11 R");
-    r = rec(9223372036853999999ll, "longifname01234", 0x0, 0, "");
-    check_form(&r, "(9223372036853.999999) longifname01234 000#");
+    r = rec(RR_CANDUMP_MAX_T_US, "longifname01234", 0x0, 0, "");
+    check_form(&r, "(999999999999.999999) longifname01234 000#");
 }
 END_TEST
 
@@ -201,7 +201,11 @@ START_TEST(test_malformed_lines)
         {"# a comment", RR_CANDUMP_SKIP},
         {"   # indented comment\r\n", RR_CANDUMP_SKIP},
         {"(1436509052.249713) vcan0 123#DE\r", RR_CANDUMP_FRAME},
-        {"(9223372036853.999999) vcan0 123#DE", RR_CANDUMP_FRAME},
+        {"(999999999999.999999) vcan0 123#DE", RR_CANDUMP_FRAME},
+        /* issue 9: accepted before the bound, then overflowed regd's timers */
+        {"(9223372036853.999999) vcan0 123#DE", RR_CAN_E_TIMESTAMP},
+        {"(1000000000000.000000) vcan0 123#DE", RR_CAN_E_TIMESTAMP},
+        {"(0999999999999.999999) vcan0 123#DE", RR_CANDUMP_FRAME},
         {"1436509052.249713 vcan0 123#DE", RR_CAN_E_SYNTAX},
         {" (1436509052.249713) vcan0 123#DE", RR_CAN_E_SYNTAX},
         {"(1436509052.24971) vcan0 123#DE", RR_CAN_E_TIMESTAMP},
@@ -336,6 +340,7 @@ START_TEST(test_format_rejects_invalid_records)
         ck_assert_int_eq(rr_candump_format(&r, buf, sizeof(buf)), RR_CAN_E_ARG); \
     } while (0)
     BAD(r.t_us = -1);
+    BAD(r.t_us = RR_CANDUMP_MAX_T_US + 1);
     BAD(r.ifname[0] = '\0');
     BAD(memset(r.ifname, 'a', sizeof(r.ifname)));
     BAD(r.ifname[1] = ' ');

@@ -1,12 +1,14 @@
-# tests/fuzz: libFuzzer targets for the CAN frame decoder and the candump line
-# parser. Built only with -DRADREG_FUZZ=ON and clang:
+# tests/fuzz: libFuzzer targets for the CAN frame decoder, the candump line
+# parser and the pairing engine (random plots, times over the whole int64
+# range). Built only with -DRADREG_FUZZ=ON and clang:
 #   cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DRADREG_FUZZ=ON
-#   cmake --build build-fuzz --target fuzz_can_frame fuzz_candump
+#   cmake --build build-fuzz --target fuzz_can_frame fuzz_candump fuzz_pairing
 #   ctest --test-dir build-fuzz -R '^fuzz_'
 # Each ctest run is short (RADREG_FUZZ_SECONDS, default 20 s); for a long run
 # call the binary directly, e.g.
 #   build-fuzz/tests/fuzz/fuzz_candump -max_total_time=3600 /tmp/corpus tests/fuzz/corpus/candump
-# The seed corpora in corpus/ are written by make_seeds.py.
+# The seed corpora in corpus/ are written by make_seeds.py and (fuzz_pairing)
+# make_pairing_seeds.py.
 if(NOT RADREG_FUZZ)
     return()
 endif()
@@ -23,7 +25,8 @@ set(_can ${PROJECT_SOURCE_DIR}/drivers/can)
 # coverage instrumentation libFuzzer needs (the radreg_can archive does not).
 function(radreg_fuzz_target name)
     add_executable(${name} ${name}.c ${ARGN})
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include
+        ${PROJECT_BINARY_DIR}/include)
     target_compile_options(${name} PRIVATE ${_fuzz_flags})
     target_link_options(${name} PRIVATE ${_fuzz_flags})
     radreg_strict(${name})
@@ -41,3 +44,6 @@ endfunction()
 
 radreg_fuzz_target(fuzz_can_frame ${_can}/codec.c ${_can}/assembler.c)
 radreg_fuzz_target(fuzz_candump ${_can}/codec.c ${_can}/candump.c)
+# The core with UBSan: any signed overflow in time arithmetic aborts.
+radreg_fuzz_target(fuzz_pairing ${RADREG_CORE_SOURCES})
+target_link_libraries(fuzz_pairing PRIVATE m)
