@@ -17,5 +17,10 @@ int main(void)
     printf("rr_kf %zu\n", sizeof(rr_kf));
     printf("rr_estimator %zu\n", sizeof(rr_estimator));
     printf("rr_pairing %zu\n", sizeof(rr_pairing));
+    /* what the engine's capacity limits cost per entry */
+    printf("RR_MAX_RADARS %d\nRR_MAX_TRACKS %d\nRR_MAX_PENDING %d\n", RR_MAX_RADARS,
+           RR_MAX_TRACKS, RR_MAX_PENDING);
+    printf("rr_main_track %zu\n", sizeof(rr_main_track));
+    printf("rr_pending %zu\n", sizeof(rr_pending) + sizeof(uint16_t)); /* with its order[] index */
     return 0;
 }

@@ -396,8 +396,7 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
     int trusted;
 
     /* Spans as unsigned counts: no overflow whatever the times. */
-    f = (tb > ta) ? (rr_real)((double)rr_time_span(ta, p->plot.t) /
-                              (double)rr_time_span(ta, tb))
+    f = (tb > ta) ? (rr_real)rr_time_span(ta, p->plot.t) / (rr_real)rr_time_span(ta, tb)
                   : RR_C(0);
     q.x = tr->p[a].x + f * (tr->p[b].x - tr->p[a].x);
     q.y = tr->p[a].y + f * (tr->p[b].y - tr->p[a].y);

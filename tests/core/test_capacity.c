@@ -79,6 +79,9 @@ START_TEST(design_load)
     const unsigned main = mains[_i];
     outcome o;
     unsigned r;
+    if (RR_MAX_RADARS < 8 || RR_MAX_TRACKS < 64) {
+        return; /* a build below the design load (a microcontroller preset) */
+    }
     run(8, main, 64, 240, &o);
     ck_assert_uint_eq(eng.stats.track_evictions, 0);
     ck_assert_uint_eq(eng.stats.tracks_refused, 0);
@@ -103,6 +106,9 @@ START_TEST(beyond_capacity_keeps_registering)
     const unsigned targets[2] = {RR_MAX_TRACKS + 1, 1000};
     outcome o;
     unsigned r;
+    if (RR_MAX_RADARS < 3) {
+        return;
+    }
     run(3, 2, targets[_i], 120, &o);
     for (r = 0; r < 2; ++r) {
         ck_assert_msg(o.samples[r] > 200, "radar %u: %lu samples with %u targets", r,
