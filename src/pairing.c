@@ -931,13 +931,15 @@ rr_status rr_pairing_push(rr_pairing *e, const rr_plot *plot, rr_pair_event *eve
         st = check_time(e, plot, &sink);
     }
     if (st == RR_OK) {
-        taken(e, plot->radar, plot->t);
         if (plot->radar == e->cfg.main_radar) {
             st = push_main(e, plot, &sink);
         } else {
             check_restored(e, plot);
             st = push_other(e, plot, &sink);
         }
+    }
+    if (st == RR_OK) {
+        taken(e, plot->radar, plot->t);
         capacity_quiet(e);
     }
     if (st != RR_OK) {
