@@ -747,7 +747,11 @@ static rr_status check_time(rr_pairing *e, const rr_plot *plot, event_sink *sink
         count(&e->stats.time_backwards[r]);
         return RR_E_TIME;
     }
-    if (have_ref && after_by_more(t, ref, limit)) {
+    /* Ahead only when also far ahead of the radar's own newest plot: a
+     * radar whose clock runs on continuously is never held back because
+     * another radar's clock is far behind. */
+    if (have_ref && after_by_more(t, ref, limit) &&
+        (!e->any_latest[r] || after_by_more(t, e->latest[r], limit))) {
         if (e->ahead_run[r] > 0u && t >= e->ahead_last[r] &&
             !after_by_more(t, e->ahead_last[r], limit)) {
             count(&e->ahead_run[r]);

@@ -63,9 +63,11 @@
  *          clock come after its stored ones; the estimates and their sample
  *          ages are kept, and the plot is taken (RR_TIME_RESET). A caller holding estimators of its own
  *          shifts them by the same shift_us. Until then: RR_TIME_BACKWARDS.
- *     c. A plot more than track_timeout_us ahead of the others' time is held
- *        back (RR_E_TIME, RR_TIME_AHEAD): one bad timestamp must not make
- *        every later plot of its radar look old. jump_plots consecutive
+ *     c. A plot more than track_timeout_us ahead of the others' time and of
+ *        its own radar's newest plot is held back (RR_E_TIME, RR_TIME_AHEAD):
+ *        one bad timestamp must not make every later plot of its radar look
+ *        old. (A radar whose own clock runs on is never held back because
+ *        another radar's clock lags.) jump_plots consecutive
  *        such plots, each within track_timeout_us after the previous one,
  *        with no plot of another radar accepted on the old time meanwhile,
  *        are the radar's clock: taken (RR_TIME_JUMP). A held-back plot

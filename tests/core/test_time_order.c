@@ -241,6 +241,30 @@ START_TEST(stuck_run_contradicted_by_other_radar)
 }
 END_TEST
 
+START_TEST(lagging_radar_does_not_hold_back_the_main_radar)
+{
+    /* Radar 1's clock runs one hour behind the main radar's. Both are taken
+     * on their own clocks (nothing pairs: the times do not match); the main
+     * radar is never held back as "ahead" of radar 1. */
+    scene sc;
+    rr_pairing_config cfg;
+    unsigned s = 0, d = 0;
+    size_t i;
+    two_radar_scene(&sc, 120, 8);
+    scene_engine(&sc, &eng, &cfg, RR_EST_IGMSR);
+    for (i = 0; i < sc.n; ++i) {
+        rr_plot p = sc.plots[i];
+        if (p.radar == REG) {
+            p.t -= 3600000000LL;
+        }
+        ck_assert_int_eq(push(&eng, &p, &s, &d), RR_OK);
+    }
+    ck_assert_uint_eq(eng.stats.time_ahead[MAIN], 0); /* the main radar speaks first */
+    ck_assert_uint_eq(s, 0);
+    scene_free(&sc);
+}
+END_TEST
+
 START_TEST(shared_clock_reset_followed)
 {
     /* The mission clock goes back one hour for every radar at mid-scene.
@@ -382,6 +406,7 @@ int main(void)
     tcase_add_test(tc, time_domain_edges);
     tcase_add_test(tc, stuck_bit_does_not_lock_out);
     tcase_add_test(tc, stuck_run_contradicted_by_other_radar);
+    tcase_add_test(tc, lagging_radar_does_not_hold_back_the_main_radar);
     tcase_add_test(tc, shared_clock_reset_followed);
     tcase_add_test(tc, reordered_main_plots_are_not_a_reset);
     tcase_add_test(tc, restored_estimator_newer_than_data);
