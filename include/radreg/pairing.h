@@ -329,7 +329,8 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg);
  *
  * Worst-case cost: O(RR_MAX_PENDING * (RR_MAX_TRACKS + RR_TRACK_HISTORY))
  * sample computations and checks, plus at most RR_MAX_PENDING + 1 estimator
- * pushes (each O(W*K) for IGMSR).
+ * pushes (each O(W*K) for IGMSR); a clock reset (5b) adds one shift of every
+ * stored time, O(RR_MAX_TRACKS + RR_MAX_PENDING + RR_MAX_RADARS * W).
  */
 rr_status rr_pairing_push(rr_pairing *e, const rr_plot *plot, rr_pair_event *events,
                           size_t capacity, size_t *n_events);
