@@ -6,6 +6,7 @@
 
 #include <math.h>
 
+#include "radreg/estimate.h"
 #include "radreg/types.h"
 
 #define RR_C(x) ((rr_real)(x))
@@ -75,6 +76,42 @@ static inline rr_sph rr_default_sample_noise(void)
 static inline rr_real rr_us_to_s(rr_time_us dt)
 {
     return (rr_real)dt * RR_C(1e-6);
+}
+
+/* b - a for a <= b as an unsigned count of microseconds: well defined over
+ * the whole int64 range (two's complement wrap-around of unsigned maths). */
+static inline uint64_t rr_time_span(rr_time_us a, rr_time_us b)
+{
+    return (uint64_t)b - (uint64_t)a;
+}
+
+/* x + d, saturated to [-RR_TIME_LIMIT_US, RR_TIME_LIMIT_US] (for shifts of
+ * stored times after a clock jump): never overflows. */
+static inline rr_time_us rr_time_shift(rr_time_us x, rr_time_us d)
+{
+    const rr_time_us lim = RR_TIME_LIMIT_US;
+    x = (x > lim) ? lim : (x < -lim) ? -lim : x;
+    d = (d > 2 * lim) ? 2 * lim : (d < -2 * lim) ? -2 * lim : d;
+    x += d; /* |x + d| <= 3e18 < INT64_MAX */
+    return (x > lim) ? lim : (x < -lim) ? -lim : x;
+}
+
+/* t in the core's time domain. */
+static inline int rr_time_ok(rr_time_us t)
+{
+    return t >= -RR_TIME_LIMIT_US && t <= RR_TIME_LIMIT_US;
+}
+
+/* Every reported number of an estimate is finite. */
+static inline int rr_estimate_finite(const rr_estimate *e)
+{
+    return rr_sph_finite(&e->value) && rr_sph_finite(&e->std_error) && RR_FINITE(e->quality);
+}
+
+/* A counter that saturates. */
+static inline uint32_t rr_count_up(uint32_t n)
+{
+    return (n < UINT32_MAX) ? n + 1u : n;
 }
 
 #endif
