@@ -12,6 +12,8 @@ set(RADREG_CORE_SOURCES
     kf.c
     estimator.c
     pairing.c
+    platform.c
+    pairing_platform.c
     abi.c
 )
 list(TRANSFORM RADREG_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

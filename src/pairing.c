@@ -2,6 +2,7 @@
 
 #include <string.h>
 
+#include "pairing_platform.h"
 #include "radreg/geometry.h"
 #include "rr_math.h"
 
@@ -70,6 +71,7 @@ rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
             return st;
         }
     }
+    rr_pp_config_default(cfg);
     return RR_OK;
 }
 
@@ -105,7 +107,7 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
             }
         }
     }
-    return RR_OK;
+    return rr_pp_config_check(cfg);
 }
 
 rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double value)
@@ -115,6 +117,9 @@ rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double 
     }
     if (value != value) {
         return RR_E_CONFIG;
+    }
+    if (strncmp(key, "platform_", 9) == 0) {
+        return rr_pp_config_set(cfg, key + 9, value);
     }
     if (strcmp(key, "max_gap_s") == 0 || strcmp(key, "track_timeout_s") == 0) {
         const double us = value * 1e6;
@@ -242,6 +247,7 @@ rr_status rr_pairing_init(rr_pairing *e, const rr_pairing_config *cfg)
     e->now = 0;
     e->expired_at = 0;
     e->any_main = 0u;
+    rr_pp_init(e);
     e->magic = PAIRING_MAGIC;
     return RR_OK;
 }
@@ -400,6 +406,7 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
     const rr_time_us ta = tr->t[a], tb = tr->t[b];
     rr_vec3 q;
     rr_sph d, u;
+    rr_platform_geom geom;
     rr_estimate est;
     rr_real f, chi2, wide;
     rr_status st;
@@ -419,6 +426,9 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
         }
     }
     st = rr_bias_sample_point(&e->cfg.sample, &e->cfg.site[j], &p->plot.m, &q, &d);
+    if (st == RR_OK) {
+        st = rr_pp_candidate(e, p, tr, &q, &d, &geom); /* extended model, if on */
+    }
     if (st != RR_OK) {
         p->last_reject = st;
         return;
@@ -436,12 +446,14 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
         p->has_candidate = 1u;
         p->best_chi2 = chi2;
         p->best_sample = d;
+        p->best_geom = geom;
         p->best_track = tr->number;
     }
     if (wide <= e->cfg.gate_chi2 && (!p->has_wide || wide < p->wide_chi2)) {
         p->has_wide = 1u;
         p->wide_chi2 = wide;
         p->wide_sample = d;
+        p->wide_geom = geom;
         p->wide_track = tr->number;
     }
     if (!(chi2 <= e->cfg.gate_chi2)) {
@@ -527,7 +539,8 @@ static void decide(rr_pairing *e, const rr_pending *p, int forced, event_sink *s
         ev.chi2 = take_wide ? p->wide_chi2 : p->best_chi2;
         ev.main_track = take_wide ? p->wide_track : p->best_track;
         ev.wide = (uint8_t)(take_wide ? 1u : 0u);
-        ev.status = rr_estimator_push(&e->est[j], &ev.sample, p->plot.t);
+        ev.status = rr_pp_push(e, j, take_wide ? &p->wide_geom : &p->best_geom, p->plot.t,
+                               &ev.sample);
         if (ev.status == RR_OK) {
             e->stats.samples[j]++;
         } else {
@@ -844,6 +857,9 @@ rr_status rr_pairing_correct(const rr_pairing *e, const rr_plot *in, rr_plot *ou
         *out = res;
         return st;
     }
+    if (rr_platform_enabled(&e->plat[in->radar])) {
+        return rr_pp_correct(e, in, &est.value, out);
+    }
     res.m.r = in->m.r - est.value.r;
     res.m.az = rr_wrap_2pi(in->m.az - est.value.az);
     res.m.el = in->m.el - est.value.el;
@@ -915,6 +931,7 @@ rr_status rr_pairing_shift_time(rr_pairing *e, rr_time_us delta_us)
         e->ahead_last[i] += delta_us;
         if (is_registered(e, (uint8_t)i)) {
             (void)rr_estimator_shift_time(&e->est[i], delta_us);
+            (void)rr_platform_shift_time(&e->plat[i], delta_us);
         }
     }
     for (k = 0; k < e->n_pending; ++k) {

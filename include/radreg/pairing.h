@@ -57,6 +57,7 @@
 #define RADREG_PAIRING_H
 
 #include "radreg/estimator.h"
+#include "radreg/platform.h"
 #include "radreg/sample.h"
 
 #ifdef __cplusplus
@@ -91,6 +92,8 @@ typedef struct rr_pairing_config {
                                           back to the bias_prior gate (re-acquisition). Default 10 */
     rr_sample_config sample;         /**< sample method and rejection bounds */
     rr_estimator_config estimator[RR_MAX_RADARS]; /**< estimator of each non-main radar */
+    rr_platform_config platform[RR_MAX_RADARS];   /**< extended model of each non-main radar
+                                                       (radreg/platform.h); groups 0: off */
 } rr_pairing_config;
 
 /**
@@ -112,7 +115,9 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg);
  * a binding would: max_gap_s, track_timeout_s (seconds), gate_chi2,
  * bias_prior_r, bias_prior_az, bias_prior_el, min_count_for_gate,
  * reacquire_after, sample_method (0 linearised, 1 exact), min_cos_el,
- * max_abs_r, max_abs_az, max_abs_el. RR_E_ARG for NULL; RR_E_CONFIG for an unknown key, NaN, or a
+ * max_abs_r, max_abs_az, max_abs_el; and platform_<key> for every non-main
+ * radar's extended model (rr_platform_config_set keys, e.g. platform_site=1).
+ * RR_E_ARG for NULL; RR_E_CONFIG for an unknown key, NaN, or a
  * non-integer where an integer is needed. Ranges are checked by
  * rr_pairing_config_check / rr_pairing_init. O(number of keys).
  */
@@ -185,6 +190,8 @@ typedef struct rr_pending {
     uint16_t wide_track;
     uint8_t has_candidate;
     uint8_t has_wide;
+    rr_platform_geom best_geom; /* geometry of best_sample (extended model) */
+    rr_platform_geom wide_geom; /* geometry of wide_sample */
 } rr_pending;
 
 typedef struct rr_pairing {
@@ -208,6 +215,7 @@ typedef struct rr_pairing {
     uint32_t reacquired[RR_MAX_RADARS];  /* consecutive consistent samples while re-acquiring */
     uint8_t any_main;
     rr_estimator est[RR_MAX_RADARS];
+    rr_platform plat[RR_MAX_RADARS];     /* extended model of each non-main radar */
     rr_pairing_stats stats;
     uint32_t magic;
 } rr_pairing;
@@ -250,7 +258,9 @@ rr_status rr_pairing_flush(rr_pairing *e, rr_pair_event *events, size_t capacity
 
 /**
  * Correct a plot with its radar's relative bias estimate: m - b (azimuth
- * wrapped into [0, 2 pi), elevation clamped to +-pi/2). Plots of the main
+ * wrapped into [0, 2 pi), elevation clamped to +-pi/2). With radar j's
+ * extended model on, the full model instead (rr_platform_correct_plot: bias,
+ * tilt and site offset; the clock offset moves out->t). Plots of the main
  * radar are copied unchanged (RR_OK). For a radar without an estimate yet
  * the plot is copied unchanged and RR_E_EMPTY returned. RR_E_ARG for NULL or
  * an unconfigured radar. `out` may alias `in`. O(1).
@@ -272,6 +282,18 @@ const rr_estimator *rr_pairing_estimator(const rr_pairing *e, uint8_t radar);
  * state or other kind; nothing changed). O(W).
  */
 rr_status rr_pairing_restore_estimator(rr_pairing *e, uint8_t radar, const rr_estimator *state);
+
+/**
+ * Radar j's extended-model parameters (radreg/platform.h): guarded values,
+ * standard errors and status. With the model off for that radar every
+ * status is RR_PARAM_OFF. RR_E_ARG for NULL, an unconfigured radar or the
+ * main radar. O(1).
+ */
+rr_status rr_pairing_platform(const rr_pairing *e, uint8_t radar, rr_platform_estimate *out);
+
+/** Radar j's extended-model state, read-only (for saving it). NULL as
+ *  rr_pairing_estimator. O(1). */
+const rr_platform *rr_pairing_platform_state(const rr_pairing *e, uint8_t radar);
 
 /** Counters since init. O(1). */
 const rr_pairing_stats *rr_pairing_get_stats(const rr_pairing *e);

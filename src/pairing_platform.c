@@ -1,0 +1,156 @@
+/* The pairing engine's hooks into the extended platform model. */
+#include "pairing_platform.h"
+
+#include "radreg/geometry.h"
+#include "rr_math.h"
+
+static int registered(const rr_pairing_config *cfg, uint8_t radar)
+{
+    return radar < (uint8_t)RR_MAX_RADARS && ((cfg->radar_mask >> radar) & 1u) != 0u &&
+           radar != cfg->main_radar;
+}
+
+void rr_pp_config_default(rr_pairing_config *cfg)
+{
+    uint8_t i;
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        rr_sph sn;
+        rr_sample_noise(&cfg->noise[i], &cfg->noise[cfg->main_radar], &sn);
+        rr_platform_config_default(&cfg->platform[i], rr_sph_positive(&sn) ? &sn : NULL);
+    }
+}
+
+rr_status rr_pp_config_check(const rr_pairing_config *cfg)
+{
+    uint8_t i;
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        if (registered(cfg, i)) {
+            const rr_status st = rr_platform_config_check(&cfg->platform[i]);
+            if (st != RR_OK) {
+                return st;
+            }
+        }
+    }
+    return RR_OK;
+}
+
+rr_status rr_pp_config_set(rr_pairing_config *cfg, const char *key, double value)
+{
+    uint8_t i;
+    rr_platform_config probe;
+    /* Validate the key once, so an unknown key fails even with no radar. */
+    rr_platform_config_default(&probe, NULL);
+    if (rr_platform_config_set(&probe, key, value) != RR_OK) {
+        return RR_E_CONFIG;
+    }
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        if (registered(cfg, i)) {
+            const rr_status st = rr_platform_config_set(&cfg->platform[i], key, value);
+            if (st != RR_OK) {
+                return st;
+            }
+        }
+    }
+    return RR_OK;
+}
+
+void rr_pp_init(rr_pairing *e)
+{
+    uint8_t i;
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        if (registered(&e->cfg, i)) {
+            (void)rr_platform_init(&e->plat[i], &e->cfg.platform[i]); /* checked before */
+        } else {
+            e->plat[i].magic = 0u;
+            e->plat[i].cfg.groups = 0u;
+        }
+    }
+}
+
+/* Target velocity from the main track: the oldest and the newest plot of
+ * its history (up to RR_TRACK_HISTORY - 1 scans: less noise than one scan,
+ * still local). Zero when the track spans no time. */
+static rr_vec3 track_velocity(const rr_main_track *tr)
+{
+    rr_vec3 v;
+    v.x = v.y = v.z = RR_C(0);
+    if (tr->n >= 2u) {
+        const uint32_t a = tr->head % RR_TRACK_HISTORY;
+        const uint32_t b = (tr->head + tr->n - 1u) % RR_TRACK_HISTORY;
+        if (tr->t[b] > tr->t[a]) {
+            const rr_real dt = rr_us_to_s(tr->t[b] - tr->t[a]);
+            v.x = (tr->p[b].x - tr->p[a].x) / dt;
+            v.y = (tr->p[b].y - tr->p[a].y) / dt;
+            v.z = (tr->p[b].z - tr->p[a].z) / dt;
+        }
+    }
+    return v;
+}
+
+rr_status rr_pp_candidate(const rr_pairing *e, const rr_pending *p, const rr_main_track *tr,
+                          const rr_vec3 *q, rr_sph *d, rr_platform_geom *geom)
+{
+    const uint8_t j = p->plot.radar;
+    geom->site = e->cfg.site[j];
+    geom->m = p->plot.m;
+    geom->ref = *q;
+    geom->vel = track_velocity(tr);
+    if (!rr_platform_enabled(&e->plat[j])) {
+        return RR_OK;
+    }
+    return rr_platform_correct_sample(&e->plat[j], geom, d);
+}
+
+rr_status rr_pp_push(rr_pairing *e, uint8_t j, const rr_platform_geom *geom, rr_time_us t,
+                     rr_sph *sample)
+{
+    rr_status st;
+    rr_estimate est;
+    const rr_estimate *primary = NULL;
+    if (!rr_platform_enabled(&e->plat[j])) {
+        return rr_estimator_push(&e->est[j], sample, t);
+    }
+    {
+        rr_sph d;
+        if (rr_platform_correct_sample(&e->plat[j], geom, &d) == RR_OK) {
+            *sample = d; /* with the newest estimate */
+        }
+    }
+    st = rr_estimator_push(&e->est[j], sample, t);
+    if (st == RR_OK && rr_estimator_get(&e->est[j], &est) == RR_OK &&
+        est.count >= e->cfg.min_count_for_gate) {
+        primary = &est;
+    }
+    (void)rr_platform_update(&e->plat[j], geom, t, primary, st == RR_OK);
+    return st;
+}
+
+rr_status rr_pp_correct(const rr_pairing *e, const rr_plot *in, const rr_sph *b, rr_plot *out)
+{
+    rr_plot res = *in;
+    const rr_status st =
+        rr_platform_correct_plot(&e->plat[in->radar], &in->m, b, in->t, &res.m, &res.t);
+    if (st != RR_OK) {
+        *out = *in;
+        return st;
+    }
+    *out = res;
+    return RR_OK;
+}
+
+rr_status rr_pairing_platform(const rr_pairing *e, uint8_t radar, rr_platform_estimate *out)
+{
+    if (e == NULL || out == NULL || !registered(&e->cfg, radar) ||
+        rr_pairing_estimator(e, radar) == NULL) {
+        return RR_E_ARG;
+    }
+    return rr_platform_get(&e->plat[radar], out);
+}
+
+const rr_platform *rr_pairing_platform_state(const rr_pairing *e, uint8_t radar)
+{
+    if (e == NULL || rr_pairing_estimator(e, radar) == NULL) {
+        return NULL;
+    }
+    return &e->plat[radar];
+}
