@@ -53,6 +53,9 @@ size_t rr_abi_sizeof(const char *type_name)
         {"rr_estimator_config", sizeof(rr_estimator_config)},
         {"rr_pairing", sizeof(rr_pairing)},
         {"rr_pairing_config", sizeof(rr_pairing_config)},
+        {"rr_platform", sizeof(rr_platform)},
+        {"rr_platform_config", sizeof(rr_platform_config)},
+        {"rr_platform_estimate", sizeof(rr_platform_estimate)},
     };
     return lookup(sizes, sizeof sizes / sizeof sizes[0], type_name);
 }

@@ -125,7 +125,7 @@ START_TEST(sensitivity_matches_finite_differences)
 {
     /* H = dg/dtheta, g = m - d: central differences of d at a random theta. */
     static const double step[6] = {1.0, 1.0, 1.0, 1e-4, 1e-4, 1e-3};
-    static const double stepf[6] = {20.0, 20.0, 20.0, 2e-3, 2e-3, 2e-2};
+    static const double stepf[6] = {20.0, 20.0, 20.0, 2e-3, 2e-3, 0.3};
     test_rng g = {11};
     int n, i, k;
     for (n = 0; n < 300; ++n) {

@@ -33,6 +33,10 @@ STATUS = {0: "ok", -1: "bad argument", -2: "non-finite input", -3: "range not po
           -7: "capacity exhausted", -8: "timestamp out of order", -9: "no pair",
           -10: "no estimate yet", -11: "inconsistent state"}
 RR_OK, RR_E_EMPTY = 0, -10
+PLATFORM_NPARAM = 6
+PLATFORM_PARAMS = ("site_x", "site_y", "site_z", "pitch", "roll", "clock")
+PLATFORM_UNITS = ("m", "m", "m", "rad", "rad", "s")
+PARAM_STATUS = {0: "off", 1: "unobservable", 2: "estimated"}
 PAIR_SAMPLE, PAIR_UNPAIRED = 0, 1
 
 
@@ -100,12 +104,27 @@ class _Lib:
         class SampleConfig(ctypes.Structure):
             _fields_ = [("method", ctypes.c_int), ("min_cos_el", real), ("max_abs", Sph)]
 
+        class PlatformParams(ctypes.Structure):
+            _fields_ = [("site_offset", Vec3), ("pitch", real), ("roll", real),
+                        ("clock", real)]
+
+        class PlatformEstimate(ctypes.Structure):
+            _fields_ = [("value", PlatformParams), ("std_error", PlatformParams),
+                        ("status", ctypes.c_uint8 * PLATFORM_NPARAM),
+                        ("updates", ctypes.c_uint32), ("refused", ctypes.c_uint32)]
+
+        class PlatformGeom(ctypes.Structure):
+            _fields_ = [("site", Vec3), ("m", Sph), ("ref", Vec3), ("vel", Vec3)]
+
         self.Sph, self.Vec3, self.Plot, self.Estimate, self.PairEvent = (
             Sph, Vec3, Plot, Estimate, PairEvent)
         self.SampleConfig = SampleConfig
+        self.PlatformParams, self.PlatformEstimate, self.PlatformGeom = (
+            PlatformParams, PlatformEstimate, PlatformGeom)
         for name, t in (("rr_sph", Sph), ("rr_vec3", Vec3), ("rr_plot", Plot),
                         ("rr_estimate", Estimate), ("rr_pair_event", PairEvent),
-                        ("rr_sample_config", SampleConfig)):
+                        ("rr_sample_config", SampleConfig),
+                        ("rr_platform_estimate", PlatformEstimate)):
             want = lib.rr_abi_sizeof(name.encode())
             if want != ctypes.sizeof(t):
                 raise RuntimeError(f"{path}: sizeof({name}) is {want}, the binding has "
@@ -136,6 +155,9 @@ class _Lib:
             "rr_bias_sample": ([P(SampleConfig), P(Vec3), P(Sph), P(Vec3), P(Sph), P(Sph)],
                                ctypes.c_int),
             "rr_sample_config_default": ([P(SampleConfig)], None),
+            "rr_pairing_platform": ([vp, ctypes.c_uint8, P(PlatformEstimate)], ctypes.c_int),
+            "rr_platform_model": ([P(PlatformGeom), P(PlatformParams), real, P(Sph),
+                                   P((real * PLATFORM_NPARAM) * 3)], ctypes.c_int),
         }
         for name, (args, res) in sigs.items():
             fn = getattr(lib, name)
@@ -331,6 +353,13 @@ class PairingEngine:
         _check("rr_pairing_estimate", st)
         return _estimate(e)
 
+    def platform(self, radar: int) -> "PlatformValue":
+        """Radar j's extended-model parameters (rr_pairing_platform)."""
+        e = self.lib.PlatformEstimate()
+        _check("rr_pairing_platform",
+               self.lib.lib.rr_pairing_platform(self.state, radar, ctypes.byref(e)))
+        return _platform(e)
+
     def correct(self, radar: int, track: int, t_us: int,
                 m: Sequence[float]) -> tuple[int, tuple[float, float, float]]:
         """(status, corrected measurement); status RR_E_EMPTY: not yet corrected."""
@@ -338,6 +367,54 @@ class PairingEngine:
         out = self.lib.Plot()
         st = self.lib.lib.rr_pairing_correct(self.state, ctypes.byref(p), ctypes.byref(out))
         return int(st), (out.m.r, out.m.az, out.m.el)
+
+
+@dataclass(frozen=True)
+class PlatformValue:
+    """Extended-model parameters in SI units (m, rad, s), in PLATFORM_PARAMS
+    order, with standard errors and status names (PARAM_STATUS)."""
+
+    value: tuple[float, ...]
+    std_error: tuple[float, ...]
+    status: tuple[str, ...]
+    updates: int
+    refused: int
+
+    def as_dict(self) -> dict[str, dict[str, float | str]]:
+        return {n: {"value": v, "std_error": s, "status": st, "unit": u}
+                for n, v, s, st, u in zip(PLATFORM_PARAMS, self.value, self.std_error,
+                                          self.status, PLATFORM_UNITS)}
+
+
+def _params6(p: object) -> tuple[float, ...]:
+    s = p.site_offset  # type: ignore[attr-defined]
+    return (float(s.x), float(s.y), float(s.z), float(p.pitch),  # type: ignore[attr-defined]
+            float(p.roll), float(p.clock))  # type: ignore[attr-defined]
+
+
+def _platform(e: object) -> PlatformValue:
+    return PlatformValue(_params6(e.value), _params6(e.std_error),  # type: ignore[attr-defined]
+                         tuple(PARAM_STATUS.get(int(x), "?") for x in e.status),  # type: ignore
+                         int(e.updates), int(e.refused))  # type: ignore[attr-defined]
+
+
+def platform_model(site: Sequence[float], m: Sequence[float], ref: Sequence[float],
+                   vel: Sequence[float], theta: Sequence[float] | None = None,
+                   min_cos_el: float = 0.08715574274765817
+                   ) -> tuple[tuple[float, float, float], list[list[float]]]:
+    """rr_platform_model: the sample corrected by theta (6 values in
+    PLATFORM_PARAMS order, None: zero) and the sensitivity H (3 x 6)."""
+    lib = load()
+    g = lib.PlatformGeom(lib.Vec3(*site), lib.Sph(*m), lib.Vec3(*ref), lib.Vec3(*vel))
+    th = lib.PlatformParams(lib.Vec3(0.0, 0.0, 0.0), 0.0, 0.0, 0.0)
+    if theta is not None:
+        th = lib.PlatformParams(lib.Vec3(*theta[:3]), theta[3], theta[4], theta[5])
+    d = lib.Sph()
+    sens = ((lib.real * PLATFORM_NPARAM) * 3)()
+    _check("rr_platform_model", lib.lib.rr_platform_model(
+        ctypes.byref(g), ctypes.byref(th), min_cos_el, ctypes.byref(d), ctypes.byref(sens)))
+    return (d.r, d.az, d.el), [[float(sens[k][i]) for i in range(PLATFORM_NPARAM)]
+                               for k in range(3)]
 
 
 def bias_sample(site_j: Sequence[float], m_j: Sequence[float], site_ref: Sequence[float],

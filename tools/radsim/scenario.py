@@ -77,6 +77,13 @@ class Radar:
     min_elevation_rad: float
     max_elevation_rad: float
     bias: dict[str, tuple[BiasTerm, ...]]
+    # Platform imperfections (issue 13; docs/extended-model.md): the antenna
+    # frame is R = Rx(pitch) Ry(roll) in ENU (right-hand rotations about the
+    # east and the north axis), and the radar stamps a plot measured at t
+    # with t + clock_offset_s.
+    mount_pitch_rad: float = 0.0
+    mount_roll_rad: float = 0.0
+    clock_offset_s: float = 0.0
 
     @property
     def site_true_m(self) -> tuple[float, float, float]:
@@ -253,6 +260,16 @@ class _Table:
             return default
         return _vec3(v, f"{self.where}.{key}")
 
+    def vec2(self, key: str, default: tuple[float, float]) -> tuple[float, float]:
+        v = self._get(key)
+        if v is None:
+            return default
+        if not isinstance(v, list) or len(v) != 2 or any(
+                isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c)
+                for c in v):
+            raise ScenarioError(f"{self.where}.{key}: expected [a, b] (two finite numbers)")
+        return (float(v[0]), float(v[1]))
+
     def finish(self, extra_ok: tuple[str, ...] = ()) -> None:
         unknown = set(self.data) - self.used - set(extra_ok)
         if unknown:
@@ -330,6 +347,9 @@ def _radar(d: Mapping[str, Any], where: str, default_estimator: str) -> Radar:
     max_r = t.number("max_range_m", 80000.0, lo=0.0, lo_open=True)
     if max_r <= min_r:
         raise ScenarioError(f"{where}: max_range_m must exceed min_range_m")
+    tilt = t.vec2("mount_tilt_deg", (0.0, 0.0))
+    if max(abs(tilt[0]), abs(tilt[1])) > 10.0:
+        raise ScenarioError(f"{where}.mount_tilt_deg: at most 10 degrees each")
     radar = Radar(
         id=rid,
         name=t.string("name", f"radar {rid}"),
@@ -350,6 +370,9 @@ def _radar(d: Mapping[str, Any], where: str, default_estimator: str) -> Radar:
         min_elevation_rad=math.radians(min_el),
         max_elevation_rad=math.radians(max_el),
         bias=bias,
+        mount_pitch_rad=math.radians(tilt[0]),
+        mount_roll_rad=math.radians(tilt[1]),
+        clock_offset_s=t.number("clock_offset_s", 0.0, lo=-10.0, hi=10.0),
     )
     t.finish()
     return radar

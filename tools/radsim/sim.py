@@ -3,8 +3,12 @@ and the output files (plots.log, plots.csv, truth.csv, scenario.json).
 
 Measurement model (paper eq. 1-2, 5), per plot of radar i at time t:
 
-    m = sph(p_target(t) - s_i_true) + bias_i(t) + noise_i,
+    m = sph(R_i^T (p_target(t) - s_i_true)) + bias_i(t) + noise_i,
     s_i_true = s_i_nominal - dpos_i,  noise_i ~ N(0, diag(sr^2, saz^2, sel^2))
+
+with R_i = Rx(pitch_i) Ry(roll_i) the mount tilt (identity by default), and
+the plot stamped t + clock_offset_i (the bus carries the stamp; the truth and
+the bus timing use the true time t). See docs/extended-model.md.
 
 with an outlier mixture on the noise. Scan timing: the beam of radar i points
 at azimuth phase_i + 2 pi tau / T_i; a target is seen (with the detection
@@ -134,7 +138,8 @@ def _schedule_radar(sc: Scenario, radar: Radar, bias: BiasModel, track_max: int,
     for tg in sc.targets:
         sel = target[idx] == tg.index
         if sel.any():
-            true[sel] = cart_to_sph(target_position(tg, tau[idx][sel]) - site)
+            true[sel] = cart_to_sph(antenna_frame(target_position(tg, tau[idx][sel]) - site,
+                                                  radar.mount_pitch_rad, radar.mount_roll_rad))
     noise = rng_for(sc.seed, "noise", radar.id).standard_normal((idx.size, 3)) * radar.sigma
     og = rng_for(sc.seed, "outliers", radar.id)
     is_out = og.random(idx.size) < sc.outliers.probability
@@ -185,6 +190,17 @@ def _schedule_radar(sc: Scenario, radar: Radar, bias: BiasModel, track_max: int,
     return RadarEvents(radar.id, t_us, tau, target, det, track, meas, outlier, quality), dropped
 
 
+def antenna_frame(w: FloatArray, pitch: float, roll: float) -> FloatArray:
+    """ENU line-of-sight vectors (..., 3) in the antenna frame of a mount tilted
+    by R = Rx(pitch) Ry(roll): R^T w (identity when both are zero)."""
+    if pitch == 0.0 and roll == 0.0:
+        return w
+    cp, sp, cq, sq = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
+    ry = np.array([[cq, 0.0, sq], [0.0, 1.0, 0.0], [-sq, 0.0, cq]])
+    return np.asarray(w) @ (rx @ ry)  # rows: (R^T w)^T = w^T R
+
+
 def _spread(desired: np.ndarray, gap: int) -> np.ndarray:
     """Delay a sorted sequence so consecutive values are at least gap apart:
     out[i] = max(desired[i], out[i-1] + gap), vectorised."""
@@ -227,6 +243,8 @@ def simulate(sc: Scenario, *, noise_free: bool = False, codec: PlotCodec | None 
     bus_us = _spread(want[order], gap) + sc.bus.epoch_s * 1_000_000
     rad, seq, part = rad[order], seq[order], part[order]
 
+    # The radar's clock offset moves the stamp it puts on the bus, nothing else.
+    clock_us = {r.id: int(round(r.clock_offset_s * 1e6)) for r in sc.radars}
     # Encode each plot once (cantools, from the DBC); decode back for plots.csv.
     by_radar = {ev.radar: ev for ev in events}
     det_idx = {ev.radar: np.flatnonzero(ev.detected) for ev in events}
@@ -242,7 +260,7 @@ def simulate(sc: Scenario, *, noise_free: bool = False, codec: PlotCodec | None 
             e = int(det_idx[rid][s])
             q = int(ev.quality[e])
             encoded[key] = codec.encode(rid, s % codec.counter_modulus, int(ev.track[e]),
-                                        int(ev.t_us[e]), float(ev.meas[e, 0]),
+                                        int(ev.t_us[e]) + clock_us[rid], float(ev.meas[e, 0]),
                                         float(ev.meas[e, 1]), float(ev.meas[e, 2]), q, fd)
         ef = encoded[key][p]
         frames.append(Frame(int(bus_us[k]), chan, ef.can_id, ef.data, is_extended=ef.is_extended,
@@ -352,6 +370,8 @@ def resolved_scenario(res: SimResult, dbc: Path, files: dict[str, str]) -> dict[
             "max_elevation_deg": math.degrees(r.max_elevation_rad),
             "bias": {a: [_term_dict(a, t) for t in r.bias[a]] for a in AXES},
             "bias_units": {a: AXIS_UNIT[a] for a in AXES},
+            "mount_tilt_deg": [math.degrees(r.mount_pitch_rad), math.degrees(r.mount_roll_rad)],
+            "clock_offset_s": r.clock_offset_s,
         })
     targets = []
     for t in sc.targets:
