@@ -427,7 +427,7 @@ static void consider(rr_pairing *e, rr_pending *p, const rr_main_track *tr, uint
     }
     st = rr_bias_sample_point(&e->cfg.sample, &e->cfg.site[j], &p->plot.m, &q, &d);
     if (st == RR_OK) {
-        st = rr_pp_candidate(e, p, tr, &q, &d, &geom); /* extended model, if on */
+        st = rr_pp_candidate(e, p, tr, a, b, &q, &d, &geom); /* extended model, if on */
     }
     if (st != RR_OK) {
         p->last_reject = st;

@@ -67,34 +67,46 @@ void rr_pp_init(rr_pairing *e)
     }
 }
 
-/* Target velocity from the main track: the oldest and the newest plot of
- * its history (up to RR_TRACK_HISTORY - 1 scans: less noise than one scan,
- * still local). Zero when the track spans no time. */
-static rr_vec3 track_velocity(const rr_main_track *tr)
+/* Target velocity from the main track, from history entries other than the
+ * two that bracket the plot (ring slots ia, ib): the reference point is
+ * interpolated from those two, and a velocity sharing their noise would
+ * correlate with the sample's noise and bias the clock offset. The oldest
+ * and the newest of the other entries (they may lie on both sides of the
+ * bracket). Zero (unknown: the sample then carries no clock information)
+ * when fewer than two other entries span some time. */
+static rr_vec3 track_velocity(const rr_main_track *tr, uint32_t ia, uint32_t ib)
 {
     rr_vec3 v;
+    uint32_t i, first = RR_TRACK_HISTORY, last = RR_TRACK_HISTORY;
     v.x = v.y = v.z = RR_C(0);
-    if (tr->n >= 2u) {
-        const uint32_t a = tr->head % RR_TRACK_HISTORY;
-        const uint32_t b = (tr->head + tr->n - 1u) % RR_TRACK_HISTORY;
-        if (tr->t[b] > tr->t[a]) {
-            const rr_real dt = rr_us_to_s(tr->t[b] - tr->t[a]);
-            v.x = (tr->p[b].x - tr->p[a].x) / dt;
-            v.y = (tr->p[b].y - tr->p[a].y) / dt;
-            v.z = (tr->p[b].z - tr->p[a].z) / dt;
+    for (i = 0; i < tr->n; ++i) {
+        const uint32_t s = (tr->head + i) % RR_TRACK_HISTORY;
+        if (s == ia || s == ib) {
+            continue;
         }
+        if (first == RR_TRACK_HISTORY) {
+            first = s;
+        }
+        last = s;
+    }
+    if (first != RR_TRACK_HISTORY && last != first && tr->t[last] > tr->t[first]) {
+        const rr_real dt = rr_us_to_s(tr->t[last] - tr->t[first]);
+        v.x = (tr->p[last].x - tr->p[first].x) / dt;
+        v.y = (tr->p[last].y - tr->p[first].y) / dt;
+        v.z = (tr->p[last].z - tr->p[first].z) / dt;
     }
     return v;
 }
 
 rr_status rr_pp_candidate(const rr_pairing *e, const rr_pending *p, const rr_main_track *tr,
-                          const rr_vec3 *q, rr_sph *d, rr_platform_geom *geom)
+                          uint32_t a, uint32_t b, const rr_vec3 *q, rr_sph *d,
+                          rr_platform_geom *geom)
 {
     const uint8_t j = p->plot.radar;
     geom->site = e->cfg.site[j];
     geom->m = p->plot.m;
     geom->ref = *q;
-    geom->vel = track_velocity(tr);
+    geom->vel = track_velocity(tr, a, b);
     if (!rr_platform_enabled(&e->plat[j])) {
         return RR_OK;
     }

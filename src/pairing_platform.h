@@ -13,12 +13,14 @@ rr_status rr_pp_config_check(const rr_pairing_config *cfg);
 rr_status rr_pp_config_set(rr_pairing_config *cfg, const char *key, double value);
 /* Initialise every registered radar's platform state (cfg checked). */
 void rr_pp_init(rr_pairing *e);
-/* A candidate sample d of pending plot p against main track tr at point q:
+/* A candidate sample d of pending plot p against main track tr at point q
+ * (interpolated between its ring slots a and b):
  * fill its geometry and, with the model on, replace d by the sample corrected
  * with the current estimate. Returns the model's error if the corrected
  * sample cannot be formed. */
 rr_status rr_pp_candidate(const rr_pairing *e, const rr_pending *p, const rr_main_track *tr,
-                          const rr_vec3 *q, rr_sph *d, rr_platform_geom *geom);
+                          uint32_t a, uint32_t b, const rr_vec3 *q, rr_sph *d,
+                          rr_platform_geom *geom);
 /* Push the decided sample of radar j (geometry geom, time t) to its
  * estimator (re-corrected with the newest estimate) and update the model.
  * Returns the estimator's push status; *sample is what was pushed. */

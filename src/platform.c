@@ -36,6 +36,7 @@ void rr_platform_config_default(rr_platform_config *cfg, const rr_sph *sample_no
     cfg->prior_clock_s = RR_C(1.0);
     cfg->max_se_ratio = RR_C(0.25);
     cfg->min_samples = 30u;
+    cfg->min_significance = RR_C(3.0);
     cfg->gate_chi2 = RR_C(16.266236196238129);
     cfg->kernel_scale = RR_C(RR_IGMSR_DEFAULT_BANDWIDTH_SCALE);
     cfg->min_cos_el = RR_C(0.08715574274765817);
@@ -57,6 +58,7 @@ rr_status rr_platform_config_check(const rr_platform_config *cfg)
         cfg->bias_walk.el < RR_C(0) || !positive(cfg->prior_site_m) ||
         !positive(cfg->prior_tilt_rad) || !positive(cfg->prior_clock_s) ||
         !positive(cfg->max_se_ratio) || !(cfg->max_se_ratio < RR_C(1)) ||
+        !RR_FINITE(cfg->min_significance) || cfg->min_significance < RR_C(0) ||
         !positive(cfg->gate_chi2) || !positive(cfg->kernel_scale) ||
         !positive(cfg->min_cos_el) || !(cfg->min_cos_el < RR_C(1))) {
         return RR_E_CONFIG;
@@ -102,6 +104,8 @@ rr_status rr_platform_config_set(rr_platform_config *cfg, const char *key, doubl
         target = &cfg->prior_tilt_rad;
     } else if (strcmp(key, "prior_clock_s") == 0) {
         target = &cfg->prior_clock_s;
+    } else if (strcmp(key, "min_significance") == 0) {
+        target = &cfg->min_significance;
     } else if (strcmp(key, "max_se_ratio") == 0) {
         target = &cfg->max_se_ratio;
     } else if (strcmp(key, "gate_chi2") == 0) {
@@ -442,11 +446,53 @@ static int solve(rr_real a[NP][NP], rr_real b[NP][NS], uint32_t n, uint32_t nrhs
     return 1;
 }
 
-/* Recompute the guarded estimate, its standard errors and the statuses. */
+/* Condition the states o_idx[0..no) on the states h_idx[0..nh) held at 0:
+ * x_O - P_OH P_HH^-1 x_H and diag(P_OO - P_OH P_HH^-1 P_HO), normalised. */
+static void condition(const rr_platform *pl, const uint32_t *o_idx, uint32_t no,
+                      const uint32_t *h_idx, uint32_t nh, rr_real *cx, rr_real *cp)
+{
+    rr_real a[NP][NP], rhs[NP][NS];
+    uint32_t i, k;
+    for (k = 0; k < no; ++k) {
+        cx[k] = pl->x[o_idx[k]];
+        cp[k] = pl->p[o_idx[k]][o_idx[k]];
+    }
+    if (nh == 0u) {
+        return;
+    }
+    for (i = 0; i < nh; ++i) {
+        for (k = 0; k < nh; ++k) {
+            a[i][k] = pl->p[h_idx[i]][h_idx[k]];
+        }
+        rhs[i][0] = pl->x[h_idx[i]];
+        for (k = 0; k < no; ++k) {
+            rhs[i][1u + k] = pl->p[h_idx[i]][o_idx[k]];
+        }
+    }
+    if (!solve(a, rhs, nh, 1u + no)) {
+        return; /* singular: keep the marginal values */
+    }
+    for (k = 0; k < no; ++k) {
+        rr_real sx = RR_C(0), sp = RR_C(0);
+        for (i = 0; i < nh; ++i) {
+            const rr_real poh = pl->p[o_idx[k]][h_idx[i]];
+            sx += poh * rhs[i][0];
+            sp += poh * rhs[i][1u + k];
+        }
+        cx[k] -= sx;
+        cp[k] = (cp[k] - sp > RR_C(0)) ? cp[k] - sp : RR_C(0);
+    }
+}
+
+/* Recompute the guarded estimate, its standard errors and the statuses:
+ * unobservable parameters are held at 0; the observable ones are
+ * conditioned on that; then, one at a time, the least significant of them
+ * (|estimate| < min_significance x se) is held at 0 too (RR_PARAM_ZERO) and
+ * the rest conditioned again. At most NP passes of O(NP^3). */
 static void guard(rr_platform *pl)
 {
-    uint32_t u_idx[NP], o_idx[NP], nu = 0u, no = 0u, i, k;
-    rr_real a[NP][NP], rhs[NP][NS];
+    uint32_t h_idx[NP], o_idx[NP], nh = 0u, no = 0u, i, k, pass;
+    rr_real cx[NP], cp[NP];
     const rr_real ratio2 = pl->cfg.max_se_ratio * pl->cfg.max_se_ratio;
     const int enough = pl->updates >= pl->cfg.min_samples;
     for (i = 0; i < NP; ++i) {
@@ -460,56 +506,47 @@ static void guard(rr_platform *pl)
         if (enough && pl->p[s][s] < ratio2) {
             o_idx[no++] = s;
         } else {
-            u_idx[nu++] = s;
+            h_idx[nh++] = s;
+            pl->status[i] = (uint8_t)RR_PARAM_UNOBSERVABLE;
+            pl->guarded[i] = RR_C(0);
+            pl->se[i] = pl->scale[s];
         }
     }
-    for (i = 0; i < nu; ++i) {
-        const uint32_t s = u_idx[i];
-        pl->status[s - 3u] = (uint8_t)RR_PARAM_UNOBSERVABLE;
-        pl->guarded[s - 3u] = RR_C(0);
-        pl->se[s - 3u] = pl->scale[s];
-    }
-    if (no == 0u) {
-        return;
-    }
-    /* Condition the observable ones on the unobservable ones at 0:
-     * x_O - P_OU P_UU^-1 x_U and P_OO - P_OU P_UU^-1 P_UO. rhs holds x_U
-     * in column 0 and P_UO in columns 1..no. */
-    {
-        rr_real cx[NP], cp[NP];
+    for (pass = 0; pass < (uint32_t)NP && no > 0u; ++pass) {
+        uint32_t weakest = NP;
+        rr_real weakest_z = RR_C(0);
+        condition(pl, o_idx, no, h_idx, nh, cx, cp);
         for (k = 0; k < no; ++k) {
-            cx[k] = pl->x[o_idx[k]];
-            cp[k] = pl->p[o_idx[k]][o_idx[k]];
-        }
-        if (nu > 0u) {
-            for (i = 0; i < nu; ++i) {
-                for (k = 0; k < nu; ++k) {
-                    a[i][k] = pl->p[u_idx[i]][u_idx[k]];
-                }
-                rhs[i][0] = pl->x[u_idx[i]];
-                for (k = 0; k < no; ++k) {
-                    rhs[i][1u + k] = pl->p[u_idx[i]][o_idx[k]];
-                }
-            }
-            if (solve(a, rhs, nu, 1u + no)) {
-                for (k = 0; k < no; ++k) {
-                    rr_real sx = RR_C(0), sp = RR_C(0);
-                    for (i = 0; i < nu; ++i) {
-                        const rr_real pou = pl->p[o_idx[k]][u_idx[i]];
-                        sx += pou * rhs[i][0];
-                        sp += pou * rhs[i][1u + k];
-                    }
-                    cx[k] -= sx;
-                    cp[k] -= sp;
-                }
+            const rr_real se = RR_SQRT(cp[k]);
+            const rr_real z = (se > RR_C(0)) ? RR_FABS(cx[k]) / se : RR_REAL_MAX;
+            if (z < pl->cfg.min_significance && (weakest == NP || z < weakest_z)) {
+                weakest = k;
+                weakest_z = z;
             }
         }
-        for (k = 0; k < no; ++k) {
-            const uint32_t s = o_idx[k];
-            pl->status[s - 3u] = (uint8_t)RR_PARAM_ESTIMATED;
-            pl->guarded[s - 3u] = cx[k] * pl->scale[s];
-            pl->se[s - 3u] = RR_SQRT(cp[k] > RR_C(0) ? cp[k] : RR_C(0)) * pl->scale[s];
+        if (weakest == NP) {
+            break;
         }
+        {
+            const uint32_t s = o_idx[weakest];
+            pl->status[s - 3u] = (uint8_t)RR_PARAM_ZERO;
+            pl->guarded[s - 3u] = RR_C(0);
+            pl->se[s - 3u] = RR_SQRT(cp[weakest]) * pl->scale[s];
+            h_idx[nh++] = s;
+            for (k = weakest; k + 1u < no; ++k) {
+                o_idx[k] = o_idx[k + 1u];
+            }
+            no--;
+        }
+    }
+    if (no > 0u) {
+        condition(pl, o_idx, no, h_idx, nh, cx, cp);
+    }
+    for (k = 0; k < no; ++k) {
+        const uint32_t s = o_idx[k];
+        pl->status[s - 3u] = (uint8_t)RR_PARAM_ESTIMATED;
+        pl->guarded[s - 3u] = cx[k] * pl->scale[s];
+        pl->se[s - 3u] = RR_SQRT(cp[k]) * pl->scale[s];
     }
 }
 
@@ -819,7 +856,7 @@ rr_status rr_platform_check(const rr_platform *pl)
         }
     }
     for (i = 0; i < NP; ++i) {
-        if (pl->status[i] > (uint8_t)RR_PARAM_ESTIMATED || !RR_FINITE(pl->guarded[i]) ||
+        if (pl->status[i] > (uint8_t)RR_PARAM_ZERO || !RR_FINITE(pl->guarded[i]) ||
             !RR_FINITE(pl->se[i])) {
             return RR_E_STATE;
         }

@@ -51,7 +51,12 @@
  * updates. The others are unobservable: they stay at their prior (zero), and
  * the estimated ones are reported conditioned on that (theta_O - P_OU
  * P_UU^-1 theta_U, covariance P_OO - P_OU P_UU^-1 P_UO), so a hidden
- * component cannot drag its correlated partners. The marginal covariance of
+ * component cannot drag its correlated partners. An observable parameter
+ * whose estimate is within min_significance standard errors of zero is held
+ * at zero as well (RR_PARAM_ZERO), least significant first, the others
+ * conditioned again: applying a correction the data cannot tell from
+ * nothing only adds its noise (and any model mismatch) to the samples.
+ * The marginal covariance of
  * theta already accounts for the confounding with b (a parameter whose
  * sensitivity does not change over the samples keeps its prior variance).
  *
@@ -96,7 +101,10 @@ extern "C" {
 typedef enum rr_param_status {
     RR_PARAM_OFF = 0,          /**< its group is switched off */
     RR_PARAM_UNOBSERVABLE = 1, /**< switched on, not revealed by the samples: held at its prior */
-    RR_PARAM_ESTIMATED = 2     /**< estimated, with its standard error */
+    RR_PARAM_ESTIMATED = 2,    /**< estimated, with its standard error */
+    RR_PARAM_ZERO = 3          /**< observable, but consistent with its prior value 0
+                                    (|estimate| < min_significance x se): held at 0,
+                                    reported with its standard error */
 } rr_param_status;
 
 /** The nuisance parameters, SI units. */
@@ -128,6 +136,9 @@ typedef struct rr_platform_config {
     rr_real max_se_ratio;   /**< observable when se < max_se_ratio x prior, in (0, 1).
                                  Default 0.25 */
     uint32_t min_samples;   /**< updates before any parameter is estimated. Default 30 */
+    rr_real min_significance; /**< an observable parameter is applied only when
+                                   |estimate| >= this x its standard error, >= 0 (0: always).
+                                   Default 3 */
     rr_real gate_chi2;      /**< chi-square (3 dof) gate of both tests, > 0. Default 16.27 */
     rr_real kernel_scale;   /**< primary kernel bandwidth in sample-noise units, > 0.
                                  Default RR_IGMSR_DEFAULT_BANDWIDTH_SCALE (2) */
@@ -174,7 +185,7 @@ rr_status rr_platform_config_check(const rr_platform_config *cfg);
  * Set one parameter by name, SI units: site, tilt, clock (0 or 1: switch the
  * group), prior_site_m, prior_tilt_rad, prior_clock_s, max_se_ratio,
  * min_samples, gate_chi2, kernel_scale, bias_walk_r, bias_walk_az,
- * bias_walk_el, bias_prior_r, bias_prior_az, bias_prior_el, noise_r,
+ * bias_walk_el, bias_prior_r, bias_prior_az, bias_prior_el, min_significance, noise_r,
  * noise_az, noise_el, min_cos_el. RR_E_ARG for NULL; RR_E_CONFIG for an
  * unknown key, NaN, or a non-integer / non-boolean where one is needed.
  * Ranges are checked by rr_platform_config_check. O(number of keys).

@@ -356,9 +356,10 @@ START_TEST(joint_estimation_recovers_every_parameter)
     }
     /* ... and the primary estimator, on corrected samples, finds b (its
      * estimate averaged over the last third of the run: one window's value
-     * has a standard error of about 5 % of b) */
+     * has a standard error of about 5 % of b; the parameters' residual
+     * errors, about one standard error each, add up to 2 %) */
     for (i = 0; i < 3; ++i) {
-        ck_assert_msg(fabs(r.mean_b[i] - th.b[i]) < 0.03 * th.b[i], "b[%d] %g truth %g", i,
+        ck_assert_msg(fabs(r.mean_b[i] - th.b[i]) < 0.05 * th.b[i], "b[%d] %g truth %g", i,
                       r.mean_b[i], th.b[i]);
     }
 }

@@ -36,7 +36,7 @@ RR_OK, RR_E_EMPTY = 0, -10
 PLATFORM_NPARAM = 6
 PLATFORM_PARAMS = ("site_x", "site_y", "site_z", "pitch", "roll", "clock")
 PLATFORM_UNITS = ("m", "m", "m", "rad", "rad", "s")
-PARAM_STATUS = {0: "off", 1: "unobservable", 2: "estimated"}
+PARAM_STATUS = {0: "off", 1: "unobservable", 2: "estimated", 3: "zero"}
 PAIR_SAMPLE, PAIR_UNPAIRED = 0, 1
 
 

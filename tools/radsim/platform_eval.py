@@ -1,0 +1,157 @@
+"""The extended platform model (issue 13, docs/extended-model.md) evaluated
+in-process: one scenario and seed through a pairing engine with the model
+switched on, the primary estimator (IGMSR) scored exactly as `radsim
+evaluate` scores it (radsim.evaluate), and the model's parameters (site
+offset, mount tilt, clock offset) compared with the scenario's truth.
+
+`radsim evaluate --param pairing.platform_site=1 ...` gives the same bias
+figures; this module adds the parameters, for `radsim reproduce`'s Targets.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import evaluate as ev
+
+GROUP_KEYS = ("platform_site", "platform_tilt", "platform_clock")
+ALL_ON = {k: 1.0 for k in GROUP_KEYS}
+
+
+def true_parameters(scenario: dict[str, Any], rid: int) -> tuple[float, ...]:
+    """The true extended-model parameters of radar rid relative to the main
+    radar, in radsim.core.PLATFORM_PARAMS order (m, m, m, rad, rad, s):
+    the relative site the estimator was not told, the relative mount tilt
+    and the relative clock offset."""
+    def radar(i: int) -> dict[str, Any]:
+        return next(r for r in scenario["radars"] if int(r["id"]) == i)
+
+    j, m = radar(rid), radar(int(scenario["main_radar"]))
+    ds = [(j["site_true_m"][k] - m["site_true_m"][k])
+          - (j["site_estimator_m"][k] - m["site_estimator_m"][k]) for k in range(3)]
+    tj = j.get("mount_tilt_deg", [0.0, 0.0])
+    tm = m.get("mount_tilt_deg", [0.0, 0.0])
+    tilt = [math.radians(tj[k] - tm[k]) for k in range(2)]
+    clock = float(j.get("clock_offset_s", 0.0)) - float(m.get("clock_offset_s", 0.0))
+    return (ds[0], ds[1], ds[2], tilt[0], tilt[1], clock)
+
+
+@dataclass
+class ExtendedResult:
+    seed: int
+    scores: dict[int, dict[str, Any]]             # radar -> IGMSR metrics (evaluate's)
+    platform: dict[int, dict[str, Any]]           # radar -> parameter dict (core.PlatformValue)
+    truth: dict[int, tuple[float, ...]] = field(default_factory=dict)
+
+
+def pair_with_model(run: ev.RunData, params: ev.Params
+                    ) -> tuple[dict[int, ev.Samples], dict[int, Any]]:
+    """ev.pair_samples with the engine kept, so the model's parameters can be
+    read at the end of the run."""
+    from . import core
+
+    radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]),
+                                            tuple(run.sigma(int(r["id"]))))
+              for r in run.scenario["radars"]}
+    eng = core.PairingEngine(radars, run.main, "igmsr", engine=params.get(ev.PAIRING, {}),
+                             estimator=params.get("igmsr", {}))
+    p = run.plots
+    target_of = {(int(r), int(t)): int(tg) for r, t, tg in zip(p["radar"], p["time_us"],
+                                                               p["target"])}
+    acc: dict[int, list[tuple[int, tuple[float, float, float]]]] = {j: [] for j in run.registered}
+
+    def take(evs: list[Any]) -> None:
+        for e in evs:
+            if e.kind == core.PAIR_SAMPLE and e.radar in acc and e.status == core.RR_OK:
+                acc[e.radar].append((e.t_us, e.sample))
+
+    for rid, trk, t, r, az, el, q in zip(p["radar"], p["track"], p["time_us"], p["range_m"],
+                                         p["azimuth_rad"], p["elevation_rad"], p["quality"]):
+        _st, evs = eng.push(int(rid), int(trk), int(t), (float(r), float(az), float(el)), int(q))
+        take(evs)
+    take(eng.flush())
+    samples: dict[int, ev.Samples] = {}
+    plat: dict[int, Any] = {}
+    for j, lst in acc.items():
+        t_arr = np.array([t for t, _ in lst], dtype=np.int64)
+        x_arr = np.array([s for _, s in lst], dtype=float).reshape(-1, 3)
+        tg = np.array([target_of.get((j, int(t)), -1) for t in t_arr], dtype=np.int64)
+        fin = eng.estimate(j)
+        samples[j] = ev.Samples(t_arr, x_arr, tg, None if fin is None else fin.value)
+        plat[j] = eng.platform(j)
+    return samples, plat
+
+
+def evaluate_extended(scenario: Path, seed: int, params: ev.Params,
+                      duration_s: float | None = None) -> ExtendedResult:
+    """Simulate one seed and score IGMSR with the model configured in
+    params['pairing'] (platform_* keys)."""
+    from .codec import dbc_path
+    from .scenario import load_scenario, with_overrides
+    from .sim import simulate
+
+    sc = with_overrides(load_scenario(scenario), seed=seed, duration_s=duration_s)
+    path = dbc_path(None)
+    res = simulate(sc, codec=ev._codec(str(path)))
+    run = ev.run_from_sim(res, path)
+    samples, plat = pair_with_model(run, params)
+    series = {rid: ev.run_series(s, ("igmsr",), params, ev.sample_noise(run, rid))
+              for rid, s in samples.items()}
+    scores = ev.score_run(run, series, samples, params)
+    return ExtendedResult(seed, {rid: scores[rid]["igmsr"] for rid in scores},
+                          {rid: v.as_dict() for rid, v in plat.items()},
+                          {rid: true_parameters(run.scenario, rid) for rid in plat})
+
+
+def _job(args: tuple[Path, int, ev.Params, float | None]) -> ExtendedResult:
+    return evaluate_extended(*args)
+
+
+def evaluate_extended_seeds(scenario: Path, seeds: Sequence[int], params: ev.Params,
+                            jobs: int = 1, duration_s: float | None = None
+                            ) -> list[ExtendedResult]:
+    work = [(scenario, int(s), params, duration_s) for s in seeds]
+    if jobs <= 1 or len(work) <= 1:
+        return [_job(w) for w in work]
+    with multiprocessing.get_context("fork").Pool(min(jobs, len(work))) as pool:
+        return list(pool.imap(_job, work, chunksize=1))
+
+
+def with_model(params: ev.Params, groups: dict[str, float] | None = None) -> ev.Params:
+    """params with the model's groups switched on (default: all)."""
+    out = {k: dict(v) for k, v in params.items()}
+    out.setdefault(ev.PAIRING, {}).update(ALL_ON if groups is None else groups)
+    return out
+
+
+def summary(results: Sequence[ExtendedResult], rid: int = 1) -> dict[str, Any]:
+    """Mean accuracy per axis, and per parameter: the share of seeds in which
+    it was estimated, the RMS error of the estimate (estimated seeds) and the
+    mean reported standard error."""
+    from .core import PLATFORM_PARAMS
+
+    acc = np.array([r.scores[rid]["accuracy"] for r in results], dtype=float)
+    out: dict[str, Any] = {"accuracy": [float(x) for x in np.nanmean(acc, axis=0)],
+                           "seeds": len(results), "params": {}}
+    for i, name in enumerate(PLATFORM_PARAMS):
+        st = [r.platform[rid][name]["status"] for r in results]
+        est = [(r.platform[rid][name]["value"] - r.truth[rid][i],
+                r.platform[rid][name]["std_error"]) for r in results
+               if r.platform[rid][name]["status"] == "estimated"]
+        err = np.array([e for e, _ in est], dtype=float)
+        out["params"][name] = {
+            "estimated": sum(s == "estimated" for s in st),
+            "unobservable": sum(s == "unobservable" for s in st),
+            "off": sum(s == "off" for s in st),
+            "zero": sum(s == "zero" for s in st),
+            "rms_error": float(np.sqrt(np.mean(err ** 2))) if err.size else math.nan,
+            "mean_se": float(np.mean([s for _, s in est])) if est else math.nan,
+            "truth": float(results[0].truth[rid][i]),
+        }
+    return out
