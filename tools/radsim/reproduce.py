@@ -27,7 +27,8 @@ from .report import DEG, figures, tables
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = {"igmsr": (91.2, 92.3, 88.6), "msr": (70.5, 71.3, 64.1)}
-ORDER = ("paper", "constant", "step", "outliers", "platform", "async", "many")
+ORDER = ("paper", "constant", "step", "outliers", "platform", "async", "many", "tilt", "clock",
+         "radial")
 
 
 def _scenarios(given: Sequence[Path] | None) -> list[Path]:
@@ -139,6 +140,89 @@ def targets_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
     return out
 
 
+# ---- issue 13: the extended platform model (radsim.platform_eval) ----------
+
+# (scenario, model groups, label) of the in-process runs with the model on.
+PLATFORM_RUNS = (("platform", {"platform_site": 1.0}, "site offset"),
+                 ("platform", None, "every extension"),
+                 ("tilt", None, "every extension"),
+                 ("clock", None, "every extension"),
+                 ("paper", None, "every extension"),
+                 ("radial", None, "every extension"))
+
+
+def platform_runs(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, params: ev.Params,
+                  duration_s: float | None) -> dict[tuple[str, str], dict[str, Any]]:
+    """IGMSR with the extended model on, per PLATFORM_RUNS entry whose scenario
+    is being reproduced: radsim.platform_eval.summary of the seeds."""
+    from . import platform_eval as pe
+
+    by_name = {p.stem: p for p in scenarios}
+    out: dict[tuple[str, str], dict[str, Any]] = {}
+    for name, groups, label in PLATFORM_RUNS:
+        if name not in by_name:
+            continue
+        t0 = time.perf_counter()
+        results = pe.evaluate_extended_seeds(by_name[name], seeds, pe.with_model(params, groups),
+                                             jobs, duration_s)
+        out[(name, label)] = pe.summary(results)
+        print(f"{name} with the model ({label}): {len(results)} seeds in "
+              f"{time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    return out
+
+
+def _param_txt(summ: dict[str, Any], names: Sequence[str]) -> str:
+    """'site_x -200.0 m: error 5.3 m RMS (se 5.1), estimated 50/50; ...'"""
+    n = summ["seeds"]
+    parts = []
+    for nm in names:
+        p = summ["params"][nm]
+        unit, k = ("m", 1.0) if nm.startswith("site") else ("s", 1.0) if nm == "clock" else \
+            ("deg", 180.0 / math.pi)
+        txt = f"{nm} {p['truth'] * k:.3g} {unit}: estimated {p['estimated']}/{n}"
+        if p["estimated"]:
+            txt += (f", error {p['rms_error'] * k:.3g} {unit} RMS (reported se "
+                    f"{p['mean_se'] * k:.3g})")
+        if p["unobservable"]:
+            txt += f", unobservable {p['unobservable']}/{n}"
+        if p["zero"]:
+            txt += f", consistent with 0 {p['zero']}/{n}"
+        parts.append(txt)
+    return "; ".join(parts)
+
+
+def platform_rows(res: dict[str, dict[int, dict[str, Any]]],
+                  ext: dict[tuple[str, str], dict[str, Any]]) -> list[str]:
+    """The issue-13 rows of the Targets table (radar 1 of each scenario)."""
+    out: list[str] = []
+    for (name, label), summ in ext.items():
+        acc = summ["accuracy"]
+        plain = _acc(res[name][1], "igmsr") if name in res else [math.nan] * 3
+        beside = f"model {_fmt3(acc, 2)} %; plain IGMSR {_fmt3(plain, 2)} %"
+        if name in ("platform", "tilt", "clock"):
+            names = {"platform": ("site_x", "site_y", "site_z"), "tilt": ("pitch", "roll"),
+                     "clock": ("clock",)}[name]
+            out.append(f"| {name}.toml: IGMSR with the extended model ({label}) at least 93 % "
+                       f"on every axis | {beside}; {_param_txt(summ, names)} | "
+                       f"{_ok(min(acc) >= 93.0)} |")
+        elif name == "paper":
+            loss = [p - a for p, a in zip(plain, acc)]
+            out.append(f"| paper.toml with every extension on: no axis loses more than 0.2 "
+                       f"points against the plain estimator | {beside}; loss {_fmt3(loss, 2)} "
+                       f"points | {_ok(max(loss) <= 0.2)} |")
+        elif name == "radial":
+            loss = [p - a for p, a in zip(plain, acc)]
+            hid = summ["params"]["site_y"]
+            n = summ["seeds"]
+            out.append(f"| radial.toml with every extension on: no axis loses more than 0.3 "
+                       f"points, the hidden (north) site offset reported unobservable | "
+                       f"{beside}; loss {_fmt3(loss, 2)} points; site_y unobservable in "
+                       f"{hid['unobservable']}/{n} seeds; "
+                       f"{_param_txt(summ, ('site_x', 'site_z', 'pitch', 'roll', 'clock'))} | "
+                       f"{_ok(max(loss) <= 0.3 and hid['unobservable'] == n)} |")
+    return out
+
+
 def paper_section(res: dict[str, dict[int, dict[str, Any]]], msr_window: int,
                   pairs_per_s: float) -> list[str]:
     if "paper" not in res:
@@ -232,6 +316,7 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
         sections += [f"![{p.stem}]({rel}/{p.name})" for p in pngs]
         sections.append("")
         print(f"{sc.name}: {len(results)} seeds in {wall:.1f} s", file=sys.stderr)
+    ext = platform_runs(scenarios, seeds, jobs, params, duration_s)
     total = time.perf_counter() - t_all
     cmd = "radsim " + " ".join(shlex.quote(x) for x in argv)
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
@@ -272,6 +357,8 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
         "",
     ]
     doc += targets_section(res)
+    if ext:  # issue 13's rows, appended to the Targets table
+        doc[-1:-1] = platform_rows(res, ext)
     doc += paper_section(res, msr_window, pairs_per_s)
     doc += ["## Per scenario", ""] + sections
     doc += ["## Timing", "",
