@@ -224,7 +224,7 @@ static void bench_plain(uint32_t window, uint32_t k, int runs)
 
 /* Pairing engine: two radars at the paper's sites, 8 targets, asynchronous
  * scans; the time of one rr_pairing_push, over main and registered plots. */
-static void bench_pairing(int runs)
+static void bench_pairing(int runs, int platform)
 {
     rr_pairing_config cfg;
     rr_vec3 sites[RR_MAX_RADARS];
@@ -240,6 +240,9 @@ static void bench_pairing(int runs)
     sites[1].x = sites[1].y = (rr_real)10;
     sites[2].x = sites[2].y = (rr_real)45;
     rr_pairing_config_default(&cfg, 0x6u, 2u, sites, noises, RR_EST_IGMSR);
+    if (platform) {
+        cfg.platform[1].groups = RR_PLATFORM_ALL;
+    }
     if (rr_pairing_init(&eng, &cfg) != RR_OK) {
         fprintf(stderr, "bench_core: pairing init failed\n");
         exit(1);
@@ -266,11 +269,73 @@ static void bench_pairing(int runs)
             timings[r++] = t1 - t0;
         }
     }
-    printf("{\"bench\":\"pairing_push\",\"window\":128,\"iterations\":10,\"real\":\"%s\","
+    printf("{\"bench\":\"%s\",\"window\":128,\"iterations\":10,\"real\":\"%s\","
            "\"case\":\"typical\",\"median_ns\":%.1f,\"p90_ns\":%.1f,\"runs\":%d,\"isa\":\"%s\","
            "\"samples\":%u}\n",
+           platform ? "pairing_push_platform" : "pairing_push",
            RR_REAL_IS_FLOAT ? "float" : "double", percentile(timings, runs, 0.5),
            percentile(timings, runs, 0.9), runs, isa(), eng.stats.samples[1]);
+}
+
+/* One rr_platform_update with every extension on (site offset, tilt, clock:
+ * the 9-state filter, both gates, the guard), or one
+ * rr_platform_correct_sample, on a stream of targets all round the radar
+ * moving at 200 m/s, timed after a warm-up of 2000 samples. */
+static void bench_platform(int runs, int update)
+{
+    static rr_platform pl;
+    rr_platform_config cfg;
+    rr_estimate primary;
+    uint32_t accepted = 0u;
+    int i, r = 0;
+    rr_platform_config_default(&cfg, NULL);
+    cfg.groups = RR_PLATFORM_ALL;
+    if (rr_platform_init(&pl, &cfg) != RR_OK) {
+        fprintf(stderr, "bench_core: platform init failed\n");
+        exit(1);
+    }
+    memset(&primary, 0, sizeof primary);
+    primary.value.r = (rr_real)300;
+    primary.value.az = primary.value.el = (rr_real)0.017;
+    primary.count = 100u;
+    for (i = 0; r < runs; ++i) {
+        const double az = 0.785 * (i % 8) + 0.0005 * i, rg = 15000 + 2000 * (i % 8);
+        rr_platform_geom g;
+        rr_sph d;
+        double t0, t1;
+        rr_status st = RR_OK;
+        g.site.x = g.site.y = (rr_real)10;
+        g.site.z = (rr_real)4;
+        g.ref.x = (rr_real)(rg * sin(az));
+        g.ref.y = (rr_real)(rg * cos(az));
+        g.ref.z = (rr_real)1000;
+        g.vel.x = (rr_real)(200 * cos(az));
+        g.vel.y = (rr_real)(-200 * sin(az));
+        g.vel.z = (rr_real)0;
+        g.m.r = (rr_real)(rg + 300 + noise_r * normal());
+        g.m.az = (rr_real)(az + 0.017 + noise_a * normal());
+        g.m.el = (rr_real)(atan2(1000.0, rg) + 0.017 + noise_a * normal());
+        t0 = now_ns();
+        if (update) {
+            st = rr_platform_update(&pl, &g, (rr_time_us)i * 500000, &primary, 1);
+        } else {
+            st = rr_platform_correct_sample(&pl, &g, &d);
+        }
+        t1 = now_ns();
+        if (!update) {
+            /* the filter must move for the correction to be a real one */
+            (void)rr_platform_update(&pl, &g, (rr_time_us)i * 500000, &primary, 1);
+        }
+        accepted += (st == RR_OK) ? 1u : 0u;
+        if (i >= 2000) {
+            timings[r++] = t1 - t0;
+        }
+    }
+    printf("{\"bench\":\"%s\",\"real\":\"%s\",\"case\":\"all extensions\","
+           "\"median_ns\":%.1f,\"p90_ns\":%.1f,\"runs\":%d,\"isa\":\"%s\",\"ok\":%u}\n",
+           update ? "platform_update" : "platform_correct_sample",
+           RR_REAL_IS_FLOAT ? "float" : "double", percentile(timings, runs, 0.5),
+           percentile(timings, runs, 0.9), runs, isa(), accepted);
 }
 
 int main(int argc, char **argv)
@@ -310,7 +375,10 @@ int main(int argc, char **argv)
     bench_estimator(RR_EST_MSR, "msr", RR_MSR_MAX_WINDOW, 10, 1, runs, NULL);
     bench_estimator(RR_EST_LS, "ls", 128, 1, 0, runs, NULL);
     bench_estimator(RR_EST_KF, "kf", 1, 1, 0, runs, NULL);
-    bench_pairing(runs);
+    bench_pairing(runs, 0);
+    bench_pairing(runs, 1);
+    bench_platform(runs, 1);
+    bench_platform(runs, 0);
     printf("{\"bench\":\"sizeof\",\"real\":\"%s\",\"rr_igmsr\":%zu,\"rr_estimator\":%zu,"
            "\"rr_pairing\":%zu,\"igmsr_max_window\":%d}\n",
            RR_REAL_IS_FLOAT ? "float" : "double", sizeof(rr_igmsr), sizeof(rr_estimator),

@@ -99,8 +99,10 @@ def markdown(records: list[dict], command: str, repeat: int) -> str:
             "| bench | real | W | K | case | median ns | p90 ns |", "|---|---|---|---|---|---|---|"]
     for r in records:
         if r["bench"] in ("plain_libm_update", "igmsrt_push", "msr_push", "ls_push", "kf_push",
-                          "pairing_push"):
-            out.append(f"| {r['bench']} | {r['real']} | {r['window']} | {r['iterations']} | "
+                          "pairing_push", "pairing_push_platform", "platform_update",
+                          "platform_correct_sample"):
+            out.append(f"| {r['bench']} | {r['real']} | {r.get('window', '-')} | "
+                       f"{r.get('iterations', '-')} | "
                        f"{r['case']} | {r['median_ns']:.0f} | {r['p90_ns']:.0f} |")
     out += ["", "## State sizes of these builds (bytes)", "", "| real | W max | rr_igmsr | "
             "rr_estimator | rr_pairing |", "|---|---|---|---|---|"]
