@@ -33,9 +33,13 @@ def test_scenario_simulates_a_short_stretch(name: str, tmp_path: Path) -> None:
     ids = {r["id"] for r in sj["radars"]}
     assert set(np.unique(run.plots["radar"])) == ids
     assert sj["main_radar"] in ids
-    # plot times lie inside the simulated minute on the mission clock
-    assert run.plots["time_us"].min() >= sj["mission_start_us"]
-    assert run.plots["time_us"].max() < sj["mission_start_us"] + 60_000_000
+    # plot times lie inside the simulated minute on the mission clock (each
+    # radar's stamps on its own clock: moved by its clock_offset_s, issue 13)
+    for r in sj["radars"]:
+        t = run.plots["time_us"][run.plots["radar"] == r["id"]]
+        off = int(round(r["clock_offset_s"] * 1e6))
+        assert t.min() >= sj["mission_start_us"] + off
+        assert t.max() < sj["mission_start_us"] + 60_000_000 + off
 
 
 def _relbias(name: str, tmp_path: Path) -> tuple[dict, np.ndarray]:
