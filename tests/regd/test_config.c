@@ -281,6 +281,25 @@ START_TEST(every_key_is_applied)
 }
 END_TEST
 
+START_TEST(platform_keys_switch_the_extended_model)
+{
+    regd_config *c = &g_cfg;
+    const char *err = load_with("[pairing]\n"
+                                "platform_site = 1\n"
+                                "platform_clock = 1\n"
+                                "platform_prior_site_m = 50\n"
+                                "platform_min_significance = 2\n",
+                                c);
+    ck_assert_str_eq(err, "");
+    ck_assert_uint_eq(c->pairing.platform[1].groups, RR_PLATFORM_SITE | RR_PLATFORM_CLOCK);
+    ck_assert(c->pairing.platform[1].prior_site_m == (rr_real)50);
+    ck_assert(c->pairing.platform[1].min_significance == (rr_real)2);
+    /* off by default */
+    ck_assert_str_eq(load_with("", c), "");
+    ck_assert_uint_eq(c->pairing.platform[1].groups, 0u);
+}
+END_TEST
+
 START_TEST(order_indentation_comments_and_colons)
 {
     /* [pairing] and [estimator] before the radars, indented keys, inline
@@ -385,6 +404,7 @@ static const bad_case bad_cases[] = {
     {"[pairing]\nsample_method = cubic\n",
      "19: [pairing] sample_method: 'cubic' is not linearised or exact"},
     {"[pairing]\nmax_gap_s = -1\n", "19: [pairing] max_gap_s: -1 is out of range (> 0 s)"},
+    {"[pairing]\nplatform_tilt = 2\n", "19: [pairing] platform_tilt: 2 is out of range (0 or 1)"},
     {"[output]\nbias_period_s = 0\n",
      "19: [output] bias_period_s: 0 is out of range (0.01 .. 3600 s)"},
     {"[output]\ncorrected_frames = cubic\n",
@@ -539,6 +559,7 @@ static Suite *suite(void)
     tcase_add_test(tc, minimal_file_gives_the_documented_defaults);
     tcase_add_test(tc, shipped_example_loads_and_shows_the_defaults);
     tcase_add_test(tc, every_key_is_applied);
+    tcase_add_test(tc, platform_keys_switch_the_extended_model);
     tcase_add_test(tc, order_indentation_comments_and_colons);
     tcase_add_test(tc, degrees_and_radians_agree);
     tcase_add_test(tc, hashes_follow_the_registration_configuration);

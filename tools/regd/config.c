@@ -643,6 +643,14 @@ static const pairing_key pairing_keys[] = {
     {"max_abs_r", V_REAL, 0, "m; <= 0 turns the bound off"},
     {"max_abs_az", V_REAL, 1, "rad; <= 0 turns the bound off"},
     {"max_abs_el", V_REAL, 1, "rad; <= 0 turns the bound off"},
+    /* the extended platform model (radreg/platform.h, docs/extended-model.md) */
+    {"platform_site", V_INT, 0, "0 or 1"},
+    {"platform_tilt", V_INT, 0, "0 or 1"},
+    {"platform_clock", V_INT, 0, "0 or 1"},
+    {"platform_prior_site_m", V_REAL, 0, "> 0 m"},
+    {"platform_prior_clock_s", V_REAL, 0, "> 0 s"},
+    {"platform_max_se_ratio", V_REAL, 0, "> 0 and < 1"},
+    {"platform_min_significance", V_REAL, 0, ">= 0 standard errors"},
 };
 
 static void apply_pairing_key(loader *ld, const entry *e, rr_pairing_config *pc)
