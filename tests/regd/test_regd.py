@@ -718,3 +718,29 @@ def test_regdconf(paper: Path, tmp_path: Path) -> None:
     assert regdconf.main([str(paper / "scenario.json"), "--compare", "nope"]) == 2
     with pytest.raises(ValueError):
         regdconf.regd_ini(paper / "scenario.json", estimator="nope")
+
+
+# ---- the extended platform model (issue 13) ------------------------------------
+
+def test_platform_model_switched_in_the_ini_reaches_the_json(tmp_path: Path) -> None:
+    """tilt.toml with [pairing] platform_tilt = 1: the primary's JSON lines
+    carry the tilt with its standard error, the estimate near the scenario's
+    0.3 / -0.2 degree; with the model off (the default) there is no platform
+    object."""
+    import json
+
+    run = simulate(tmp_path / "tilt", "tilt.toml", "--duration", "900")
+    on = make_ini(run, "on.ini", overrides={"pairing": {"platform_tilt": 1}})
+    _, est_on, _ = replay(run, on, None, "on")
+    _, est_off, _ = replay(run, make_ini(run, "off.ini"), None, "off")
+    lines = [json.loads(x) for x in est_on.read_text().splitlines()]
+    prim = [x for x in lines if x["event"] == "update" and x["primary"] and x["radar"] == 1]
+    assert prim and "platform" in prim[-1]
+    pl = prim[-1]["platform"]
+    assert pl["site_x"]["status"] == "off" and pl["clock"]["status"] == "off"
+    for name, truth in (("pitch", 0.3), ("roll", -0.2)):
+        assert pl[name]["status"] == "estimated"
+        assert abs(pl[name]["value"] * DEG - truth) < 4 * pl[name]["std_error"] * DEG + 1e-3
+    assert pl["updates"] > 100
+    off = [json.loads(x) for x in est_off.read_text().splitlines()]
+    assert off and all("platform" not in x for x in off)

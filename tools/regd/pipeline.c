@@ -151,6 +151,44 @@ static void json_num(FILE *fp, const char *key, double v)
     }
 }
 
+/* The extended platform model's parameters of the primary (issue 13):
+ * "platform":{"site_x":{"value":..,"std_error":..,"status":".."},...}, SI
+ * units (m, rad, s); nothing when the model is off for that radar. */
+static void json_platform(FILE *fp, const rr_pairing *pairing, uint8_t radar)
+{
+    static const char *const status_names[] = {"off", "unobservable", "estimated", "zero"};
+    const rr_platform *pl = rr_pairing_platform_state(pairing, radar);
+    rr_platform_estimate pe;
+    double v[RR_PLATFORM_NPARAM], s[RR_PLATFORM_NPARAM];
+    int i;
+    if (!rr_platform_enabled(pl) || rr_pairing_platform(pairing, radar, &pe) != RR_OK) {
+        return;
+    }
+    v[0] = (double)pe.value.site_offset.x;
+    v[1] = (double)pe.value.site_offset.y;
+    v[2] = (double)pe.value.site_offset.z;
+    v[3] = (double)pe.value.pitch;
+    v[4] = (double)pe.value.roll;
+    v[5] = (double)pe.value.clock;
+    s[0] = (double)pe.std_error.site_offset.x;
+    s[1] = (double)pe.std_error.site_offset.y;
+    s[2] = (double)pe.std_error.site_offset.z;
+    s[3] = (double)pe.std_error.pitch;
+    s[4] = (double)pe.std_error.roll;
+    s[5] = (double)pe.std_error.clock;
+    (void)fprintf(fp, ",\"platform\":{");
+    for (i = 0; i < RR_PLATFORM_NPARAM; ++i) {
+        const unsigned st = pe.status[i] < 4u ? pe.status[i] : 0u;
+        (void)fprintf(fp, "%s\"%s\":{\"status\":\"%s\"", i ? "," : "",
+                      rr_platform_param_name(i), status_names[st]);
+        json_num(fp, "value", v[i]);
+        json_num(fp, "std_error", s[i]);
+        (void)fprintf(fp, "}");
+    }
+    (void)fprintf(fp, ",\"updates\":%lu,\"refused\":%lu}", (unsigned long)pe.updates,
+                  (unsigned long)pe.refused);
+}
+
 void regd_daemon_json(regd_daemon *d, const char *event, uint8_t radar, unsigned slot)
 {
     const rr_estimator *est = regd_daemon_estimator(d, radar, slot);
@@ -174,8 +212,12 @@ void regd_daemon_json(regd_daemon *d, const char *event, uint8_t radar, unsigned
     json_num(fp, "std_azimuth_rad", (double)e.std_error.az);
     json_num(fp, "std_elevation_rad", (double)e.std_error.el);
     json_num(fp, "quality", (double)e.quality);
-    (void)fprintf(fp, ",\"samples\":%lu,\"window\":%lu,\"iterations\":%lu}\n",
+    (void)fprintf(fp, ",\"samples\":%lu,\"window\":%lu,\"iterations\":%lu",
                   (unsigned long)e.count, (unsigned long)e.window, (unsigned long)e.iterations);
+    if (slot == 0u) {
+        json_platform(fp, &d->core->pairing, radar);
+    }
+    (void)fprintf(fp, "}\n");
 }
 
 /* ---- building a core ---------------------------------------------------------- */
