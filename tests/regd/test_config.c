@@ -300,6 +300,19 @@ START_TEST(platform_keys_switch_the_extended_model)
 }
 END_TEST
 
+START_TEST(platform_model_changes_the_registration_hash)
+{
+    regd_config *a = &g_cfg, *b = &g_cfg2;
+    uint64_t h_off;
+    ck_assert_str_eq(load_with("", a), "");
+    h_off = regd_config_reg_hash(a, 1, &a->pairing.estimator[1]);
+    ck_assert_str_eq(load_with("[pairing]\nplatform_site = 0\n", b), "");
+    ck_assert(h_off == regd_config_reg_hash(b, 1, &b->pairing.estimator[1]));
+    ck_assert_str_eq(load_with("[pairing]\nplatform_site = 1\n", b), "");
+    ck_assert(h_off != regd_config_reg_hash(b, 1, &b->pairing.estimator[1]));
+}
+END_TEST
+
 START_TEST(order_indentation_comments_and_colons)
 {
     /* [pairing] and [estimator] before the radars, indented keys, inline
@@ -560,6 +573,7 @@ static Suite *suite(void)
     tcase_add_test(tc, shipped_example_loads_and_shows_the_defaults);
     tcase_add_test(tc, every_key_is_applied);
     tcase_add_test(tc, platform_keys_switch_the_extended_model);
+    tcase_add_test(tc, platform_model_changes_the_registration_hash);
     tcase_add_test(tc, order_indentation_comments_and_colons);
     tcase_add_test(tc, degrees_and_radians_agree);
     tcase_add_test(tc, hashes_follow_the_registration_configuration);

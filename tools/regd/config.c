@@ -1478,6 +1478,12 @@ uint64_t regd_config_reg_hash(const regd_config *cfg, uint8_t radar, const rr_es
     h = fnv_real(fnv_real(fnv_real(h, sj->x), sj->y), sj->z);
     h = fnv_real(fnv_real(fnv_real(h, sm->x), sm->y), sm->z);
     h = fnv_u64(h, (uint64_t)cfg->pairing.sample.method);
+    /* The extended platform model changes the samples the estimator holds;
+     * hashed only when on, so the states of configurations without it keep
+     * their hashes. */
+    if (radar < RR_MAX_RADARS && cfg->pairing.platform[radar].groups != 0u) {
+        h = fnv_u64(h, 0x706C6174000000ull | cfg->pairing.platform[radar].groups);
+    }
     return fnv_u64(h, regd_estimator_config_hash(ec));
 }
 
