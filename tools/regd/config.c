@@ -643,6 +643,14 @@ static const pairing_key pairing_keys[] = {
     {"max_abs_r", V_REAL, 0, "m; <= 0 turns the bound off"},
     {"max_abs_az", V_REAL, 1, "rad; <= 0 turns the bound off"},
     {"max_abs_el", V_REAL, 1, "rad; <= 0 turns the bound off"},
+    /* the extended platform model (radreg/platform.h, docs/extended-model.md) */
+    {"platform_site", V_INT, 0, "0 or 1"},
+    {"platform_tilt", V_INT, 0, "0 or 1"},
+    {"platform_clock", V_INT, 0, "0 or 1"},
+    {"platform_prior_site_m", V_REAL, 0, "> 0 m"},
+    {"platform_prior_clock_s", V_REAL, 0, "> 0 s"},
+    {"platform_max_se_ratio", V_REAL, 0, "> 0 and < 1"},
+    {"platform_min_significance", V_REAL, 0, ">= 0 standard errors"},
 };
 
 static void apply_pairing_key(loader *ld, const entry *e, rr_pairing_config *pc)
@@ -1470,6 +1478,12 @@ uint64_t regd_config_reg_hash(const regd_config *cfg, uint8_t radar, const rr_es
     h = fnv_real(fnv_real(fnv_real(h, sj->x), sj->y), sj->z);
     h = fnv_real(fnv_real(fnv_real(h, sm->x), sm->y), sm->z);
     h = fnv_u64(h, (uint64_t)cfg->pairing.sample.method);
+    /* The extended platform model changes the samples the estimator holds;
+     * hashed only when on, so the states of configurations without it keep
+     * their hashes. */
+    if (radar < RR_MAX_RADARS && cfg->pairing.platform[radar].groups != 0u) {
+        h = fnv_u64(h, 0x706C6174000000ull | cfg->pairing.platform[radar].groups);
+    }
     return fnv_u64(h, regd_estimator_config_hash(ec));
 }
 
