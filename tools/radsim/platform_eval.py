@@ -19,6 +19,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import evaluate as ev
+from .montecarlo import cached_codec
 
 GROUP_KEYS = ("platform_site", "platform_tilt", "platform_clock")
 ALL_ON = {k: 1.0 for k in GROUP_KEYS}
@@ -98,7 +99,7 @@ def evaluate_extended(scenario: Path, seed: int, params: ev.Params,
 
     sc = with_overrides(load_scenario(scenario), seed=seed, duration_s=duration_s)
     path = dbc_path(None)
-    res = simulate(sc, codec=ev._codec(str(path)))
+    res = simulate(sc, codec=cached_codec(str(path)))
     run = ev.run_from_sim(res, path)
     samples, plat = pair_with_model(run, params)
     series = {rid: ev.run_series(s, ("igmsr",), params, ev.sample_noise(run, rid))
