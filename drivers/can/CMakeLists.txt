@@ -13,9 +13,15 @@ add_library(radreg_can STATIC
 add_library(radreg::can ALIAS radreg_can)
 target_include_directories(radreg_can PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(radreg_can PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME can)
 radreg_strict(radreg_can)
+if(RADREG_CAN_REAL_FLOAT)
+    # float codec: an accidental double computation would be soft-float on a
+    # single-precision FPU.
+    target_compile_options(radreg_can PRIVATE -Wdouble-promotion)
+endif()
 radreg_export(radreg_can)
 
 # radreg_canio: FILE*-based line reader / writer on top of the line codec.

@@ -18,7 +18,6 @@
 /* ---- Compile-time checks of the assumptions -------------------------------- */
 RR_CAN_STATIC_ASSERT(RR_CAN_MAX_DLEN >= RR_CAN_PLOTFD_LEN, frame_holds_fd_plot);
 RR_CAN_STATIC_ASSERT(RR_CAN_CLASSIC_MAX_DLEN == RR_CAN_CLASSIC_LEN, classic_len);
-RR_CAN_STATIC_ASSERT(sizeof(double) == 8, double_is_binary64);
 RR_CAN_STATIC_ASSERT(RR_CAN_RADARS == 8u, radar_id_is_3_bits);
 RR_CAN_STATIC_ASSERT(RR_CAN_HB_PAGE_COUNT <= 16, hb_page_fits_4_bits);
 RR_CAN_STATIC_ASSERT(RR_CAN_EST_MAX < 8u, estimator_fits_3_bits);
@@ -28,8 +27,12 @@ RR_CAN_STATIC_ASSERT(RR_CAN_KIND_COUNT == 8, kind_count);
 RR_CAN_STATIC_ASSERT(-RR_CAN_E_IO == RR_CAN_STATUS_COUNT - 1, status_count);
 RR_CAN_STATIC_ASSERT(RR_CAN_ID_HEARTBEAT <= RR_CAN_SFF_MASK, ids_are_standard);
 
+/* Every literal goes through RR_CAN_C: in a float codec no double arithmetic
+ * (software-emulated on a single-precision FPU) is left. */
+#define RR_CAN_C(x) ((rr_can_real)(x))
 #define RR_PI 3.14159265358979323846
-#define RR_TWO_PI 6.28318530717958647692
+#define RR_TWO_PI RR_CAN_C(6.28318530717958647692)
+#define RR_HALF_PI RR_CAN_C(1.57079632679489661923)
 #define RR_RAD_PER_DEG (RR_PI / 180.0)
 
 /* ---- Signal descriptors ------------------------------------------------------ */
@@ -39,36 +42,36 @@ typedef struct rr_sig {
     uint8_t is_signed;
     int64_t raw_min; /* DBC min / scale */
     int64_t raw_max; /* DBC max / scale */
-    double scale;    /* API units per raw step (1 for integer signals) */
+    rr_can_real scale; /* API units per raw step (1 for integer signals) */
 } rr_sig;
 
 /* PlotA (and bytes 0..7 of PlotFD) */
-static const rr_sig SIG_COUNTER = {0, 4, 0, 0, 15, 1.0};
-static const rr_sig SIG_TRACK = {4, 12, 0, 0, 4095, 1.0};
-static const rr_sig SIG_TIMESTAMP = {16, 48, 0, 0, RR_CAN_TIMESTAMP_MAX, 1.0};
+static const rr_sig SIG_COUNTER = {0, 4, 0, 0, 15, RR_CAN_C(1.0)};
+static const rr_sig SIG_TRACK = {4, 12, 0, 0, 4095, RR_CAN_C(1.0)};
+static const rr_sig SIG_TIMESTAMP = {16, 48, 0, 0, RR_CAN_TIMESTAMP_MAX, RR_CAN_C(1.0)};
 /* PlotB; PlotFD has the same signals 64 bits further on (and no second counter) */
-static const rr_sig SIG_RANGE = {4, 20, 0, 0, 1048575, 0.5};
-static const rr_sig SIG_AZIMUTH = {24, 16, 0, 0, 65535, RR_TWO_PI / 65536.0};
-static const rr_sig SIG_ELEVATION = {40, 16, 1, -30000, 30000, 0.003 * RR_RAD_PER_DEG};
-static const rr_sig SIG_QUALITY = {56, 8, 0, 0, 255, 1.0};
+static const rr_sig SIG_RANGE = {4, 20, 0, 0, 1048575, RR_CAN_C(0.5)};
+static const rr_sig SIG_AZIMUTH = {24, 16, 0, 0, 65535, RR_CAN_C(6.28318530717958647692 / 65536.0)};
+static const rr_sig SIG_ELEVATION = {40, 16, 1, -30000, 30000, RR_CAN_C(0.003 * RR_RAD_PER_DEG)};
+static const rr_sig SIG_QUALITY = {56, 8, 0, 0, 255, RR_CAN_C(1.0)};
 #define RR_FD_B_OFFSET 64u
 /* Bias_R<n> */
-static const rr_sig SIG_BIAS_PAGE = {0, 2, 0, 0, 1, 1.0};
-static const rr_sig SIG_BIAS_COUNTER = {2, 4, 0, 0, 15, 1.0};
-static const rr_sig SIG_BIAS_STATUS = {6, 2, 0, 0, 3, 1.0};
-static const rr_sig SIG_BIAS_RANGE = {8, 20, 1, -524288, 524287, 0.01};
-static const rr_sig SIG_BIAS_AZIMUTH = {28, 18, 1, -131072, 131071, 0.0001 * RR_RAD_PER_DEG};
-static const rr_sig SIG_BIAS_ELEVATION = {46, 18, 1, -131072, 131071, 0.0001 * RR_RAD_PER_DEG};
-static const rr_sig SIG_BIAS_ESTIMATOR = {8, 3, 0, 0, RR_CAN_EST_MAX, 1.0};
-static const rr_sig SIG_BIAS_QUALITY = {11, 10, 0, 0, 1000, 0.001};
-static const rr_sig SIG_BIAS_SAMPLES = {32, 32, 0, 0, 0xFFFFFFFFll, 1.0};
+static const rr_sig SIG_BIAS_PAGE = {0, 2, 0, 0, 1, RR_CAN_C(1.0)};
+static const rr_sig SIG_BIAS_COUNTER = {2, 4, 0, 0, 15, RR_CAN_C(1.0)};
+static const rr_sig SIG_BIAS_STATUS = {6, 2, 0, 0, 3, RR_CAN_C(1.0)};
+static const rr_sig SIG_BIAS_RANGE = {8, 20, 1, -524288, 524287, RR_CAN_C(0.01)};
+static const rr_sig SIG_BIAS_AZIMUTH = {28, 18, 1, -131072, 131071, RR_CAN_C(0.0001 * RR_RAD_PER_DEG)};
+static const rr_sig SIG_BIAS_ELEVATION = {46, 18, 1, -131072, 131071, RR_CAN_C(0.0001 * RR_RAD_PER_DEG)};
+static const rr_sig SIG_BIAS_ESTIMATOR = {8, 3, 0, 0, RR_CAN_EST_MAX, RR_CAN_C(1.0)};
+static const rr_sig SIG_BIAS_QUALITY = {11, 10, 0, 0, 1000, RR_CAN_C(0.001)};
+static const rr_sig SIG_BIAS_SAMPLES = {32, 32, 0, 0, 0xFFFFFFFFll, RR_CAN_C(1.0)};
 /* Heartbeat */
-static const rr_sig SIG_HB_PAGE = {0, 4, 0, 0, RR_CAN_HB_PAGE_COUNT - 1, 1.0};
-static const rr_sig SIG_HB_STATE = {4, 3, 0, 0, RR_CAN_HB_STOPPING, 1.0};
-static const rr_sig SIG_HB_SEQUENCE = {8, 24, 0, 0, RR_CAN_HB_SEQUENCE_MAX, 1.0};
-static const rr_sig SIG_HB_VERSION = {32, 8, 0, 0, 255, 1.0};
-static const rr_sig SIG_HB_MAIN_RADAR = {40, 3, 0, 0, 7, 1.0};
-static const rr_sig SIG_HB_COUNT = {32, 32, 0, 0, 0xFFFFFFFFll, 1.0};
+static const rr_sig SIG_HB_PAGE = {0, 4, 0, 0, RR_CAN_HB_PAGE_COUNT - 1, RR_CAN_C(1.0)};
+static const rr_sig SIG_HB_STATE = {4, 3, 0, 0, RR_CAN_HB_STOPPING, RR_CAN_C(1.0)};
+static const rr_sig SIG_HB_SEQUENCE = {8, 24, 0, 0, RR_CAN_HB_SEQUENCE_MAX, RR_CAN_C(1.0)};
+static const rr_sig SIG_HB_VERSION = {32, 8, 0, 0, 255, RR_CAN_C(1.0)};
+static const rr_sig SIG_HB_MAIN_RADAR = {40, 3, 0, 0, 7, RR_CAN_C(1.0)};
+static const rr_sig SIG_HB_COUNT = {32, 32, 0, 0, 0xFFFFFFFFll, RR_CAN_C(1.0)};
 
 /* ---- Message table ------------------------------------------------------------ */
 typedef struct rr_msg_info {
@@ -146,24 +149,40 @@ static int put_int(uint8_t *d, const rr_sig *s, unsigned offset, int64_t raw)
     return RR_CAN_OK;
 }
 
-static int quantise(double x, int64_t raw_min, int64_t raw_max, int64_t *raw)
+static rr_can_real quant_tol(int64_t bound)
+{
+#if RR_CAN_REAL_IS_FLOAT
+    rr_can_real b = (rr_can_real)(bound < 0 ? -bound : bound);
+    return RR_CAN_C(1e-6) + b * RR_CAN_C(1.1920929e-7); /* 2^-23 */
+#else
+    (void)bound;
+    return RR_CAN_C(1e-6);
+#endif
+}
+
+static int quantise(rr_can_real x, int64_t raw_min, int64_t raw_max, int64_t *raw)
 {
     int64_t t;
-    double f;
+    rr_can_real f;
     if (!isfinite(x)) {
         return RR_CAN_E_NONFINITE;
     }
-    /* cantools' tolerance: 1e-6 of a resolution step beyond min / max */
-    if (x < (double)raw_min - 1e-6 || x > (double)raw_max + 1e-6) {
+    /* cantools' tolerance: 1e-6 of a resolution step beyond min / max. A
+     * float codec adds 1.5 ulp of the bound, the rounding of x = value /
+     * step itself (RR_CAN_QUANT_TOL). */
+    if (x < (rr_can_real)raw_min - quant_tol(raw_min) ||
+        x > (rr_can_real)raw_max + quant_tol(raw_max)) {
         return RR_CAN_E_RANGE;
     }
-    /* |x| < 2^53 here (raw ranges are at most 48 bits): the cast and the
-     * fraction are exact. Round half to even, as cantools (Python round()). */
+    /* The cast and the fraction are exact: in double |x| < 2^53 here (raw
+     * ranges are at most 48 bits); in float every physical signal's raw range
+     * is at most 20 bits, and a float of 2^23 or more has no fraction.
+     * Round half to even, as cantools (Python round()). */
     t = (int64_t)x;
-    f = x - (double)t;
-    if (f > 0.5 || (f == 0.5 && t % 2 != 0)) {
+    f = x - (rr_can_real)t;
+    if (f > RR_CAN_C(0.5) || (f == RR_CAN_C(0.5) && t % 2 != 0)) {
         t++;
-    } else if (f < -0.5 || (f == -0.5 && t % 2 != 0)) {
+    } else if (f < RR_CAN_C(-0.5) || (f == RR_CAN_C(-0.5) && t % 2 != 0)) {
         t--;
     }
     if (t < raw_min) { /* x within the tolerance below min */
@@ -175,7 +194,7 @@ static int quantise(double x, int64_t raw_min, int64_t raw_max, int64_t *raw)
     return RR_CAN_OK;
 }
 
-static int put_phys(uint8_t *d, const rr_sig *s, unsigned offset, double v)
+static int put_phys(uint8_t *d, const rr_sig *s, unsigned offset, rr_can_real v)
 {
     int64_t raw = 0;
     int st = quantise(v / s->scale, s->raw_min, s->raw_max, &raw);
@@ -185,26 +204,32 @@ static int put_phys(uint8_t *d, const rr_sig *s, unsigned offset, double v)
     return put_int(d, s, offset, raw);
 }
 
-static int get_phys(const uint8_t *d, const rr_sig *s, unsigned offset, double *v)
+static int get_phys(const uint8_t *d, const rr_sig *s, unsigned offset, rr_can_real *v)
 {
     int64_t raw = 0;
     int st = get_int(d, s, offset, &raw);
     if (st != RR_CAN_OK) {
         return st;
     }
-    *v = (double)raw * s->scale;
+    *v = (rr_can_real)raw * s->scale;
+    /* +-90 degrees is valid, but 30000 * (0.003 degree in radians) rounds to
+     * just beyond pi/2, where the core rejects the plot: the ends of the
+     * elevation range are exactly +-pi/2. */
+    if (s == &SIG_ELEVATION && (raw == s->raw_max || raw == s->raw_min)) {
+        *v = raw > 0 ? RR_HALF_PI : -RR_HALF_PI;
+    }
     return RR_CAN_OK;
 }
 
 /* Azimuth is periodic: [0, 2*pi) is accepted, a value rounding to 2*pi is 0. */
-static int put_azimuth(uint8_t *d, unsigned offset, double az)
+static int put_azimuth(uint8_t *d, unsigned offset, rr_can_real az)
 {
     int64_t raw = 0;
     int st;
     if (!isfinite(az)) {
         return RR_CAN_E_NONFINITE;
     }
-    if (az < 0.0 || az >= RR_TWO_PI) {
+    if (az < RR_CAN_C(0) || az >= RR_TWO_PI) {
         return RR_CAN_E_RANGE;
     }
     st = quantise(az / SIG_AZIMUTH.scale, 0, 65536, &raw);
@@ -319,7 +344,8 @@ static int pack_a_signals(uint8_t *d, uint8_t counter, uint16_t track, int64_t t
     return st;
 }
 
-static int pack_b_signals(uint8_t *d, unsigned off, double r, double az, double el, uint8_t q)
+static int pack_b_signals(uint8_t *d, unsigned off, rr_can_real r, rr_can_real az,
+                          rr_can_real el, uint8_t q)
 {
     int st = put_phys(d, &SIG_RANGE, off, r);
     if (st == RR_CAN_OK) {
@@ -343,8 +369,8 @@ static int unpack_a_signals(const uint8_t *d, uint8_t *counter, uint16_t *track,
     return RR_CAN_OK;
 }
 
-static int unpack_b_signals(const uint8_t *d, unsigned off, double *r, double *az, double *el,
-                            uint8_t *q)
+static int unpack_b_signals(const uint8_t *d, unsigned off, rr_can_real *r, rr_can_real *az,
+                            rr_can_real *el, uint8_t *q)
 {
     int st = get_phys(d, &SIG_RANGE, off, r);
     if (st == RR_CAN_OK) {

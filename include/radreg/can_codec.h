@@ -11,7 +11,10 @@
  * drivers/can/PROTOCOL.md gives the rationale and the receiver rules.
  *
  * Conventions of this header:
- *  - Physical structs use double for metres and radians and integer types for
+ *  - Physical structs use rr_can_real for metres and radians (double, or
+ *    float in a build configured with -DRADREG_CAN_REAL_FLOAT=ON, the
+ *    firmware presets' choice: a single-precision FPU then does the codec's
+ *    arithmetic and no soft-float double is linked) and integer types for
  *    ids, counters and microseconds. Angles are radians here (the DBC shows
  *    degrees): azimuth in [0, 2*pi), elevation in [-pi/2, pi/2], bias
  *    angles signed.
@@ -45,9 +48,21 @@
 #include <stdint.h>
 
 #include "radreg/can_frame.h"
+#include "radreg/rr_build.h"
 
 #ifdef __cplusplus
 extern "C" {
+#endif
+
+/** The codec's number type for metres, radians and the Bias quality:
+ *  RR_CAN_REAL_IS_FLOAT (from radreg/rr_build.h, CMake option
+ *  RADREG_CAN_REAL_FLOAT) selects float, else double. Float keeps every
+ *  signal within one resolution step: the widest physical signal, range, has
+ *  20 bits of raw value, inside float's 24-bit significand. */
+#if RR_CAN_REAL_IS_FLOAT
+typedef float rr_can_real;
+#else
+typedef double rr_can_real;
 #endif
 
 /** Version of the protocol this codec implements (Heartbeat ProtocolVersion). */
@@ -187,9 +202,9 @@ typedef struct rr_can_plot_a {
 
 /** PlotB_R<n> / CorrPlotB_R<n>: the second part. */
 typedef struct rr_can_plot_b {
-    double range_m;       /**< slant range, metres, 0 .. 524287.5, resolution 0.5 */
-    double azimuth_rad;   /**< radians, [0, 2*pi), resolution 2*pi/65536 */
-    double elevation_rad; /**< radians, [-pi/2, pi/2], resolution 0.003 degree */
+    rr_can_real range_m;       /**< slant range, metres, 0 .. 524287.5, resolution 0.5 */
+    rr_can_real azimuth_rad;   /**< radians, [0, 2*pi), resolution 2*pi/65536 */
+    rr_can_real elevation_rad; /**< radians, [-pi/2, pi/2], resolution 0.003 degree */
     uint8_t radar;        /**< radar id 0..7 */
     uint8_t counter;      /**< the counter of part A */
     uint8_t quality;      /**< radar quality / SNR figure 0..255 */
@@ -198,9 +213,9 @@ typedef struct rr_can_plot_b {
 /** A whole plot: PlotFD_R<n> / CorrPlotFD_R<n>, and what the assembler returns. */
 typedef struct rr_can_plot {
     int64_t timestamp_us; /**< as rr_can_plot_a */
-    double range_m;       /**< as rr_can_plot_b */
-    double azimuth_rad;
-    double elevation_rad;
+    rr_can_real range_m;       /**< as rr_can_plot_b */
+    rr_can_real azimuth_rad;
+    rr_can_real elevation_rad;
     uint16_t track;
     uint8_t radar;
     uint8_t counter;
@@ -211,11 +226,11 @@ typedef struct rr_can_plot {
  *  are packed; unpack sets the other page's fields to zero. */
 typedef struct rr_can_bias {
     /* page 0 (estimate) */
-    double bias_range_m;       /**< radar minus main radar, metres, -5242.88 .. 5242.87, res 0.01 */
-    double bias_azimuth_rad;   /**< radians, -13.1072 .. 13.1071 degree, res 0.0001 degree */
-    double bias_elevation_rad; /**< radians, same range and resolution */
+    rr_can_real bias_range_m;       /**< radar minus main radar, metres, -5242.88 .. 5242.87, res 0.01 */
+    rr_can_real bias_azimuth_rad;   /**< radians, -13.1072 .. 13.1071 degree, res 0.0001 degree */
+    rr_can_real bias_elevation_rad; /**< radians, same range and resolution */
     /* page 1 (statistics) */
-    double quality;            /**< 0 .. 1, resolution 0.001 */
+    rr_can_real quality;            /**< 0 .. 1, resolution 0.001 */
     uint32_t samples;          /**< samples behind the estimate */
     uint8_t estimator;         /**< rr_can_estimator, 0 .. 5 */
     /* both pages */
@@ -278,9 +293,12 @@ int rr_can_msg_len(int kind);
  * pack errors: RR_CAN_E_ARG (NULL, radar > 7); RR_CAN_E_RANGE (counter > 15,
  * track > 4095, timestamp outside 0 .. 2^48-1, range outside 0 .. 524287.5 m,
  * azimuth outside [0, 2*pi), elevation outside [-pi/2, pi/2]);
- * RR_CAN_E_NONFINITE (a NaN or infinite double).
+ * RR_CAN_E_NONFINITE (a NaN or infinite value).
  * unpack errors: as in the header comment; RR_CAN_E_RANGE only for an
  * elevation raw value beyond +-90 degrees (every other raw value is valid).
+ * An elevation of exactly +-90 degrees (raw +-30000) decodes to exactly
+ * +-pi/2 as rr_can_real (the product raw * step would round beyond it), so
+ * it passes the core's [-pi/2, pi/2] check.
  * PlotFD frames are sent with the FD and BRS flags set.
  */
 int rr_can_plot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst);

@@ -70,7 +70,8 @@ if(NOT RADREG_SANITIZE AND CMAKE_C_COMPILER_ID STREQUAL "GNU"
         ${PROJECT_SOURCE_DIR}/drivers/can/codec.c
         ${PROJECT_SOURCE_DIR}/drivers/can/assembler.c
         ${PROJECT_SOURCE_DIR}/drivers/can/candump.c)
-    target_include_directories(radreg_can_callgraph PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_include_directories(radreg_can_callgraph PRIVATE ${PROJECT_SOURCE_DIR}/include
+        ${PROJECT_BINARY_DIR}/include)
     target_compile_options(radreg_can_callgraph PRIVATE -fcallgraph-info=su)
     add_test(NAME can_no_recursion
         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/dev/callgraph.py

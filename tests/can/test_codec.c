@@ -19,6 +19,9 @@
 #define AZ_STEP (2.0 * PI / 65536.0)
 #define EL_STEP (0.003 * DEG)
 #define BIAS_ANG_STEP (0.0001 * DEG)
+/* Representation error of a decoded value beyond its quantisation: about one
+ * ulp of an angle near 2*pi in a float codec (RADREG_CAN_REAL_FLOAT). */
+#define REPR_TOL(d) (RR_CAN_REAL_IS_FLOAT ? 1e-6 : (d))
 
 static rr_can_plot_a plot_a(void)
 {
@@ -254,8 +257,8 @@ START_TEST(test_round_trip_plots)
     ck_assert_uint_eq(b2.counter, b.counter);
     ck_assert_uint_eq(b2.quality, b.quality);
     ck_assert_double_eq_tol(b2.range_m, b.range_m, 0.25 + 1e-9);
-    ck_assert_double_eq_tol(b2.azimuth_rad, b.azimuth_rad, AZ_STEP / 2 + 1e-15);
-    ck_assert_double_eq_tol(b2.elevation_rad, b.elevation_rad, EL_STEP / 2 + 1e-15);
+    ck_assert_double_eq_tol(b2.azimuth_rad, b.azimuth_rad, AZ_STEP / 2 + REPR_TOL(1e-15));
+    ck_assert_double_eq_tol(b2.elevation_rad, b.elevation_rad, EL_STEP / 2 + REPR_TOL(1e-15));
     /* a decoded value is on the grid: packing it again gives the same bytes */
     ck_assert_int_eq(rr_can_plot_b_pack(&b2, &g), 8);
     ck_assert_mem_eq(f.data, g.data, 8);
@@ -268,8 +271,8 @@ START_TEST(test_round_trip_plots)
     ck_assert_int_eq(p2.timestamp_us, p.timestamp_us);
     ck_assert_uint_eq(p2.quality, p.quality);
     ck_assert_double_eq_tol(p2.range_m, p.range_m, 0.25 + 1e-9);
-    ck_assert_double_eq_tol(p2.azimuth_rad, p.azimuth_rad, AZ_STEP / 2 + 1e-15);
-    ck_assert_double_eq_tol(p2.elevation_rad, p.elevation_rad, EL_STEP / 2 + 1e-15);
+    ck_assert_double_eq_tol(p2.azimuth_rad, p.azimuth_rad, AZ_STEP / 2 + REPR_TOL(1e-15));
+    ck_assert_double_eq_tol(p2.elevation_rad, p.elevation_rad, EL_STEP / 2 + REPR_TOL(1e-15));
     ck_assert_int_eq(rr_can_plot_fd_pack(&p2, &g), 16);
     ck_assert_mem_eq(f.data, g.data, 16);
 }
@@ -295,7 +298,7 @@ START_TEST(test_round_trip_corrplots)
     ck_assert_int_eq(rr_can_corrplot_fd_pack(&p, &f), 16);
     ck_assert_uint_eq(f.id, 0x190u + p.radar);
     ck_assert_int_eq(rr_can_corrplot_fd_unpack(&f, &p2), 16);
-    ck_assert_double_eq_tol(p2.azimuth_rad, p.azimuth_rad, AZ_STEP / 2 + 1e-15);
+    ck_assert_double_eq_tol(p2.azimuth_rad, p.azimuth_rad, AZ_STEP / 2 + REPR_TOL(1e-15));
     ck_assert_int_eq(rr_can_plot_fd_unpack(&f, &p2), RR_CAN_E_ID);
 }
 END_TEST
@@ -315,8 +318,8 @@ START_TEST(test_round_trip_bias_heartbeat)
     ck_assert_uint_eq(b2.counter, 9);
     ck_assert_uint_eq(b2.status, RR_CAN_BIAS_VALID);
     ck_assert_double_eq_tol(b2.bias_range_m, b.bias_range_m, 0.005 + 1e-9);
-    ck_assert_double_eq_tol(b2.bias_azimuth_rad, b.bias_azimuth_rad, BIAS_ANG_STEP / 2 + 1e-15);
-    ck_assert_double_eq_tol(b2.bias_elevation_rad, b.bias_elevation_rad, BIAS_ANG_STEP / 2 + 1e-15);
+    ck_assert_double_eq_tol(b2.bias_azimuth_rad, b.bias_azimuth_rad, BIAS_ANG_STEP / 2 + REPR_TOL(1e-15));
+    ck_assert_double_eq_tol(b2.bias_elevation_rad, b.bias_elevation_rad, BIAS_ANG_STEP / 2 + REPR_TOL(1e-15));
     /* the other page's fields are zero */
     ck_assert_uint_eq(b2.samples, 0);
     ck_assert_uint_eq(b2.estimator, 0);
@@ -367,7 +370,7 @@ START_TEST(test_pack_parts)
     ck_assert_int_eq(rr_can_plot_b_unpack(&fb, &b), 8);
     ck_assert_int_eq(a.timestamp_us, 123456789);
     ck_assert_uint_eq(a.counter, b.counter);
-    ck_assert_double_eq_tol(b.elevation_rad, p.elevation_rad, EL_STEP / 2 + 1e-15);
+    ck_assert_double_eq_tol(b.elevation_rad, p.elevation_rad, EL_STEP / 2 + REPR_TOL(1e-15));
     ck_assert_int_eq(rr_can_plot_pack_parts(&p, RR_CAN_STREAM_CORR, &ga, &gb), 8);
     ck_assert_uint_eq(ga.id, 0x185);
     ck_assert_uint_eq(gb.id, 0x18D);
@@ -440,12 +443,12 @@ START_TEST(test_plot_b_extremes_decode)
     ck_assert_int_eq(rr_can_plot_b_pack(&b, &f), 8);
     ck_assert_int_eq(rr_can_plot_b_unpack(&f, &b2), 8);
     ck_assert(b2.range_m == RR_CAN_RANGE_MAX_M);
-    ck_assert_double_eq_tol(b2.azimuth_rad, 2.0 * PI - AZ_STEP, 1e-12);
-    ck_assert_double_eq_tol(b2.elevation_rad, PI / 2.0, 1e-12);
+    ck_assert_double_eq_tol(b2.azimuth_rad, 2.0 * PI - AZ_STEP, REPR_TOL(1e-12));
+    ck_assert_double_eq_tol(b2.elevation_rad, PI / 2.0, REPR_TOL(1e-12));
     b.elevation_rad = -PI / 2.0;
     ck_assert_int_eq(rr_can_plot_b_pack(&b, &f), 8);
     ck_assert_int_eq(rr_can_plot_b_unpack(&f, &b2), 8);
-    ck_assert_double_eq_tol(b2.elevation_rad, -PI / 2.0, 1e-12);
+    ck_assert_double_eq_tol(b2.elevation_rad, -PI / 2.0, REPR_TOL(1e-12));
 }
 END_TEST
 
@@ -727,7 +730,7 @@ START_TEST(test_unpack_elevation_range)
     f.data[5] = 0x30;
     f.data[6] = 0x75;
     ck_assert_int_eq(rr_can_plot_b_unpack(&f, &out), 8);
-    ck_assert_double_eq_tol(out.elevation_rad, PI / 2.0, 1e-12);
+    ck_assert_double_eq_tol(out.elevation_rad, PI / 2.0, REPR_TOL(1e-12));
     f.data[5] = 0x31;
     ck_assert_int_eq(rr_can_plot_b_unpack(&f, &out), RR_CAN_E_RANGE);
     f.data[5] = 0xFF;
@@ -736,12 +739,40 @@ START_TEST(test_unpack_elevation_range)
     f.data[5] = 0xD0;
     f.data[6] = 0x8A;
     ck_assert_int_eq(rr_can_plot_b_unpack(&f, &out), 8);
-    ck_assert_double_eq_tol(out.elevation_rad, -PI / 2.0, 1e-12);
+    ck_assert_double_eq_tol(out.elevation_rad, -PI / 2.0, REPR_TOL(1e-12));
     f.data[5] = 0xCF;
     ck_assert_int_eq(rr_can_plot_b_unpack(&f, &out), RR_CAN_E_RANGE);
     f.data[5] = 0x00;
     f.data[6] = 0x80;
     ck_assert_int_eq(rr_can_plot_b_unpack(&f, &out), RR_CAN_E_RANGE);
+}
+END_TEST
+
+/* +-90 degrees (raw +-30000, valid in the DBC) decodes to no more than pi/2
+ * in magnitude (the value the core's [-pi/2, pi/2] check compares with), and
+ * packs back to the same raw value. */
+START_TEST(test_unpack_elevation_ends_within_half_pi)
+{
+    const rr_can_real half_pi = (rr_can_real)(PI / 2.0);
+    rr_can_plot_b b = plot_b(), out;
+    rr_can_frame f, g;
+    ck_assert_int_eq(rr_can_plot_b_pack(&b, &f), 8);
+    f.data[5] = 0x30; /* +30000 */
+    f.data[6] = 0x75;
+    ck_assert_int_eq(rr_can_plot_b_unpack(&f, &out), 8);
+    ck_assert_msg(out.elevation_rad <= half_pi, "+90 deg decodes to %.17g > pi/2 = %.17g",
+                  (double)out.elevation_rad, (double)half_pi);
+    ck_assert(out.elevation_rad == half_pi);
+    ck_assert_int_eq(rr_can_plot_b_pack(&out, &g), 8);
+    ck_assert_mem_eq(g.data, f.data, 8);
+    f.data[5] = 0xD0; /* -30000 */
+    f.data[6] = 0x8A;
+    ck_assert_int_eq(rr_can_plot_b_unpack(&f, &out), 8);
+    ck_assert_msg(out.elevation_rad >= -half_pi, "-90 deg decodes to %.17g < -pi/2",
+                  (double)out.elevation_rad);
+    ck_assert(out.elevation_rad == -half_pi);
+    ck_assert_int_eq(rr_can_plot_b_pack(&out, &g), 8);
+    ck_assert_mem_eq(g.data, f.data, 8);
 }
 END_TEST
 
@@ -901,6 +932,7 @@ static Suite *suite(void)
     tcase_add_test(tc, test_unpack_rejections_classic);
     tcase_add_test(tc, test_unpack_rejections_fd);
     tcase_add_test(tc, test_unpack_elevation_range);
+    tcase_add_test(tc, test_unpack_elevation_ends_within_half_pi);
     tcase_add_test(tc, test_unpack_bias_rejections);
     tcase_add_test(tc, test_unpack_heartbeat_rejections);
     suite_add_tcase(s, tc);

@@ -376,7 +376,9 @@ static void check_vector(const vec *v, unsigned line_no)
                       rr_can_status_str(st));
         for (i = 0; i < v->nsig; i++) {
             double c = get_field(kind, &m, v->sig[i].name);
-            double tol = v->sig[i].scale / 2.0 * (1.0 + 1e-9) + 1e-12 * fabs(v->sig[i].value);
+            /* a float codec adds the float rounding of the value (2^-23 relative) */
+            double tol = v->sig[i].scale / 2.0 * (1.0 + 1e-9) +
+                         (RR_CAN_REAL_IS_FLOAT ? 2.4e-7 : 1e-12) * fabs(v->sig[i].value);
             ck_assert_msg(fabs(c - v->sig[i].value) <= tol,
                           "line %u: %s.%s: C %.17g, cantools input %.17g (half step %g)", line_no,
                           v->msg, v->sig[i].name, c, v->sig[i].value, v->sig[i].scale / 2.0);
@@ -395,10 +397,33 @@ static void check_vector(const vec *v, unsigned line_no)
         ck_assert_uint_eq(g.id, v->id);
         ck_assert_uint_eq(g.len, v->len);
         ck_assert_uint_eq((g.flags & RR_CAN_FLAG_FD) != 0, (unsigned)v->fd);
+#if RR_CAN_REAL_IS_FLOAT
+        /* A float codec rounds value / step in float: a value that lies within
+         * float precision of a half step may round to the other neighbour.
+         * Every signal decodes within one step of cantools' frame. */
+        {
+            any_msg mine, theirs;
+            memset(&mine, 0, sizeof(mine));
+            memset(&theirs, 0, sizeof(theirs));
+            ck_assert_int_eq(do_unpack(kind, &g, &mine), (int)v->len);
+            ck_assert_int_eq(do_unpack(kind, &f, &theirs), (int)v->len);
+            for (i = 0; i < v->nsig; i++) {
+                double a = get_field(kind, &mine, v->sig[i].name);
+                double c = get_field(kind, &theirs, v->sig[i].name);
+                double step = v->sig[i].scale * (1.0 + 1e-6) + 4.8e-7 * fabs(c);
+                if (strstr(v->sig[i].name, "Azimuth") != NULL && fabs(a - c) > 180.0) {
+                    a = a > c ? a - 360.0 : a + 360.0; /* degrees: 360 and 0 are one grid point */
+                }
+                ck_assert_msg(fabs(a - c) <= step, "line %u: %s.%s: C %.9g, cantools %.9g (step %g)",
+                              line_no, v->msg, v->sig[i].name, a, c, v->sig[i].scale);
+            }
+        }
+#else
         for (i = 0; i < v->len; i++) {
             ck_assert_msg(g.data[i] == v->data[i], "line %u: %s byte %u: C %02X cantools %02X",
                           line_no, v->msg, i, g.data[i], v->data[i]);
         }
+#endif
         n_ok++;
     } else {
         int representable = 1;
@@ -422,6 +447,11 @@ static void check_vector(const vec *v, unsigned line_no)
 START_TEST(test_cantools_vectors)
 {
     const char *path = getenv("RADREG_CAN_VECTORS");
+#ifdef RADREG_CAN_VECTORS_PATH
+    if (path == NULL) { /* no environment on a bare-metal target (tests/target) */
+        path = RADREG_CAN_VECTORS_PATH;
+    }
+#endif
     char line[4096];
     unsigned line_no = 0;
     FILE *fp;
