@@ -74,6 +74,13 @@ if(RADREG_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
 endif()
+# Cross builds for a board (cmake/arm-none-eabi-cortex-m4f.cmake, -m7.cmake,
+# CMakePresets.json): board support, the example firmware, on-target tests.
+if(RADREG_BOARD)
+    enable_testing()
+    add_subdirectory(firmware)
+    add_subdirectory(tests/target)
+endif()
 
 # ---- Install: headers, static libraries, CMake package, pkg-config ---------
 include(GNUInstallDirs)

@@ -25,8 +25,9 @@ endif()
 radreg_export(radreg_can)
 
 # radreg_canio: FILE*-based line reader / writer on top of the line codec.
-# Left out where there is no hosted C library (bare-metal cross builds).
-if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+# Needs a C library with <stdio.h> files: glibc, or newlib on a bare-metal
+# board (semihosting files, as the example firmware uses).
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" OR RADREG_BOARD)
     add_library(radreg_canio STATIC candump_io.c)
     add_library(radreg::canio ALIAS radreg_canio)
     target_link_libraries(radreg_canio PUBLIC radreg_can)

@@ -118,10 +118,15 @@ START_TEST(igmsr_follows_ramp_msr_lags)
         }
     }
     lag_ms /= e_ms.n;
-    ck_assert_msg(lag_ms > 60, "MSR lag %.1f m: expected about 0.2 m/s * 512 s", lag_ms);
-    ck_assert_msg(sqrt(e_ig.r2 / e_ig.n) < 0.4 * sqrt(e_ms.r2 / e_ms.n),
-                  "IGMSR range RMS %.1f m vs MSR %.1f m", sqrt(e_ig.r2 / e_ig.n),
-                  sqrt(e_ms.r2 / e_ms.n));
+    /* Both figures belong to MSR's default 512-sample window; a build whose
+     * limits cap it (RADREG_MSR_MAX_WINDOW = 128, the firmware presets) has
+     * an MSR that lags a quarter as much, and runs only the updates above. */
+    if (RR_MSR_MAX_WINDOW >= 512) {
+        ck_assert_msg(lag_ms > 60, "MSR lag %.1f m: expected about 0.2 m/s * 512 s", lag_ms);
+        ck_assert_msg(sqrt(e_ig.r2 / e_ig.n) < 0.4 * sqrt(e_ms.r2 / e_ms.n),
+                      "IGMSR range RMS %.1f m vs MSR %.1f m", sqrt(e_ig.r2 / e_ig.n),
+                      sqrt(e_ms.r2 / e_ms.n));
+    }
 }
 END_TEST
 
@@ -448,8 +453,13 @@ START_TEST(trend_variant_removes_lag)
     ck_assert_msg(lag_ig > 5, "IGMSR lag %.2f m", lag_ig);
     ck_assert_msg(fabs(lag_tr0) < 0.3 * lag_ig, "IGMSR-T (no shrinkage) mean error %.2f m, "
                   "IGMSR %.2f m", lag_tr0, lag_ig);
-    ck_assert_msg(fabs(lag_tr) < 0.5 * lag_ig, "IGMSR-T mean error %.2f m, IGMSR %.2f m", lag_tr,
-                  lag_ig);
+    /* The shrunk slope's gain is that of IGMSR-T's default 512-sample window;
+     * a build capping it (RADREG_IGMSR_MAX_WINDOW = 128, the firmware presets)
+     * keeps the no-shrinkage check above and the slope below. */
+    if (RR_IGMSR_MAX_WINDOW >= 512) {
+        ck_assert_msg(fabs(lag_tr) < 0.5 * lag_ig, "IGMSR-T mean error %.2f m, IGMSR %.2f m",
+                      lag_tr, lag_ig);
+    }
     /* a single slope is noisy (about 0.1 m/s for this window); its mean is not */
     ck_close(mean_slope / n, 0.3, 0.03);
 }

@@ -1,0 +1,11 @@
+# firmware/: bare-metal board support (board/) and the example firmware
+# (example/), built by the Cortex-M presets (CMakePresets.json: m4f, m7).
+
+# Board support as an object library: every target executable links it.
+add_library(radreg_board OBJECT ${RADREG_BOARD_SOURCES})
+target_include_directories(radreg_board PUBLIC ${RADREG_BOARD_DIR})
+radreg_strict(radreg_board)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/example/CMakeLists.txt)
+    add_subdirectory(example)
+endif()

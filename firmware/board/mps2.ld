@@ -1,0 +1,50 @@
+/* Memory map shared by the MPS2 AN386 (Cortex-M4F) and AN500 (Cortex-M7)
+ * images under QEMU: code and constants in ZBT SSRAM1 at 0 (the "flash" of a
+ * real part), data, heap and stack in SSRAM2/3 at 0x20000000 (its SRAM).
+ * .data is linked to run in RAM and loaded behind the code; the start-up
+ * code copies it (QEMU loads each segment at its load address). */
+MEMORY
+{
+    FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 4M
+    RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
+}
+ENTRY(rr_board_reset)
+STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 64K;
+
+SECTIONS
+{
+    .text :
+    {
+        KEEP(*(.vectors))
+        *(.text .text.*)
+        KEEP(*(.init)) KEEP(*(.fini))
+        *(.rodata .rodata.*)
+        . = ALIGN(4);
+        __preinit_array_start = .; KEEP(*(.preinit_array)) __preinit_array_end = .;
+        __init_array_start = .; KEEP(*(SORT(.init_array.*))) KEEP(*(.init_array)) __init_array_end = .;
+        __fini_array_start = .; KEEP(*(SORT(.fini_array.*))) KEEP(*(.fini_array)) __fini_array_end = .;
+    } > FLASH
+    .ARM.extab : { *(.ARM.extab*) } > FLASH
+    .ARM.exidx : { __exidx_start = .; *(.ARM.exidx*) __exidx_end = .; } > FLASH
+    . = ALIGN(4);
+    __data_load = .;
+    .data : AT(__data_load)
+    {
+        __data_start = .;
+        *(.data .data.*)
+        . = ALIGN(4);
+        __data_end = .;
+    } > RAM
+    .bss (NOLOAD) :
+    {
+        __bss_start = .;
+        *(.bss .bss.*) *(COMMON)
+        . = ALIGN(8);
+        __bss_end = .;
+    } > RAM
+    /* newlib's sbrk grows from "end" towards the stack. */
+    end = .;
+    __end__ = .;
+    .stack (NOLOAD) : { . = ALIGN(8); . += STACK_SIZE; __stack_top = .; } > RAM
+    __HeapLimit = __stack_top - STACK_SIZE;
+}
