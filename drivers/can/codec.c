@@ -178,7 +178,13 @@ static int quantise(rr_can_real x, int64_t raw_min, int64_t raw_max, int64_t *ra
      * ranges are at most 48 bits); in float every physical signal's raw range
      * is at most 20 bits, and a float of 2^23 or more has no fraction.
      * Round half to even, as cantools (Python round()). */
+#if RR_CAN_REAL_IS_FLOAT
+    /* through int32_t: a hardware conversion (|x| < 2^21 here), where a
+     * float -> int64_t conversion calls libgcc's, which works in double */
+    t = (int64_t)(int32_t)x;
+#else
     t = (int64_t)x;
+#endif
     f = x - (rr_can_real)t;
     if (f > RR_CAN_C(0.5) || (f == RR_CAN_C(0.5) && t % 2 != 0)) {
         t++;
