@@ -94,28 +94,34 @@ static const rr_msg_info MSGS[RR_CAN_KIND_COUNT] = {
 };
 
 /* ---- Bit access (little-endian / Intel bit numbering, as in the DBC) ----------- */
+/* A byte at a time (at most 9 steps for a 64-bit signal): the assembler
+ * decodes every received frame, on a microcontroller too. */
 static uint64_t get_bits(const uint8_t *d, unsigned start, unsigned len)
 {
     uint64_t v = 0;
-    unsigned i;
-    for (i = 0; i < len; i++) {
-        unsigned bit = start + i;
-        v |= (uint64_t)(((unsigned)d[bit >> 3] >> (bit & 7u)) & 1u) << i;
+    unsigned got = 0, bit = start;
+    while (got < len) {
+        const unsigned off = bit & 7u;
+        const unsigned take = (8u - off < len - got) ? 8u - off : len - got;
+        const unsigned chunk = ((unsigned)d[bit >> 3] >> off) & ((1u << take) - 1u);
+        v |= (uint64_t)chunk << got;
+        got += take;
+        bit += take;
     }
     return v;
 }
 
 static void put_bits(uint8_t *d, unsigned start, unsigned len, uint64_t v)
 {
-    unsigned i;
-    for (i = 0; i < len; i++) {
-        unsigned bit = start + i;
-        uint8_t mask = (uint8_t)(1u << (bit & 7u));
-        if ((v >> i) & 1u) {
-            d[bit >> 3] = (uint8_t)(d[bit >> 3] | mask);
-        } else {
-            d[bit >> 3] = (uint8_t)(d[bit >> 3] & (uint8_t)~mask);
-        }
+    unsigned done = 0, bit = start;
+    while (done < len) {
+        const unsigned off = bit & 7u;
+        const unsigned take = (8u - off < len - done) ? 8u - off : len - done;
+        const unsigned mask = ((1u << take) - 1u) << off;
+        const unsigned bits = ((unsigned)(v >> done) << off) & mask;
+        d[bit >> 3] = (uint8_t)(((unsigned)d[bit >> 3] & ~mask) | bits);
+        done += take;
+        bit += take;
     }
 }
 

@@ -83,3 +83,12 @@ if(RADREG_CAN_REAL_FLOAT)
                 -P ${CMAKE_CURRENT_SOURCE_DIR}/no_soft_double.cmake)
     set_tests_properties(target_codec_no_soft_double PROPERTIES LABELS target)
 endif()
+
+# The target benchmark (bench/bench_target.c), counted in instructions by
+# QEMU's -icount: ctest --preset m4f -L bench -V
+add_executable(bench_target ${PROJECT_SOURCE_DIR}/bench/bench_target.c)
+target_link_libraries(bench_target PRIVATE radreg radreg_can radreg_board m)
+radreg_strict(bench_target)
+target_compile_options(bench_target PRIVATE -Wno-double-promotion -Wno-float-conversion -Wno-format)
+add_test(NAME bench_target COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR} --icount $<TARGET_FILE:bench_target>)
+set_tests_properties(bench_target PROPERTIES LABELS bench TIMEOUT 900)
