@@ -49,6 +49,7 @@ configure_file(include/radreg/rr_build.h.in
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(RadregStrict)
+include(GNUInstallDirs) # before the targets: their INSTALL_INTERFACE paths use it
 
 if(RADREG_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
@@ -82,20 +83,36 @@ if(RADREG_BOARD)
     add_subdirectory(tests/target)
 endif()
 
-# ---- Install: headers, static libraries, CMake package, pkg-config ---------
-include(GNUInstallDirs)
+# ---- Install: headers, libraries, CMake package, pkg-config ------------------
+# Every exported library is radreg::<name> (radreg, can, canio, socketcan,
+# shared) in the CMake package and radreg[-<name>].pc for pkg-config.
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/radreg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
     FILES_MATCHING PATTERN "*.h")
 install(FILES ${PROJECT_BINARY_DIR}/include/radreg/rr_build.h
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/radreg)
 get_property(_radreg_export GLOBAL PROPERTY RADREG_EXPORTED_TARGETS)
+# NAMELINK: libradreg.so -> libradreg.so.<major> -> libradreg.so.<version>
 install(TARGETS ${_radreg_export} EXPORT radregTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT radregTargets NAMESPACE radreg::
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/radreg)
+# What the config file must recreate (find_dependency) and announce.
+set(RADREG_EXPORTED_NAMES "")
+foreach(t ${_radreg_export})
+    get_target_property(_n ${t} EXPORT_NAME)
+    if(NOT _n)
+        set(_n ${t})
+    endif()
+    list(APPEND RADREG_EXPORTED_NAMES ${_n})
+endforeach()
+if(TARGET radreg_socketcan)
+    set(RADREG_HAS_SOCKETCAN 1)
+else()
+    set(RADREG_HAS_SOCKETCAN 0)
+endif()
 configure_package_config_file(cmake/radregConfig.cmake.in
     ${PROJECT_BINARY_DIR}/radregConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/radreg)
@@ -104,6 +121,19 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/radregConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/radregConfig.cmake
     ${PROJECT_BINARY_DIR}/radregConfigVersion.cmake
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/radreg)
-configure_file(cmake/radreg.pc.in ${PROJECT_BINARY_DIR}/radreg.pc @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/radreg.pc
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# pkg-config: one module per library (cmake/pc/*.pc.in).
+set(_radreg_pc radreg)
+if(TARGET radreg_can)
+    list(APPEND _radreg_pc radreg-can)
+endif()
+if(TARGET radreg_canio)
+    list(APPEND _radreg_pc radreg-canio)
+endif()
+if(TARGET radreg_socketcan)
+    list(APPEND _radreg_pc radreg-socketcan)
+endif()
+foreach(pc ${_radreg_pc})
+    configure_file(cmake/pc/${pc}.pc.in ${PROJECT_BINARY_DIR}/pkgconfig/${pc}.pc @ONLY)
+    install(FILES ${PROJECT_BINARY_DIR}/pkgconfig/${pc}.pc
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endforeach()

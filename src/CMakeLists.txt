@@ -34,10 +34,10 @@ target_include_directories(radreg PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-find_library(RADREG_LIBM m)
-if(RADREG_LIBM)
-    target_link_libraries(radreg PUBLIC ${RADREG_LIBM})
-endif()
+# libm by name, never a path found at configure time: the exported target
+# then says "m", which the consumer's own toolchain resolves (glibc on the
+# host, newlib's libm in a cross build).
+target_link_libraries(radreg PUBLIC m)
 radreg_export(radreg)
 
 if(RADREG_BUILD_SHARED)
@@ -46,10 +46,14 @@ if(RADREG_BUILD_SHARED)
         VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
     target_include_directories(radreg_shared PUBLIC
         $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-        $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
-    if(RADREG_LIBM)
-        target_link_libraries(radreg_shared PUBLIC ${RADREG_LIBM})
-    endif()
+        $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_link_libraries(radreg_shared PUBLIC m)
+    # Installed as libradreg.so.<version> with the libradreg.so.<major>
+    # (SONAME) and libradreg.so links; exported as radreg::shared.
+    set_target_properties(radreg_shared PROPERTIES EXPORT_NAME shared)
+    add_library(radreg::shared ALIAS radreg_shared)
+    radreg_export(radreg_shared)
 endif()
 
 # The mean-shift inner loops are written to vectorise (structure of arrays,

@@ -11,5 +11,6 @@ target_include_directories(radreg_socketcan PUBLIC
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # radreg for the shared types (rr_time_us); libsocketcan for controller state.
 target_link_libraries(radreg_socketcan PUBLIC radreg PkgConfig::SOCKETCAN)
+set_target_properties(radreg_socketcan PROPERTIES EXPORT_NAME socketcan)
 radreg_strict(radreg_socketcan)
 radreg_export(radreg_socketcan)

@@ -1,5 +1,6 @@
-# Install the build tree into a scratch prefix, then build and run the
-# consumer two ways: CMake find_package(radreg) and pkg-config.
+# Install the build tree into a scratch prefix, then build and run consumers
+# of every installed library two ways: CMake find_package(radreg) and
+# pkg-config (README's line, shared, and --static with a static link).
 #   cmake -DBUILD=<build dir> -DSRC=<this dir> -DWORK=<scratch> -DCC=<compiler> -P run.cmake
 file(REMOVE_RECURSE ${WORK})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix
@@ -7,12 +8,42 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/pre
 if(NOT rc EQUAL 0)
     message(FATAL_ERROR "cmake --install failed")
 endif()
-foreach(f include/radreg/radreg.h include/radreg/rr_build.h lib/libradreg.a
-          lib/cmake/radreg/radregConfig.cmake lib/pkgconfig/radreg.pc)
-    if(NOT EXISTS ${WORK}/prefix/${f})
+set(lib ${WORK}/prefix/lib)
+if(NOT EXISTS ${lib}/libradreg.a) # a multiarch libdir (GNUInstallDirs)
+    file(GLOB lib LIST_DIRECTORIES true ${WORK}/prefix/lib*/*/)
+    string(REGEX REPLACE "/$" "" lib "${lib}")
+endif()
+foreach(f ${WORK}/prefix/include/radreg/radreg.h ${WORK}/prefix/include/radreg/rr_build.h
+          ${lib}/libradreg.a ${lib}/libradreg_can.a ${lib}/libradreg_canio.a
+          ${lib}/cmake/radreg/radregConfig.cmake
+          ${lib}/pkgconfig/radreg.pc ${lib}/pkgconfig/radreg-can.pc
+          ${lib}/pkgconfig/radreg-canio.pc)
+    if(NOT EXISTS ${f})
         message(FATAL_ERROR "not installed: ${f}")
     endif()
 endforeach()
+# The shared library with its SONAME and links (when the build has one).
+set(shared OFF)
+if(EXISTS ${lib}/libradreg.so)
+    set(shared ON)
+    file(GLOB real ${lib}/libradreg.so.*.*.*)
+    if(NOT IS_SYMLINK ${lib}/libradreg.so OR NOT IS_SYMLINK ${lib}/libradreg.so.0 OR NOT real)
+        message(FATAL_ERROR "libradreg.so, libradreg.so.0 (links) and libradreg.so.X.Y.Z expected in ${lib}")
+    endif()
+    execute_process(COMMAND objdump -p ${lib}/libradreg.so OUTPUT_VARIABLE dyn)
+    if(NOT dyn MATCHES "SONAME +libradreg\\.so\\.0")
+        message(FATAL_ERROR "libradreg.so has no SONAME libradreg.so.0")
+    endif()
+endif()
+set(socketcan OFF)
+if(EXISTS ${lib}/libradreg_socketcan.a)
+    set(socketcan ON)
+    if(NOT EXISTS ${lib}/pkgconfig/radreg-socketcan.pc)
+        message(FATAL_ERROR "not installed: radreg-socketcan.pc")
+    endif()
+endif()
+
+# ---- CMake ------------------------------------------------------------------
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC} -B ${WORK}/build
     -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_C_COMPILER=${CC} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
@@ -22,23 +53,74 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/build RESULT_VARIABLE r
 if(NOT rc EQUAL 0)
     message(FATAL_ERROR "consumer build (find_package) failed")
 endif()
-execute_process(COMMAND ${WORK}/build/consumer RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "consumer (find_package) exited ${rc}")
+set(exes consumer consumer_can)
+if(shared)
+    list(APPEND exes consumer_shared)
 endif()
-set(ENV{PKG_CONFIG_PATH} ${WORK}/prefix/lib/pkgconfig)
-execute_process(COMMAND pkg-config --cflags --libs --static radreg
-    OUTPUT_VARIABLE flags RESULT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE)
-if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "pkg-config does not find radreg")
+if(socketcan)
+    list(APPEND exes consumer_socketcan)
 endif()
-separate_arguments(flags UNIX_COMMAND "${flags}")
-execute_process(COMMAND ${CC} -std=c99 -Wall -Werror -o ${WORK}/consumer_pc ${SRC}/main.c ${flags}
-    RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "consumer build (pkg-config) failed")
+foreach(exe ${exes})
+    if(NOT EXISTS ${WORK}/build/${exe})
+        message(FATAL_ERROR "find_package(radreg) did not give the target for ${exe}")
+    endif()
+    execute_process(COMMAND ${WORK}/build/${exe} RESULT_VARIABLE rc)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "${exe} (find_package) exited ${rc}")
+    endif()
+endforeach()
+
+# ---- pkg-config -------------------------------------------------------------
+set(ENV{PKG_CONFIG_PATH} ${lib}/pkgconfig)
+# pc(<out var> <module> [--static])
+function(pc out)
+    execute_process(COMMAND pkg-config --cflags --libs ${ARGN}
+        OUTPUT_VARIABLE flags RESULT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "pkg-config does not find ${ARGN}")
+    endif()
+    separate_arguments(flags UNIX_COMMAND "${flags}")
+    set(${out} ${flags} PARENT_SCOPE)
+endfunction()
+# build_run(<name> <source> <extra flags...>): compile, link, run
+function(build_run name source)
+    execute_process(COMMAND ${CC} -std=c99 -Wall -Werror -o ${WORK}/${name} ${SRC}/${source} ${ARGN}
+        RESULT_VARIABLE rc)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "${name}: build failed: ${CC} ${source} ${ARGN}")
+    endif()
+    execute_process(COMMAND ${CMAKE_COMMAND} -E env LD_LIBRARY_PATH=${lib} ${WORK}/${name}
+        RESULT_VARIABLE rc)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "${name} exited ${rc}")
+    endif()
+endfunction()
+# README's line, exactly: gcc main.c $(pkg-config --cflags --libs radreg)
+# (it links libradreg.so where it is installed, else the archive)
+pc(flags radreg)
+build_run(pc_radreg main.c ${flags})
+if(shared)
+    # linked against the shared library, by its SONAME
+    execute_process(COMMAND objdump -p ${WORK}/pc_radreg OUTPUT_VARIABLE deps)
+    if(NOT deps MATCHES "NEEDED +libradreg\\.so\\.0")
+        message(FATAL_ERROR "pc_radreg does not need libradreg.so.0:\n${deps}")
+    endif()
 endif()
-execute_process(COMMAND ${WORK}/consumer_pc RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "consumer (pkg-config) exited ${rc}")
+# --static, linked statically: the archives alone must suffice
+pc(flags --static radreg)
+build_run(pc_radreg_static main.c -static ${flags})
+pc(flags radreg-canio)
+build_run(pc_canio main_can.c ${flags})
+pc(flags --static radreg-canio)
+build_run(pc_canio_static main_can.c -static ${flags})
+if(socketcan)
+    pc(flags radreg-socketcan)
+    build_run(pc_socketcan main_socketcan.c ${flags})
+    pc(flags --static radreg-socketcan)
+    build_run(pc_socketcan_static main_socketcan.c -static ${flags})
 endif()
+set(pcs "radreg, radreg-canio")
+if(socketcan)
+    string(APPEND pcs ", radreg-socketcan")
+endif()
+message(STATUS "consumers ran: ${exes} (CMake); ${pcs} (pkg-config, shared and --static)")

@@ -92,3 +92,12 @@ radreg_strict(bench_target)
 target_compile_options(bench_target PRIVATE -Wno-double-promotion -Wno-float-conversion -Wno-format)
 add_test(NAME bench_target COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR} --icount $<TARGET_FILE:bench_target>)
 set_tests_properties(bench_target PROPERTIES LABELS bench TIMEOUT 900)
+
+# The installed package from a cross consumer's side (find_package(radreg) +
+# this toolchain file), as core_install_consumer does on the host.
+add_test(NAME target_install_consumer
+    COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+            -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer
+            "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_consumer.cmake)
+set_tests_properties(target_install_consumer PROPERTIES LABELS target TIMEOUT 600)
