@@ -101,3 +101,22 @@ add_test(NAME target_install_consumer
             "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_consumer.cmake)
 set_tests_properties(target_install_consumer PROPERTIES LABELS target TIMEOUT 600)
+
+# Worst-case stack of every public function of the core and the codec on
+# this target (GCC -fcallgraph-info=su of the same sources and flags,
+# tools/dev/callgraph.py): no recursion, no VLA, and the figures of
+# docs/benchmarks.md (ctest --preset m4f -R target_stack -V).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_library(radreg_callgraph_target OBJECT ${RADREG_CORE_SOURCES}
+    ${PROJECT_SOURCE_DIR}/drivers/can/codec.c ${PROJECT_SOURCE_DIR}/drivers/can/assembler.c
+    ${PROJECT_SOURCE_DIR}/drivers/can/candump.c)
+target_include_directories(radreg_callgraph_target PRIVATE
+    ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/include)
+target_compile_options(radreg_callgraph_target PRIVATE -ffp-contract=off -fcallgraph-info=su)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/meanshift.c TARGET_DIRECTORY radreg_callgraph_target
+    PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+# (the interpreter by path: an imported executable would get the emulator)
+add_test(NAME target_stack
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/dev/callgraph.py
+            ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/radreg_callgraph_target.dir --max-stack 4096)
+set_tests_properties(target_stack PROPERTIES LABELS target)
