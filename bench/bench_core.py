@@ -62,6 +62,9 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+TARGET_BEGIN = "<!-- on-target section: bench/bench_target.py -->"
+
+
 def markdown(records: list[dict], command: str, repeat: int) -> str:
     out = ["# Benchmarks of the core", "",
            f"Produced by `{command}` on {datetime.date.today().isoformat()}, "
@@ -167,7 +170,14 @@ def main() -> int:
             records.append(ratio)
             print(json.dumps(ratio), flush=True)
     if args.markdown:
-        args.markdown.write_text(markdown(records, "tools/bench.sh", args.repeat))
+        # The on-target section (bench/bench_target.py) is another command's:
+        # keep it as it is.
+        kept = ""
+        if args.markdown.exists():
+            text = args.markdown.read_text()
+            if TARGET_BEGIN in text:
+                kept = "\n" + text[text.index(TARGET_BEGIN):]
+        args.markdown.write_text(markdown(records, "tools/bench.sh", args.repeat) + kept)
         print(f"wrote {args.markdown}", file=sys.stderr)
     return 0
 
