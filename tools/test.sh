@@ -13,7 +13,9 @@
 #              faults, restarts, kill -9; once with build/, once with build-asan/
 #   clang      clang, double: -Werror build and the Check tests
 #   m32        -m32: libraries build; an installed-style consumer runs
-#   m4f        arm-none-eabi-gcc, Cortex-M4F, float: the OS-free libraries compile
+#   target     the CMake presets m4f (Cortex-M4F, float) and m7 (Cortex-M7, double) in
+#              QEMU: core and codec suites, host/target agreement, firmware replay of
+#              paper.toml against regd (build/), cross consumer, bench, stacks
 #   sizes      the memory figures quoted in README.md, from W = 128 builds
 #   fuzz       clang libFuzzer: frame decoder and candump parser, short runs
 set -euo pipefail
@@ -93,10 +95,15 @@ build-m32/consumer
 file build-m32/consumer | grep -q "32-bit" || { echo "m32: consumer is not a 32-bit program"; exit 1; }
 done_stage
 
-stage "m4f (arm-none-eabi-gcc, Cortex-M4F, float, compile only)"
-configure_build build-m4f -DCMAKE_TOOLCHAIN_FILE="$top/cmake/arm-none-eabi-cortex-m4f.cmake" \
-    -DRADREG_REAL_FLOAT=ON -DCMAKE_BUILD_TYPE=MinSizeRel
-arm-none-eabi-size -t build-m4f/src/libradreg.a | tail -1
+stage "target (presets m4f and m7: on-target suites and firmware replay in QEMU)"
+# The firmware replay compares with regd --replay of the main build (build/).
+for preset in m4f m7; do
+    mkdir -p "build-$preset"
+    cmake --preset "$preset" -DRADREG_PYTHON="$py" -DRADREG_HOST_REGD="$top/build/tools/regd/regd" \
+        >"build-$preset/configure.log" 2>&1 || { cat "build-$preset/configure.log"; exit 1; }
+    cmake --build --preset "$preset" -j "$jobs"
+    ctest --preset "$preset" -j "$jobs"
+done
 done_stage
 
 stage "sizes (README's memory table, W = 128 builds)"
