@@ -50,6 +50,7 @@ configure_file(include/radreg/rr_build.h.in
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(RadregStrict)
 include(GNUInstallDirs) # before the targets: their INSTALL_INTERFACE paths use it
+include(RadregDoxygen)  # target doc: the API reference from the public headers
 
 if(RADREG_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

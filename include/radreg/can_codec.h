@@ -212,14 +212,14 @@ typedef struct rr_can_plot_b {
 
 /** A whole plot: PlotFD_R<n> / CorrPlotFD_R<n>, and what the assembler returns. */
 typedef struct rr_can_plot {
-    int64_t timestamp_us; /**< as rr_can_plot_a */
+    int64_t timestamp_us;      /**< as rr_can_plot_a */
     rr_can_real range_m;       /**< as rr_can_plot_b */
-    rr_can_real azimuth_rad;
-    rr_can_real elevation_rad;
-    uint16_t track;
-    uint8_t radar;
-    uint8_t counter;
-    uint8_t quality;
+    rr_can_real azimuth_rad;   /**< as rr_can_plot_b */
+    rr_can_real elevation_rad; /**< as rr_can_plot_b */
+    uint16_t track;            /**< as rr_can_plot_a */
+    uint8_t radar;             /**< radar id 0..7 */
+    uint8_t counter;           /**< rolling counter 0..15 (sent in both parts over classic CAN) */
+    uint8_t quality;           /**< as rr_can_plot_b */
 } rr_can_plot;
 
 /** Bias_R<n>: one page of a relative bias estimate. Only the fields of `page`
@@ -388,17 +388,17 @@ typedef struct rr_can_asm_stats {
 typedef struct rr_can_asm_slot {
     rr_can_plot_a a;        /**< the pending part A, valid when has_a */
     int64_t a_rx_us;        /**< its receive time */
-    uint8_t has_a;
+    uint8_t has_a;          /**< 1 while a part A waits for its part B */
     uint8_t last_kind;      /**< kind of the last accepted frame + 1; 0 = none */
-    uint8_t last_len;
-    uint8_t last_data[RR_CAN_PLOTFD_LEN];
+    uint8_t last_len;       /**< payload length of that frame (duplicate check) */
+    uint8_t last_data[RR_CAN_PLOTFD_LEN]; /**< its payload (duplicate check) */
 } rr_can_asm_slot;
 
 /** Assembler state, caller-owned; 808 bytes (x86-64 and Cortex-M4). No internal pointers. */
 typedef struct rr_can_asm {
-    rr_can_asm_slot slot[RR_CAN_STREAM_COUNT][RR_CAN_RADARS];
+    rr_can_asm_slot slot[RR_CAN_STREAM_COUNT][RR_CAN_RADARS]; /**< per stream and radar */
     int64_t max_gap_us;     /**< 0: no limit */
-    rr_can_asm_stats stats;
+    rr_can_asm_stats stats; /**< counters since init */
 } rr_can_asm;
 
 /**
