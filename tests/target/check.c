@@ -6,6 +6,7 @@
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 #define RR_CK_MAX_TESTS 256
 #define RR_CK_MAX_TCASES 32
