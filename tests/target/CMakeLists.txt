@@ -120,3 +120,17 @@ add_test(NAME target_stack
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/dev/callgraph.py
             ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/radreg_callgraph_target.dir --max-stack 4096)
 set_tests_properties(target_stack PROPERTIES LABELS target)
+
+# The emulator passes the exit status through (0 and 3), and a failing
+# assertion fails its test: the suites above can fail.
+radreg_target_test(target_exit_status SOURCES exit_status.c LIBS m)
+set_tests_properties(target_exit_status PROPERTIES PASS_REGULAR_EXPRESSION "expf\\(1.5\\) = 4.481689")
+add_test(NAME target_exit_status_3 COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DELF=$<TARGET_FILE:target_exit_status>
+    -DARGS=3 -DEXPECT=3 "-DREGEX=exiting with 3" -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_status.cmake)
+add_executable(target_check_fails failing_check.c)
+target_link_libraries(target_check_fails PRIVATE radreg_check_shim radreg_board)
+radreg_strict(target_check_fails)
+add_test(NAME target_check_fails COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DELF=$<TARGET_FILE:target_check_fails>
+    -DEXPECT=1 "-DREGEX=FAIL core:one_is_two:0.*Checks: 2, Failures: 1"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_status.cmake)
+set_tests_properties(target_exit_status_3 target_check_fails PROPERTIES LABELS target)
