@@ -98,6 +98,10 @@ done_stage
 stage "target (presets m4f and m7: on-target suites and firmware replay in QEMU)"
 # The firmware replay compares with regd --replay of the main build (build/).
 for preset in m4f m7; do
+    # a build-m4f of the former compile-only stage is not a preset build: start afresh
+    if [ -f "build-$preset/CMakeCache.txt" ] && ! grep -q '^RADREG_CAN_REAL_FLOAT' "build-$preset/CMakeCache.txt"; then
+        rm -rf "build-$preset"
+    fi
     mkdir -p "build-$preset"
     cmake --preset "$preset" -DRADREG_PYTHON="$py" -DRADREG_HOST_REGD="$top/build/tools/regd/regd" \
         >"build-$preset/configure.log" 2>&1 || { cat "build-$preset/configure.log"; exit 1; }
