@@ -84,14 +84,14 @@ def section(data: dict[str, tuple[list[dict], dict[str, int], str]]) -> str:
         out += ["", f"Target: a worst-case float update at W = 128, K = 10 in at most 60,000 "
                 f"instructions on the Cortex-M4F. Measured: {m4f['instructions']} instructions: "
                 f"the library {verdict} it (at 168 MHz and one instruction per cycle, "
-                f"{m4f['instructions'] / 168e6 * 1e3:.2f} ms at the least). About 55 of the "
-                "roughly 68 instructions per window sample and iteration are the kernel term "
-                "itself (three differences, the polynomial exp2, five accumulations); the rest is "
-                "the 16 partial-sum lanes (src/meanshift.c, RR_LANES, chosen for the host's "
-                "vector units) spilling out of the M4's 32 single-precision registers. One lane "
-                "(`-DRR_LANES=1u` added to the preset's C flags) gives about 75,000, still above "
-                "the target, and changes the summation order, hence the bit-for-bit agreement "
-                "with the host; reaching 60,000 needs a cheaper kernel term."]
+                f"{m4f['instructions'] / 168e6 * 1e3:.2f} ms at the least), "
+                f"{m4f['instructions'] / 1280:.0f} instructions per window sample and iteration. "
+                "Part of it is the 16 partial-sum lanes (src/meanshift.c, RR_LANES, chosen for the "
+                "host's vector units), which do not fit the M4's 32 single-precision registers: "
+                "one lane (`-DRR_LANES=1u` added to the preset's C flags, measured once by hand) "
+                "gave 75157, still above the target, and changes the summation order, hence the "
+                "bit-for-bit agreement with the host. Reaching 60,000 needs a cheaper kernel "
+                "term (the polynomial exp2 and five accumulations per sample)."]
     out += ["", "### Worst-case stack of every public function on the ARM builds (bytes)", "",
             "Own frame plus the deepest callee chain inside the library, from GCC's "
             "`-fcallgraph-info=su` of the same sources and flags (`ctest --preset m4f -R "
