@@ -4,7 +4,6 @@
  * A fault ends the run through semihosting with a failing status instead of
  * hanging the emulator. */
 #include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 
 #include "board.h"
@@ -91,10 +90,12 @@ void rr_board_reset(void)
     }
 }
 
+/* No stdio here: the fault may have hit inside newlib. SYS_WRITE0 prints
+ * the message, _Exit (librdimon: SYS_EXIT) ends QEMU with status 99. */
 void rr_board_fault(void)
 {
-    static const char msg[] = "board: fault or unexpected interrupt\n";
-    fwrite(msg, 1, sizeof msg - 1, stderr);
+    static char msg[] = "board: fault or unexpected interrupt\n";
+    (void)rr_semihost(0x04u /* SYS_WRITE0 */, msg);
     _Exit(99);
 }
 

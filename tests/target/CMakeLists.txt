@@ -127,6 +127,10 @@ radreg_target_test(target_exit_status SOURCES exit_status.c LIBS m)
 set_tests_properties(target_exit_status PROPERTIES PASS_REGULAR_EXPRESSION "expf\\(1.5\\) = 4.481689")
 add_test(NAME target_exit_status_3 COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DELF=$<TARGET_FILE:target_exit_status>
     -DARGS=3 -DEXPECT=3 "-DREGEX=exiting with 3" -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_status.cmake)
+add_test(NAME target_exit_status_fault COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+    -DELF=$<TARGET_FILE:target_exit_status> -DARGS=fault -DEXPECT=99 "-DREGEX=reading unmapped memory"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_status.cmake)
+set_tests_properties(target_exit_status_fault PROPERTIES LABELS target)
 add_executable(target_check_fails failing_check.c)
 target_link_libraries(target_check_fails PRIVATE radreg_check_shim radreg_board)
 radreg_strict(target_check_fails)
