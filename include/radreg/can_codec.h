@@ -20,7 +20,9 @@
  *    angles signed.
  *  - pack() rounds every value to its resolution (round half to even, like
  *    cantools / Python round()) and range-checks it against the DBC minimum
- *    and maximum (with cantools' tolerance of 1e-6 of a resolution step):
+ *    and maximum (with cantools' tolerance of 1e-6 of a resolution step; a
+ *    float codec adds one float ulp of the bound, the rounding of the
+ *    division by the step itself):
  *    out-of-range values and NaN / infinity are rejected, never clamped.
  *    The one exception is azimuth, which is periodic: any value in
  *    [0, 2*pi) is accepted and a value that rounds to 2*pi is sent as 0.
@@ -40,7 +42,8 @@
  *  - Every function is O(1) (bounded by the 16-byte payload), not recursive,
  *    and needs well under 0.5 KiB of stack: the largest worst case is
  *    rr_can_plot_pack_parts() with 424 bytes on x86-64 with gcc -O2 (the
- *    ctest test can_no_recursion prints every function's figure).
+ *    ctest test can_no_recursion prints every function's figure; on the
+ *    Cortex-M4F and M7 presets 404 and 448 bytes, docs/benchmarks.md).
  */
 #ifndef RADREG_CAN_CODEC_H
 #define RADREG_CAN_CODEC_H
