@@ -41,7 +41,7 @@
  *    RR_CAN_E_FLAGS. Reserved bits are ignored on receive and sent as zero.
  *  - Every function is O(1) (bounded by the 16-byte payload), not recursive,
  *    and needs well under 0.5 KiB of stack: the largest worst case is
- *    rr_can_plot_pack_parts() with 424 bytes on x86-64 with gcc -O2 (the
+ *    rr_can_plot_pack_parts() with 456 bytes on x86-64 with gcc -O2 (the
  *    ctest test can_no_recursion prints every function's figure; on the
  *    Cortex-M4F and M7 presets 404 and 448 bytes, docs/benchmarks.md).
  */
