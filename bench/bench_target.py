@@ -48,7 +48,10 @@ def collect(preset: str) -> tuple[list[dict], dict[str, int], str]:
             stack[m.group(2)] = int(m.group(1))
     ram = next((ln for ln in ctest_output(preset, "-R", "^firmware_ram$")
                 if "firmware RAM" in ln), "firmware RAM: ?")
-    return records, stack, ram.replace("-- ", "")
+    hw = next((ln for ln in ctest_output(preset, "-R", "^firmware_replay_paper$")
+               if "high-water" in ln), "stack high-water mark ?")
+    return records, stack, ram.replace("-- ", "") + "; " + hw.replace("firmware: ", "") + \
+        " in the paper.toml replay"
 
 
 def section(data: dict[str, tuple[list[dict], dict[str, int], str]]) -> str:
@@ -102,8 +105,10 @@ def section(data: dict[str, tuple[list[dict], dict[str, int], str]]) -> str:
         out.append(f"| `{n}` | " + " | ".join(str(data[p][1].get(n, "")) for p in data) + " |")
     out += ["", "### RAM of the example firmware (firmware/example)", "",
             "`.data` + `.bss` of the linked image, two radars with IGMSR as the primary "
-            "(`ctest --preset m4f -R firmware_ram -V`); the stack region and newlib's heap "
-            "(semihosting FILE buffers) come on top.", ""]
+            "(`ctest --preset m4f -R firmware_ram -V`); the stack comes on top (high-water mark "
+            "of the painted stack during the 30-minute replay of paper.toml, newlib included: "
+            "`ctest --preset m4f -R firmware_replay_paper -V`), and newlib's heap holds only "
+            "the semihosting FILE buffers.", ""]
     for preset, (_, _, ram) in data.items():
         out.append(f"- {preset} ({PRESETS[preset]}): {ram}")
     return "\n".join(out) + "\n"

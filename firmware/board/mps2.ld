@@ -10,6 +10,7 @@ MEMORY
 }
 ENTRY(rr_board_reset)
 STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 64K;
+HEAP_SIZE = DEFINED(HEAP_SIZE) ? HEAP_SIZE : 256K;
 
 SECTIONS
 {
@@ -42,9 +43,12 @@ SECTIONS
         . = ALIGN(8);
         __bss_end = .;
     } > RAM
-    /* newlib's sbrk grows from "end" towards the stack. */
+    /* newlib's sbrk grows from "end" towards the stack pointer: the heap
+     * (semihosting FILE buffers) has its own region below the stack, so the
+     * painted stack region measures the stack alone (rr_board_stack_used). */
+    . = ALIGN(8);
     end = .;
     __end__ = .;
-    .stack (NOLOAD) : { . = ALIGN(8); . += STACK_SIZE; __stack_top = .; } > RAM
-    __HeapLimit = __stack_top - STACK_SIZE;
+    .heap (NOLOAD) : { __heap_start = .; . += HEAP_SIZE; __heap_end = .; } > RAM
+    .stack (NOLOAD) : { . = ALIGN(8); __stack_bottom = .; . += STACK_SIZE; __stack_top = .; } > RAM
 }

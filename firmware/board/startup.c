@@ -8,7 +8,7 @@
 
 #include "board.h"
 
-extern uint32_t __stack_top;
+extern uint32_t __stack_top, __stack_bottom;
 extern uint32_t __data_load, __data_start, __data_end, __bss_start, __bss_end;
 
 int main(int argc, char **argv);
@@ -66,10 +66,29 @@ static int rr_board_args(void)
     return argc;
 }
 
+/* Stack painting: every word below the reset handler's frame holds the
+ * pattern until used; rr_board_stack_used() finds the high-water mark. */
+#define RR_BOARD_STACK_PAINT 0x5AC3A55Cu
+
+uint32_t rr_board_stack_used(void)
+{
+    const uint32_t *p = &__stack_bottom;
+    while (p < &__stack_top && *p == RR_BOARD_STACK_PAINT) {
+        ++p;
+    }
+    return (uint32_t)((uintptr_t)&__stack_top - (uintptr_t)p);
+}
+
 void rr_board_reset(void)
 {
     uint32_t *src = &__data_load;
     uint32_t *dst = &__data_start;
+    uint32_t *sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    for (dst = &__stack_bottom; dst < sp - 16; ++dst) { /* 64 bytes below our frame */
+        *dst = RR_BOARD_STACK_PAINT;
+    }
+    dst = &__data_start;
     /* CPACR: full access to CP10 and CP11 (the FPU) before any float code. */
     volatile uint32_t *const cpacr = (volatile uint32_t *)0xE000ED88u;
     *cpacr |= (0xFu << 20);

@@ -3,7 +3,8 @@
 #   firmware_ram             .data + .bss of the linked image (README.md's RAM figure)
 #   firmware_no_soft_double  float builds: the image links no soft-float double
 add_executable(rr_firmware main.c)
-target_link_libraries(rr_firmware PRIVATE radreg radreg_can radreg_canio radreg_board m)
+target_link_libraries(rr_firmware PRIVATE radreg radreg_can radreg_canio m)
+radreg_board_link(rr_firmware)
 radreg_strict(rr_firmware)
 target_link_options(rr_firmware PRIVATE -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/rr_firmware.map)
 

@@ -22,6 +22,7 @@
 
 #include "radreg/can_codec.h"
 #include "radreg/candump.h"
+#include "board.h"
 #include "radreg/radreg.h"
 #include "ship_config.h"
 
@@ -108,6 +109,22 @@ static void can_transmit(const rr_can_frame *f, int64_t t_us)
     if (fwrite(out, 1, (size_t)n, bus_out) != (size_t)n) {
         tx_errors++;
     }
+}
+
+/* text, a decimal number, text: on stdout (no printf, see above) */
+static void report(const char *before, uint32_t value, const char *after)
+{
+    char digits[11];
+    int n = 0;
+    do {
+        digits[n++] = (char)('0' + (int)(value % 10u));
+        value /= 10u;
+    } while (value != 0u);
+    fputs(before, stdout);
+    while (n > 0) {
+        fputc(digits[--n], stdout);
+    }
+    fputs(after, stdout);
 }
 
 /* ---- registration ------------------------------------------------------------ */
@@ -351,6 +368,7 @@ int main(int argc, char **argv)
         tx_errors++;
     }
     fclose(bus_in);
+    report("firmware: stack high-water mark ", rr_board_stack_used(), " bytes\n");
     if (bad_lines > 0u || tx_errors > 0u || rx_overruns > 0u) {
         fputs("firmware: bad log lines, transmit errors or receive overruns\n", stderr);
         return 1;

@@ -21,7 +21,8 @@ radreg_strict(radreg_check_shim)
 function(radreg_target_test name)
     cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${A_SOURCES})
-    target_link_libraries(${name} PRIVATE ${A_LIBS} radreg_check_shim radreg_board m)
+    target_link_libraries(${name} PRIVATE ${A_LIBS} radreg_check_shim m)
+    radreg_board_link(${name})
     radreg_strict(${name})
     # -Wno-format: the tests' diagnostics print uint32_t with %u / %X, which is
     # unsigned long on arm-none-eabi (only the failure text depends on it).
@@ -87,7 +88,8 @@ endif()
 # The target benchmark (bench/bench_target.c), counted in instructions by
 # QEMU's -icount: ctest --preset m4f -L bench -V
 add_executable(bench_target ${PROJECT_SOURCE_DIR}/bench/bench_target.c)
-target_link_libraries(bench_target PRIVATE radreg radreg_can radreg_board m)
+target_link_libraries(bench_target PRIVATE radreg radreg_can m)
+radreg_board_link(bench_target)
 radreg_strict(bench_target)
 target_compile_options(bench_target PRIVATE -Wno-double-promotion -Wno-float-conversion -Wno-format)
 add_test(NAME bench_target COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR} --icount $<TARGET_FILE:bench_target>)
@@ -132,7 +134,8 @@ add_test(NAME target_exit_status_fault COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CM
     -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_status.cmake)
 set_tests_properties(target_exit_status_fault PROPERTIES LABELS target)
 add_executable(target_check_fails failing_check.c)
-target_link_libraries(target_check_fails PRIVATE radreg_check_shim radreg_board)
+target_link_libraries(target_check_fails PRIVATE radreg_check_shim)
+radreg_board_link(target_check_fails)
 radreg_strict(target_check_fails)
 add_test(NAME target_check_fails COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DELF=$<TARGET_FILE:target_check_fails>
     -DEXPECT=1 "-DREGEX=FAIL core:one_is_two:0.*Checks: 2, Failures: 1"
