@@ -108,6 +108,11 @@ for preset in m4f m7; do
     cmake --build --preset "$preset" -j "$jobs"
     ctest --preset "$preset" -j "$jobs"
 done
+# README.md quotes the M4F image's RAM (.data + .bss): it must be this build's.
+got=$(ctest --preset m4f -R '^firmware_ram$' -V | sed -n 's/.*firmware RAM: .* = \([0-9]*\) bytes.*/\1/p')
+readme=$(grep -o 'primary estimator take [0-9]* bytes' README.md | tr -dc 0-9)
+[ -n "$got" ] && [ "$got" = "$readme" ] || { echo "README says the M4F firmware takes $readme bytes, the build says $got"; exit 1; }
+echo "firmware RAM = $got bytes (M4F preset): matches README.md"
 done_stage
 
 stage "sizes (README's memory table, W = 128 builds)"
