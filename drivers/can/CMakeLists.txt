@@ -13,14 +13,21 @@ add_library(radreg_can STATIC
 add_library(radreg::can ALIAS radreg_can)
 target_include_directories(radreg_can PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(radreg_can PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME can)
 radreg_strict(radreg_can)
+if(RADREG_CAN_REAL_FLOAT)
+    # float codec: an accidental double computation would be soft-float on a
+    # single-precision FPU.
+    target_compile_options(radreg_can PRIVATE -Wdouble-promotion)
+endif()
 radreg_export(radreg_can)
 
 # radreg_canio: FILE*-based line reader / writer on top of the line codec.
-# Left out where there is no hosted C library (bare-metal cross builds).
-if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+# Needs a C library with <stdio.h> files: glibc, or newlib on a bare-metal
+# board (semihosting files, as the example firmware uses).
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" OR RADREG_BOARD)
     add_library(radreg_canio STATIC candump_io.c)
     add_library(radreg::canio ALIAS radreg_canio)
     target_link_libraries(radreg_canio PUBLIC radreg_can)

@@ -11,13 +11,18 @@
  * drivers/can/PROTOCOL.md gives the rationale and the receiver rules.
  *
  * Conventions of this header:
- *  - Physical structs use double for metres and radians and integer types for
+ *  - Physical structs use rr_can_real for metres and radians (double, or
+ *    float in a build configured with -DRADREG_CAN_REAL_FLOAT=ON, the
+ *    firmware presets' choice: a single-precision FPU then does the codec's
+ *    arithmetic and no soft-float double is linked) and integer types for
  *    ids, counters and microseconds. Angles are radians here (the DBC shows
  *    degrees): azimuth in [0, 2*pi), elevation in [-pi/2, pi/2], bias
  *    angles signed.
  *  - pack() rounds every value to its resolution (round half to even, like
  *    cantools / Python round()) and range-checks it against the DBC minimum
- *    and maximum (with cantools' tolerance of 1e-6 of a resolution step):
+ *    and maximum (with cantools' tolerance of 1e-6 of a resolution step; a
+ *    float codec adds one float ulp of the bound, the rounding of the
+ *    division by the step itself):
  *    out-of-range values and NaN / infinity are rejected, never clamped.
  *    The one exception is azimuth, which is periodic: any value in
  *    [0, 2*pi) is accepted and a value that rounds to 2*pi is sent as 0.
@@ -36,8 +41,9 @@
  *    RR_CAN_E_FLAGS. Reserved bits are ignored on receive and sent as zero.
  *  - Every function is O(1) (bounded by the 16-byte payload), not recursive,
  *    and needs well under 0.5 KiB of stack: the largest worst case is
- *    rr_can_plot_pack_parts() with 424 bytes on x86-64 with gcc -O2 (the
- *    ctest test can_no_recursion prints every function's figure).
+ *    rr_can_plot_pack_parts() with 456 bytes on x86-64 with gcc -O2 (the
+ *    ctest test can_no_recursion prints every function's figure; on the
+ *    Cortex-M4F and M7 presets 404 and 448 bytes, docs/benchmarks.md).
  */
 #ifndef RADREG_CAN_CODEC_H
 #define RADREG_CAN_CODEC_H
@@ -45,9 +51,21 @@
 #include <stdint.h>
 
 #include "radreg/can_frame.h"
+#include "radreg/rr_build.h"
 
 #ifdef __cplusplus
 extern "C" {
+#endif
+
+/** The codec's number type for metres, radians and the Bias quality:
+ *  RR_CAN_REAL_IS_FLOAT (from radreg/rr_build.h, CMake option
+ *  RADREG_CAN_REAL_FLOAT) selects float, else double. Float keeps every
+ *  signal within one resolution step: the widest physical signal, range, has
+ *  20 bits of raw value, inside float's 24-bit significand. */
+#if RR_CAN_REAL_IS_FLOAT
+typedef float rr_can_real;
+#else
+typedef double rr_can_real;
 #endif
 
 /** Version of the protocol this codec implements (Heartbeat ProtocolVersion). */
@@ -187,9 +205,9 @@ typedef struct rr_can_plot_a {
 
 /** PlotB_R<n> / CorrPlotB_R<n>: the second part. */
 typedef struct rr_can_plot_b {
-    double range_m;       /**< slant range, metres, 0 .. 524287.5, resolution 0.5 */
-    double azimuth_rad;   /**< radians, [0, 2*pi), resolution 2*pi/65536 */
-    double elevation_rad; /**< radians, [-pi/2, pi/2], resolution 0.003 degree */
+    rr_can_real range_m;       /**< slant range, metres, 0 .. 524287.5, resolution 0.5 */
+    rr_can_real azimuth_rad;   /**< radians, [0, 2*pi), resolution 2*pi/65536 */
+    rr_can_real elevation_rad; /**< radians, [-pi/2, pi/2], resolution 0.003 degree */
     uint8_t radar;        /**< radar id 0..7 */
     uint8_t counter;      /**< the counter of part A */
     uint8_t quality;      /**< radar quality / SNR figure 0..255 */
@@ -197,25 +215,25 @@ typedef struct rr_can_plot_b {
 
 /** A whole plot: PlotFD_R<n> / CorrPlotFD_R<n>, and what the assembler returns. */
 typedef struct rr_can_plot {
-    int64_t timestamp_us; /**< as rr_can_plot_a */
-    double range_m;       /**< as rr_can_plot_b */
-    double azimuth_rad;
-    double elevation_rad;
-    uint16_t track;
-    uint8_t radar;
-    uint8_t counter;
-    uint8_t quality;
+    int64_t timestamp_us;      /**< as rr_can_plot_a */
+    rr_can_real range_m;       /**< as rr_can_plot_b */
+    rr_can_real azimuth_rad;   /**< as rr_can_plot_b */
+    rr_can_real elevation_rad; /**< as rr_can_plot_b */
+    uint16_t track;            /**< as rr_can_plot_a */
+    uint8_t radar;             /**< radar id 0..7 */
+    uint8_t counter;           /**< rolling counter 0..15 (sent in both parts over classic CAN) */
+    uint8_t quality;           /**< as rr_can_plot_b */
 } rr_can_plot;
 
 /** Bias_R<n>: one page of a relative bias estimate. Only the fields of `page`
  *  are packed; unpack sets the other page's fields to zero. */
 typedef struct rr_can_bias {
     /* page 0 (estimate) */
-    double bias_range_m;       /**< radar minus main radar, metres, -5242.88 .. 5242.87, res 0.01 */
-    double bias_azimuth_rad;   /**< radians, -13.1072 .. 13.1071 degree, res 0.0001 degree */
-    double bias_elevation_rad; /**< radians, same range and resolution */
+    rr_can_real bias_range_m;       /**< radar minus main radar, metres, -5242.88 .. 5242.87, res 0.01 */
+    rr_can_real bias_azimuth_rad;   /**< radians, -13.1072 .. 13.1071 degree, res 0.0001 degree */
+    rr_can_real bias_elevation_rad; /**< radians, same range and resolution */
     /* page 1 (statistics) */
-    double quality;            /**< 0 .. 1, resolution 0.001 */
+    rr_can_real quality;            /**< 0 .. 1, resolution 0.001 */
     uint32_t samples;          /**< samples behind the estimate */
     uint8_t estimator;         /**< rr_can_estimator, 0 .. 5 */
     /* both pages */
@@ -278,9 +296,12 @@ int rr_can_msg_len(int kind);
  * pack errors: RR_CAN_E_ARG (NULL, radar > 7); RR_CAN_E_RANGE (counter > 15,
  * track > 4095, timestamp outside 0 .. 2^48-1, range outside 0 .. 524287.5 m,
  * azimuth outside [0, 2*pi), elevation outside [-pi/2, pi/2]);
- * RR_CAN_E_NONFINITE (a NaN or infinite double).
+ * RR_CAN_E_NONFINITE (a NaN or infinite value).
  * unpack errors: as in the header comment; RR_CAN_E_RANGE only for an
  * elevation raw value beyond +-90 degrees (every other raw value is valid).
+ * An elevation of exactly +-90 degrees (raw +-30000) decodes to exactly
+ * +-pi/2 as rr_can_real (the product raw * step would round beyond it), so
+ * it passes the core's [-pi/2, pi/2] check.
  * PlotFD frames are sent with the FD and BRS flags set.
  */
 int rr_can_plot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst);
@@ -370,17 +391,17 @@ typedef struct rr_can_asm_stats {
 typedef struct rr_can_asm_slot {
     rr_can_plot_a a;        /**< the pending part A, valid when has_a */
     int64_t a_rx_us;        /**< its receive time */
-    uint8_t has_a;
+    uint8_t has_a;          /**< 1 while a part A waits for its part B */
     uint8_t last_kind;      /**< kind of the last accepted frame + 1; 0 = none */
-    uint8_t last_len;
-    uint8_t last_data[RR_CAN_PLOTFD_LEN];
+    uint8_t last_len;       /**< payload length of that frame (duplicate check) */
+    uint8_t last_data[RR_CAN_PLOTFD_LEN]; /**< its payload (duplicate check) */
 } rr_can_asm_slot;
 
 /** Assembler state, caller-owned; 808 bytes (x86-64 and Cortex-M4). No internal pointers. */
 typedef struct rr_can_asm {
-    rr_can_asm_slot slot[RR_CAN_STREAM_COUNT][RR_CAN_RADARS];
+    rr_can_asm_slot slot[RR_CAN_STREAM_COUNT][RR_CAN_RADARS]; /**< per stream and radar */
     int64_t max_gap_us;     /**< 0: no limit */
-    rr_can_asm_stats stats;
+    rr_can_asm_stats stats; /**< counters since init */
 } rr_can_asm;
 
 /**
