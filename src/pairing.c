@@ -829,8 +829,27 @@ rr_status rr_pairing_correct(const rr_pairing *e, const rr_plot *in, rr_plot *ou
 {
     rr_estimate est;
     rr_status st;
-    rr_plot res;
     if (e == NULL || in == NULL || out == NULL || e->magic != PAIRING_MAGIC ||
+        !configured(&e->cfg, in->radar)) {
+        return RR_E_ARG;
+    }
+    if (in->radar == e->cfg.main_radar) {
+        *out = *in;
+        return RR_OK;
+    }
+    st = rr_estimator_get(&e->est[in->radar], &est);
+    if (st != RR_OK) {
+        *out = *in;
+        return st;
+    }
+    return rr_pairing_correct_by(e, in, &est.value, out);
+}
+
+rr_status rr_pairing_correct_by(const rr_pairing *e, const rr_plot *in, const rr_sph *bias,
+                                rr_plot *out)
+{
+    rr_plot res;
+    if (e == NULL || in == NULL || bias == NULL || out == NULL || e->magic != PAIRING_MAGIC ||
         !configured(&e->cfg, in->radar)) {
         return RR_E_ARG;
     }
@@ -839,14 +858,9 @@ rr_status rr_pairing_correct(const rr_pairing *e, const rr_plot *in, rr_plot *ou
         *out = res;
         return RR_OK;
     }
-    st = rr_estimator_get(&e->est[in->radar], &est);
-    if (st != RR_OK) {
-        *out = res;
-        return st;
-    }
-    res.m.r = in->m.r - est.value.r;
-    res.m.az = rr_wrap_2pi(in->m.az - est.value.az);
-    res.m.el = in->m.el - est.value.el;
+    res.m.r = in->m.r - bias->r;
+    res.m.az = rr_wrap_2pi(in->m.az - bias->az);
+    res.m.el = in->m.el - bias->el;
     if (res.m.el > RR_HALF_PI) {
         res.m.el = RR_HALF_PI;
     }

@@ -3,12 +3,13 @@
 
 # Installed and in-tree names agree: radreg::can and radreg::canio.
 
-# radreg_can: frame codec, plot assembler, candump line codec. No OS, no libm,
+# radreg_can: frame codec, plot assembler, candump line codec, error frames. No OS, no libm,
 # no stdio: builds for a microcontroller.
 add_library(radreg_can STATIC
     codec.c
     assembler.c
     candump.c
+    can_error.c
 )
 add_library(radreg::can ALIAS radreg_can)
 target_include_directories(radreg_can PUBLIC

@@ -11,8 +11,8 @@
 
 #include "codec_internal.h"
 
-RR_CAN_STATIC_ASSERT(RR_CAN_KIND_COUNT < 255, last_kind_fits_u8);
-RR_CAN_STATIC_ASSERT(sizeof(((rr_can_asm_slot *)0)->last_data) >= RR_CAN_PLOTFD_LEN, slot_holds_fd);
+RR_STATIC_ASSERT(RR_CAN_KIND_COUNT < 255, last_kind_fits_u8);
+RR_STATIC_ASSERT(sizeof(((rr_can_asm_slot *)0)->last_data) >= RR_CAN_PLOTFD_LEN, slot_holds_fd);
 
 int rr_can_asm_init(rr_can_asm *as, int64_t max_gap_us)
 {
@@ -74,14 +74,28 @@ int rr_can_asm_push(rr_can_asm *as, const rr_can_frame *f, int64_t now_us, rr_ca
                     rr_can_stream *stream)
 {
     uint8_t radar = 0;
-    int kind, st;
-    rr_can_stream str;
-    rr_can_asm_slot *s;
-
+    int kind;
     if (as == NULL || f == NULL || out == NULL) {
         return RR_CAN_E_ARG;
     }
     kind = rr_can_classify(f, &radar);
+    if (kind < 0) {
+        return kind;
+    }
+    return rr_can_asm_push_classified(as, f, kind, radar, now_us, out, stream);
+}
+
+int rr_can_asm_push_classified(rr_can_asm *as, const rr_can_frame *f, int kind, uint8_t radar,
+                               int64_t now_us, rr_can_plot *out, rr_can_stream *stream)
+{
+    int st;
+    rr_can_stream str;
+    rr_can_asm_slot *s;
+
+    if (as == NULL || f == NULL || out == NULL || kind < 0 || kind >= RR_CAN_KIND_COUNT ||
+        radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
     switch (kind) {
     case RR_CAN_KIND_PLOT_A:
     case RR_CAN_KIND_PLOT_B:
@@ -97,14 +111,14 @@ int rr_can_asm_push(rr_can_asm *as, const rr_can_frame *f, int64_t now_us, rr_ca
     case RR_CAN_KIND_HEARTBEAT:
         return RR_CAN_E_NOT_PLOT;
     default:
-        return kind < 0 ? kind : RR_CAN_E_NOT_PLOT;
+        return RR_CAN_E_NOT_PLOT;
     }
     s = &as->slot[str][radar];
 
     if (kind == RR_CAN_KIND_PLOT_A || kind == RR_CAN_KIND_CORR_PLOT_A) {
         rr_can_plot_a a;
         int had_a;
-        st = kind == RR_CAN_KIND_PLOT_A ? rr_can_plot_a_unpack(f, &a) : rr_can_corrplot_a_unpack(f, &a);
+        st = rr_can_plot_unpack_classified(f, kind, radar, &a, NULL, NULL);
         if (st < 0) {
             as->stats.invalid++;
             return st;
@@ -127,7 +141,7 @@ int rr_can_asm_push(rr_can_asm *as, const rr_can_frame *f, int64_t now_us, rr_ca
 
     if (kind == RR_CAN_KIND_PLOT_B || kind == RR_CAN_KIND_CORR_PLOT_B) {
         rr_can_plot_b b;
-        st = kind == RR_CAN_KIND_PLOT_B ? rr_can_plot_b_unpack(f, &b) : rr_can_corrplot_b_unpack(f, &b);
+        st = rr_can_plot_unpack_classified(f, kind, radar, NULL, &b, NULL);
         if (st < 0) {
             as->stats.invalid++;
             return st;
@@ -161,7 +175,7 @@ int rr_can_asm_push(rr_can_asm *as, const rr_can_frame *f, int64_t now_us, rr_ca
     /* PlotFD / CorrPlotFD: a whole plot */
     {
         rr_can_plot p;
-        st = kind == RR_CAN_KIND_PLOT_FD ? rr_can_plot_fd_unpack(f, &p) : rr_can_corrplot_fd_unpack(f, &p);
+        st = rr_can_plot_unpack_classified(f, kind, radar, NULL, NULL, &p);
         if (st < 0) {
             as->stats.invalid++;
             return st;

@@ -17,8 +17,8 @@
 #define FD_FLAG_ESI 0x2u
 #define FD_FLAG_FDF 0x4u
 
-RR_CAN_STATIC_ASSERT(RR_CANDUMP_IFNAME_MAX == 15u, ifnamsiz);
-RR_CAN_STATIC_ASSERT(RR_CANDUMP_LINE_MAX >= 1u + 20u + 1u + 6u + 1u + 1u + 15u + 1u + 8u + 2u + 1u +
+RR_STATIC_ASSERT(RR_CANDUMP_IFNAME_MAX == 15u, ifnamsiz);
+RR_STATIC_ASSERT(RR_CANDUMP_LINE_MAX >= 1u + 20u + 1u + 6u + 1u + 1u + 15u + 1u + 8u + 2u + 1u +
                                                 2u * RR_CAN_MAX_DLEN + 2u + 2u + 3u,
                      line_max_holds_longest_line);
 

@@ -16,17 +16,17 @@
 #include "codec_internal.h"
 
 /* ---- Compile-time checks of the assumptions -------------------------------- */
-RR_CAN_STATIC_ASSERT(RR_CAN_MAX_DLEN >= RR_CAN_PLOTFD_LEN, frame_holds_fd_plot);
-RR_CAN_STATIC_ASSERT(RR_CAN_CLASSIC_MAX_DLEN == RR_CAN_CLASSIC_LEN, classic_len);
-RR_CAN_STATIC_ASSERT(sizeof(double) == 8, double_is_binary64);
-RR_CAN_STATIC_ASSERT(RR_CAN_RADARS == 8u, radar_id_is_3_bits);
-RR_CAN_STATIC_ASSERT(RR_CAN_HB_PAGE_COUNT <= 16, hb_page_fits_4_bits);
-RR_CAN_STATIC_ASSERT(RR_CAN_EST_MAX < 8u, estimator_fits_3_bits);
-RR_CAN_STATIC_ASSERT(RR_CAN_BIAS_RESET < 4, bias_status_fits_2_bits);
-RR_CAN_STATIC_ASSERT(RR_CAN_HB_STOPPING < 8, hb_state_fits_3_bits);
-RR_CAN_STATIC_ASSERT(RR_CAN_KIND_COUNT == 8, kind_count);
-RR_CAN_STATIC_ASSERT(-RR_CAN_E_IO == RR_CAN_STATUS_COUNT - 1, status_count);
-RR_CAN_STATIC_ASSERT(RR_CAN_ID_HEARTBEAT <= RR_CAN_SFF_MASK, ids_are_standard);
+RR_STATIC_ASSERT(RR_CAN_MAX_DLEN >= RR_CAN_PLOTFD_LEN, frame_holds_fd_plot);
+RR_STATIC_ASSERT(RR_CAN_CLASSIC_MAX_DLEN == RR_CAN_CLASSIC_LEN, classic_len);
+RR_STATIC_ASSERT(sizeof(double) == 8, double_is_binary64);
+RR_STATIC_ASSERT(RR_CAN_RADARS == 8u, radar_id_is_3_bits);
+RR_STATIC_ASSERT(RR_CAN_HB_PAGE_COUNT <= 16, hb_page_fits_4_bits);
+RR_STATIC_ASSERT(RR_CAN_EST_MAX < 8u, estimator_fits_3_bits);
+RR_STATIC_ASSERT(RR_CAN_BIAS_RESET < 4, bias_status_fits_2_bits);
+RR_STATIC_ASSERT(RR_CAN_HB_STOPPING < 8, hb_state_fits_3_bits);
+RR_STATIC_ASSERT(RR_CAN_KIND_COUNT == 8, kind_count);
+RR_STATIC_ASSERT(-RR_CAN_E_IO == RR_CAN_STATUS_COUNT - 1, status_count);
+RR_STATIC_ASSERT(RR_CAN_ID_HEARTBEAT <= RR_CAN_SFF_MASK, ids_are_standard);
 
 #define RR_PI 3.14159265358979323846
 #define RR_TWO_PI 6.28318530717958647692
@@ -267,19 +267,12 @@ int rr_can_msg_len(int kind)
 }
 
 /* The checks every unpack makes before looking at the payload (order as documented). */
-static int check_frame(const rr_can_frame *f, int kind, uint8_t *radar)
+/* Flags and length of a frame already known to be of `kind`. */
+static int check_format(const rr_can_frame *f, int kind)
 {
     const rr_msg_info *m = &MSGS[kind];
     const uint8_t known = RR_CAN_FLAG_EFF | RR_CAN_FLAG_RTR | RR_CAN_FLAG_ERR | RR_CAN_FLAG_FD |
                           RR_CAN_FLAG_BRS | RR_CAN_FLAG_ESI;
-    uint8_t r = 0;
-    int k = rr_can_classify(f, &r);
-    if (k < 0) {
-        return k;
-    }
-    if (k != kind) {
-        return RR_CAN_E_ID;
-    }
     if ((f->flags & ~known) || (f->flags & RR_CAN_FLAG_RTR)) {
         return RR_CAN_E_FLAGS;
     }
@@ -292,6 +285,23 @@ static int check_frame(const rr_can_frame *f, int kind, uint8_t *radar)
     }
     if (f->len != m->len) {
         return RR_CAN_E_DLC;
+    }
+    return RR_CAN_OK;
+}
+
+static int check_frame(const rr_can_frame *f, int kind, uint8_t *radar)
+{
+    uint8_t r = 0;
+    int k = rr_can_classify(f, &r);
+    if (k < 0) {
+        return k;
+    }
+    if (k != kind) {
+        return RR_CAN_E_ID;
+    }
+    k = check_format(f, kind);
+    if (k != RR_CAN_OK) {
+        return k;
     }
     *radar = r;
     return RR_CAN_OK;
@@ -754,4 +764,114 @@ const char *rr_can_status_str(int status)
         return "unknown status";
     }
     return STATUS_STR[-status];
+}
+
+/* ---- Additions: classified unpack, quantised bias -------------------------------- */
+
+int rr_can_plot_unpack_classified(const rr_can_frame *f, int kind, uint8_t radar,
+                                  rr_can_plot_a *a, rr_can_plot_b *b, rr_can_plot *p)
+{
+    int st;
+    if (f == NULL || kind < RR_CAN_KIND_PLOT_A || kind > RR_CAN_KIND_CORR_PLOT_FD ||
+        radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    st = check_format(f, kind);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    switch (kind) {
+    case RR_CAN_KIND_PLOT_A:
+    case RR_CAN_KIND_CORR_PLOT_A:
+        if (a == NULL) {
+            return RR_CAN_E_ARG;
+        }
+        a->radar = radar;
+        st = unpack_a_signals(f->data, &a->counter, &a->track, &a->timestamp_us);
+        break;
+    case RR_CAN_KIND_PLOT_B:
+    case RR_CAN_KIND_CORR_PLOT_B: {
+        rr_can_plot_b v;
+        if (b == NULL) {
+            return RR_CAN_E_ARG;
+        }
+        v.radar = radar;
+        v.counter = (uint8_t)get_raw(f->data, &SIG_COUNTER, 0);
+        st = unpack_b_signals(f->data, 0, &v.range_m, &v.azimuth_rad, &v.elevation_rad,
+                              &v.quality);
+        if (st == RR_CAN_OK) {
+            *b = v;
+        }
+        break;
+    }
+    default: { /* PlotFD, CorrPlotFD */
+        rr_can_plot v;
+        if (p == NULL) {
+            return RR_CAN_E_ARG;
+        }
+        v.radar = radar;
+        st = unpack_a_signals(f->data, &v.counter, &v.track, &v.timestamp_us);
+        if (st == RR_CAN_OK) {
+            st = unpack_b_signals(f->data, RR_FD_B_OFFSET, &v.range_m, &v.azimuth_rad,
+                                  &v.elevation_rad, &v.quality);
+        }
+        if (st == RR_CAN_OK) {
+            *p = v;
+        }
+        break;
+    }
+    }
+    return st == RR_CAN_OK ? (int)f->len : st;
+}
+
+/* One physical value as the bus carries it: quantised and scaled back. */
+static int phys_on_bus(const rr_sig *s, double v, double *out)
+{
+    int64_t raw = 0;
+    int st = quantise(v / s->scale, s->raw_min, s->raw_max, &raw);
+    if (st == RR_CAN_OK) {
+        *out = (double)raw * s->scale;
+    }
+    return st;
+}
+
+int rr_can_bias_quantised(const rr_can_bias *src, rr_can_bias *dst)
+{
+    rr_can_bias q;
+    int st = RR_CAN_OK;
+    if (src == NULL || dst == NULL || src->radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    if (src->page > RR_CAN_BIAS_PAGE_STATISTICS) {
+        return RR_CAN_E_MUX;
+    }
+    if (src->counter > SIG_BIAS_COUNTER.raw_max || src->status > SIG_BIAS_STATUS.raw_max) {
+        return RR_CAN_E_RANGE;
+    }
+    memset(&q, 0, sizeof q);
+    q.radar = src->radar;
+    q.page = src->page;
+    q.counter = src->counter;
+    q.status = src->status;
+    if (src->page == RR_CAN_BIAS_PAGE_ESTIMATE) {
+        st = phys_on_bus(&SIG_BIAS_RANGE, src->bias_range_m, &q.bias_range_m);
+        if (st == RR_CAN_OK) {
+            st = phys_on_bus(&SIG_BIAS_AZIMUTH, src->bias_azimuth_rad, &q.bias_azimuth_rad);
+        }
+        if (st == RR_CAN_OK) {
+            st = phys_on_bus(&SIG_BIAS_ELEVATION, src->bias_elevation_rad, &q.bias_elevation_rad);
+        }
+    } else {
+        if (src->estimator > SIG_BIAS_ESTIMATOR.raw_max) {
+            return RR_CAN_E_RANGE;
+        }
+        q.estimator = src->estimator;
+        q.samples = src->samples;
+        st = phys_on_bus(&SIG_BIAS_QUALITY, src->quality, &q.quality);
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = q;
+    return RR_CAN_OK;
 }

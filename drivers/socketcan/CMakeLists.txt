@@ -9,7 +9,8 @@ target_include_directories(radreg_socketcan PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# radreg for the shared types (rr_time_us); libsocketcan for controller state.
-target_link_libraries(radreg_socketcan PUBLIC radreg PkgConfig::SOCKETCAN)
+# radreg for the shared types (rr_time_us); radreg_can for the error-frame
+# classification (rr_can_classify_error); libsocketcan for controller state.
+target_link_libraries(radreg_socketcan PUBLIC radreg radreg_can PkgConfig::SOCKETCAN)
 radreg_strict(radreg_socketcan)
 radreg_export(radreg_socketcan)

@@ -32,38 +32,40 @@
 
 #include <libsocketcan.h>
 
+#include "radreg/static_assert.h"
+
 /* Our public constants are the kernel's: checked here, once. */
-#define RR_SC_STATIC_ASSERT(cond, msg) typedef char rr_sc_static_assert_##msg[(cond) ? 1 : -1]
-RR_SC_STATIC_ASSERT(RR_SC_ERR_TX_TIMEOUT == CAN_ERR_TX_TIMEOUT, tx_timeout);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_LOSTARB == CAN_ERR_LOSTARB, lostarb);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_CRTL == CAN_ERR_CRTL, crtl);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_PROT == CAN_ERR_PROT, prot);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_TRX == CAN_ERR_TRX, trx);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_ACK == CAN_ERR_ACK, ack);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_BUSOFF == CAN_ERR_BUSOFF, busoff);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_BUSERROR == CAN_ERR_BUSERROR, buserror);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_RESTARTED == CAN_ERR_RESTARTED, restarted);
-RR_SC_STATIC_ASSERT(RR_SC_ERR_ALL == CAN_ERR_MASK, err_mask);
-RR_SC_STATIC_ASSERT(RR_SC_CTRL_RX_OVERFLOW == CAN_ERR_CRTL_RX_OVERFLOW, rx_overflow);
-RR_SC_STATIC_ASSERT(RR_SC_CTRL_TX_OVERFLOW == CAN_ERR_CRTL_TX_OVERFLOW, tx_overflow);
-RR_SC_STATIC_ASSERT(RR_SC_CTRL_RX_WARNING == CAN_ERR_CRTL_RX_WARNING, rx_warning);
-RR_SC_STATIC_ASSERT(RR_SC_CTRL_TX_WARNING == CAN_ERR_CRTL_TX_WARNING, tx_warning);
-RR_SC_STATIC_ASSERT(RR_SC_CTRL_RX_PASSIVE == CAN_ERR_CRTL_RX_PASSIVE, rx_passive);
-RR_SC_STATIC_ASSERT(RR_SC_CTRL_TX_PASSIVE == CAN_ERR_CRTL_TX_PASSIVE, tx_passive);
-RR_SC_STATIC_ASSERT(RR_SC_CTRL_ACTIVE == CAN_ERR_CRTL_ACTIVE, ctrl_active);
-RR_SC_STATIC_ASSERT(RR_SC_IFNAME_SIZE == IFNAMSIZ, ifnamsiz);
-RR_SC_STATIC_ASSERT(RR_CAN_MAX_DLEN == CANFD_MAX_DLEN, fd_dlen);
-RR_SC_STATIC_ASSERT(RR_CAN_SFF_MASK == CAN_SFF_MASK && RR_CAN_EFF_MASK == CAN_EFF_MASK, id_masks);
-RR_SC_STATIC_ASSERT(RR_SC_MAX_IFACES <= 255, iface_index_fits_u8);
+RR_STATIC_ASSERT(RR_SC_ERR_TX_TIMEOUT == CAN_ERR_TX_TIMEOUT, tx_timeout);
+RR_STATIC_ASSERT(RR_SC_ERR_LOSTARB == CAN_ERR_LOSTARB, lostarb);
+RR_STATIC_ASSERT(RR_SC_ERR_CRTL == CAN_ERR_CRTL, crtl);
+RR_STATIC_ASSERT(RR_SC_ERR_PROT == CAN_ERR_PROT, prot);
+RR_STATIC_ASSERT(RR_SC_ERR_TRX == CAN_ERR_TRX, trx);
+RR_STATIC_ASSERT(RR_SC_ERR_ACK == CAN_ERR_ACK, ack);
+RR_STATIC_ASSERT(RR_SC_ERR_BUSOFF == CAN_ERR_BUSOFF, busoff);
+RR_STATIC_ASSERT(RR_SC_ERR_BUSERROR == CAN_ERR_BUSERROR, buserror);
+RR_STATIC_ASSERT(RR_SC_ERR_RESTARTED == CAN_ERR_RESTARTED, restarted);
+RR_STATIC_ASSERT(RR_SC_ERR_ALL == CAN_ERR_MASK, err_mask);
+RR_STATIC_ASSERT(RR_SC_CTRL_RX_OVERFLOW == CAN_ERR_CRTL_RX_OVERFLOW, rx_overflow);
+RR_STATIC_ASSERT(RR_SC_CTRL_TX_OVERFLOW == CAN_ERR_CRTL_TX_OVERFLOW, tx_overflow);
+RR_STATIC_ASSERT(RR_SC_CTRL_RX_WARNING == CAN_ERR_CRTL_RX_WARNING, rx_warning);
+RR_STATIC_ASSERT(RR_SC_CTRL_TX_WARNING == CAN_ERR_CRTL_TX_WARNING, tx_warning);
+RR_STATIC_ASSERT(RR_SC_CTRL_RX_PASSIVE == CAN_ERR_CRTL_RX_PASSIVE, rx_passive);
+RR_STATIC_ASSERT(RR_SC_CTRL_TX_PASSIVE == CAN_ERR_CRTL_TX_PASSIVE, tx_passive);
+RR_STATIC_ASSERT(RR_SC_CTRL_ACTIVE == CAN_ERR_CRTL_ACTIVE, ctrl_active);
+RR_STATIC_ASSERT(RR_SC_IFNAME_SIZE == IFNAMSIZ, ifnamsiz);
+RR_STATIC_ASSERT(RR_CAN_MAX_DLEN == CANFD_MAX_DLEN, fd_dlen);
+RR_STATIC_ASSERT(RR_CAN_SFF_MASK == CAN_SFF_MASK && RR_CAN_EFF_MASK == CAN_EFF_MASK, id_masks);
+RR_STATIC_ASSERT(RR_SC_MAX_IFACES <= 255, iface_index_fits_u8);
 
 /* CAN_ERR_CNT appeared in Linux 6.2 headers; its value is fixed ABI. */
 #ifndef CAN_ERR_CNT
 #define CAN_ERR_CNT 0x00000200U
 #endif
-RR_SC_STATIC_ASSERT(RR_SC_ERR_CNT == CAN_ERR_CNT, cnt);
+RR_STATIC_ASSERT(RR_SC_ERR_CNT == CAN_ERR_CNT, cnt);
 
 #define RR_SC_MAGIC 0x72725343u /* "rrSC" */
-#define RR_SC_ERR_FRAME_LEN 8u  /* CAN_ERR_DLC */
+#define RR_SC_ERR_FRAME_LEN RR_CAN_ERR_FRAME_LEN /* CAN_ERR_DLC */
+RR_STATIC_ASSERT(RR_SC_ERR_FRAME_LEN == CAN_ERR_DLC, err_dlc);
 
 /* ------------------------------------------------------------ small helpers */
 
@@ -213,51 +215,11 @@ rr_sc_status rr_sc_frame_from_linux(const struct canfd_frame *in, size_t nbytes,
 
 rr_sc_status rr_sc_classify_error(const rr_can_frame *frame, rr_sc_errinfo *info)
 {
-    rr_sc_errinfo e;
-    if (frame == NULL || info == NULL) {
-        return RR_SC_E_ARG;
+    const int st = rr_can_classify_error(frame, info);
+    if (st == RR_CAN_OK) {
+        return RR_SC_OK;
     }
-    if ((frame->flags & RR_CAN_FLAG_ERR) == 0u || frame->len != RR_SC_ERR_FRAME_LEN) {
-        return RR_SC_E_FRAME;
-    }
-    memset(&e, 0, sizeof e);
-    e.classes = frame->id & CAN_ERR_MASK;
-    e.state = RR_SC_STATE_UNKNOWN;
-    if ((e.classes & CAN_ERR_LOSTARB) != 0u) {
-        e.lostarb_bit = frame->data[0];
-    }
-    if ((e.classes & CAN_ERR_CRTL) != 0u) {
-        e.ctrl = frame->data[1];
-    }
-    if ((e.classes & CAN_ERR_PROT) != 0u) {
-        e.prot_type = frame->data[2];
-        e.prot_loc = frame->data[3];
-    }
-    if ((e.classes & CAN_ERR_TRX) != 0u) {
-        e.trx = frame->data[4];
-    }
-    if ((e.classes & CAN_ERR_CNT) != 0u) {
-        e.tx_errors = frame->data[6];
-        e.rx_errors = frame->data[7];
-    }
-    /* The most severe state the frame states outright wins. */
-    if ((e.classes & CAN_ERR_BUSOFF) != 0u) {
-        e.state = RR_SC_STATE_BUS_OFF;
-    } else if ((e.ctrl & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0u) {
-        e.state = RR_SC_STATE_PASSIVE;
-    } else if ((e.ctrl & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) != 0u) {
-        e.state = RR_SC_STATE_WARNING;
-    } else if ((e.ctrl & CAN_ERR_CRTL_ACTIVE) != 0u || (e.classes & CAN_ERR_RESTARTED) != 0u) {
-        e.state = RR_SC_STATE_ACTIVE;
-    } else if ((e.classes & CAN_ERR_CNT) != 0u) {
-        /* ISO 11898-1 fault confinement levels (counters are 8-bit here). */
-        unsigned worst = e.tx_errors > e.rx_errors ? e.tx_errors : e.rx_errors;
-        e.state = worst >= 128u ? RR_SC_STATE_PASSIVE
-                : worst >= 96u  ? RR_SC_STATE_WARNING
-                                : RR_SC_STATE_ACTIVE;
-    }
-    *info = e;
-    return RR_SC_OK;
+    return st == RR_CAN_E_ARG ? RR_SC_E_ARG : RR_SC_E_FRAME;
 }
 
 /* ------------------------------------------------------------ link queries */

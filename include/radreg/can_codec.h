@@ -318,6 +318,16 @@ int rr_can_plot_pack_parts(const rr_can_plot *src, int stream, rr_can_frame *a, 
  */
 int rr_can_bias_pack(const rr_can_bias *src, rr_can_frame *dst);
 int rr_can_bias_unpack(const rr_can_frame *src, rr_can_bias *dst);
+
+/**
+ * The Bias page a receiver decodes from rr_can_bias_pack(src): every
+ * physical value rounded to its signal's resolution as pack rounds it, the
+ * other page's fields zero. For a caller that must act on exactly what the
+ * bus carries (regd corrects plots with it) without packing and unpacking a
+ * frame. Returns RR_CAN_OK or the bias pack errors; *dst is written only on
+ * success. O(1).
+ */
+int rr_can_bias_quantised(const rr_can_bias *src, rr_can_bias *dst);
 int rr_can_heartbeat_pack(const rr_can_heartbeat *src, rr_can_frame *dst);
 int rr_can_heartbeat_unpack(const rr_can_frame *src, rr_can_heartbeat *dst);
 
@@ -404,6 +414,16 @@ int rr_can_asm_init(rr_can_asm *as, int64_t max_gap_us);
  */
 int rr_can_asm_push(rr_can_asm *as, const rr_can_frame *f, int64_t now_us, rr_can_plot *out,
                     rr_can_stream *stream);
+
+/**
+ * rr_can_asm_push for a frame the caller has already classified: `kind` and
+ * `radar` are what rr_can_classify(f, &radar) returned (>= 0), so the frame's
+ * id is not looked at again (a receiver classifies each frame once). Results
+ * as rr_can_asm_push; RR_CAN_E_ARG also for a kind that is not an rr_can_kind
+ * or a radar >= RR_CAN_RADARS. O(1), no allocation.
+ */
+int rr_can_asm_push_classified(rr_can_asm *as, const rr_can_frame *f, int kind, uint8_t radar,
+                               int64_t now_us, rr_can_plot *out, rr_can_stream *stream);
 
 /**
  * Drop every pending part A received more than max_gap_us before `now_us`

@@ -257,6 +257,17 @@ rr_status rr_pairing_flush(rr_pairing *e, rr_pair_event *events, size_t capacity
  */
 rr_status rr_pairing_correct(const rr_pairing *e, const rr_plot *in, rr_plot *out);
 
+/**
+ * rr_pairing_correct with a given bias instead of the estimator's current
+ * estimate (regd corrects with the last published, quantised estimate):
+ * m - bias, azimuth wrapped into [0, 2 pi), elevation clamped to +-pi/2.
+ * Main-radar plots are copied unchanged (RR_OK). RR_E_RANGE (plot copied
+ * unchanged) when the corrected range is not positive; RR_E_ARG for NULL or
+ * an unconfigured radar. `out` may alias `in`. O(1).
+ */
+rr_status rr_pairing_correct_by(const rr_pairing *e, const rr_plot *in, const rr_sph *bias,
+                                rr_plot *out);
+
 /** Radar j's current estimate (as rr_estimator_get). RR_E_ARG for NULL, an
  *  unconfigured radar or the main radar. O(1). */
 rr_status rr_pairing_estimate(const rr_pairing *e, uint8_t radar, rr_estimate *out);

@@ -41,6 +41,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "radreg/can_error.h"
 #include "radreg/can_frame.h"
 #include "radreg/types.h"
 
@@ -89,52 +90,42 @@ typedef struct rr_sc_filter {
     uint8_t flags; /**< RR_CAN_FLAG_EFF, RR_CAN_FLAG_RTR, RR_SC_FILTER_INVERT */
 } rr_sc_filter;
 
-/** Error classes: the bits of an error frame's id (equal to Linux CAN_ERR_*). */
-#define RR_SC_ERR_TX_TIMEOUT 0x001u /**< transmission timed out */
-#define RR_SC_ERR_LOSTARB 0x002u    /**< lost arbitration (bit number in lostarb_bit) */
-#define RR_SC_ERR_CRTL 0x004u       /**< controller problem (ctrl bits) */
-#define RR_SC_ERR_PROT 0x008u       /**< protocol violation (prot_type, prot_loc) */
-#define RR_SC_ERR_TRX 0x010u        /**< transceiver status (trx) */
-#define RR_SC_ERR_ACK 0x020u        /**< no acknowledge on transmission */
-#define RR_SC_ERR_BUSOFF 0x040u     /**< bus off */
-#define RR_SC_ERR_BUSERROR 0x080u   /**< bus error */
-#define RR_SC_ERR_RESTARTED 0x100u  /**< controller restarted */
-#define RR_SC_ERR_CNT 0x200u        /**< tx_errors / rx_errors are valid */
-#define RR_SC_ERR_ALL 0x1FFFFFFFu   /**< every class */
+/* Error frames are classified by the OS-free CAN library (radreg/can_error.h,
+ * rr_can_classify_error); these are its names under the driver's prefix,
+ * kept for the driver's callers. */
+#define RR_SC_ERR_TX_TIMEOUT RR_CAN_ERR_TX_TIMEOUT
+#define RR_SC_ERR_LOSTARB RR_CAN_ERR_LOSTARB
+#define RR_SC_ERR_CRTL RR_CAN_ERR_CRTL
+#define RR_SC_ERR_PROT RR_CAN_ERR_PROT
+#define RR_SC_ERR_TRX RR_CAN_ERR_TRX
+#define RR_SC_ERR_ACK RR_CAN_ERR_ACK
+#define RR_SC_ERR_BUSOFF RR_CAN_ERR_BUSOFF
+#define RR_SC_ERR_BUSERROR RR_CAN_ERR_BUSERROR
+#define RR_SC_ERR_RESTARTED RR_CAN_ERR_RESTARTED
+#define RR_SC_ERR_CNT RR_CAN_ERR_CNT
+#define RR_SC_ERR_ALL RR_CAN_ERR_ALL
 
-/** Controller problem bits (rr_sc_errinfo.ctrl, data[1] of an error frame). */
-#define RR_SC_CTRL_RX_OVERFLOW 0x01u
-#define RR_SC_CTRL_TX_OVERFLOW 0x02u
-#define RR_SC_CTRL_RX_WARNING 0x04u
-#define RR_SC_CTRL_TX_WARNING 0x08u
-#define RR_SC_CTRL_RX_PASSIVE 0x10u
-#define RR_SC_CTRL_TX_PASSIVE 0x20u
-#define RR_SC_CTRL_ACTIVE 0x40u
+#define RR_SC_CTRL_RX_OVERFLOW RR_CAN_CTRL_RX_OVERFLOW
+#define RR_SC_CTRL_TX_OVERFLOW RR_CAN_CTRL_TX_OVERFLOW
+#define RR_SC_CTRL_RX_WARNING RR_CAN_CTRL_RX_WARNING
+#define RR_SC_CTRL_TX_WARNING RR_CAN_CTRL_TX_WARNING
+#define RR_SC_CTRL_RX_PASSIVE RR_CAN_CTRL_RX_PASSIVE
+#define RR_SC_CTRL_TX_PASSIVE RR_CAN_CTRL_TX_PASSIVE
+#define RR_SC_CTRL_ACTIVE RR_CAN_CTRL_ACTIVE
 
-/** CAN controller state. */
-typedef enum rr_sc_ctrl_state {
-    RR_SC_STATE_UNKNOWN = 0,       /**< nothing said about it */
-    RR_SC_STATE_ACTIVE = 1,        /**< error-active (normal) */
-    RR_SC_STATE_WARNING = 2,       /**< an error counter reached the warning level (96) */
-    RR_SC_STATE_PASSIVE = 3,       /**< error-passive (a counter at 128 or more) */
-    RR_SC_STATE_BUS_OFF = 4,       /**< bus-off: the controller stopped; restart needed */
-    RR_SC_STATE_STOPPED = 5,       /**< the controller is stopped (interface down) */
-    RR_SC_STATE_SLEEPING = 6,      /**< the controller sleeps */
-    RR_SC_STATE_NOT_CONTROLLER = 7 /**< the link has no controller (vcan, vxcan) */
-} rr_sc_ctrl_state;
+/** CAN controller state (rr_can_ctrl_state). */
+typedef rr_can_ctrl_state rr_sc_ctrl_state;
+#define RR_SC_STATE_UNKNOWN RR_CAN_STATE_UNKNOWN
+#define RR_SC_STATE_ACTIVE RR_CAN_STATE_ACTIVE
+#define RR_SC_STATE_WARNING RR_CAN_STATE_WARNING
+#define RR_SC_STATE_PASSIVE RR_CAN_STATE_PASSIVE
+#define RR_SC_STATE_BUS_OFF RR_CAN_STATE_BUS_OFF
+#define RR_SC_STATE_STOPPED RR_CAN_STATE_STOPPED
+#define RR_SC_STATE_SLEEPING RR_CAN_STATE_SLEEPING
+#define RR_SC_STATE_NOT_CONTROLLER RR_CAN_STATE_NOT_CONTROLLER
 
-/** What an error frame says (rr_sc_classify_error). */
-typedef struct rr_sc_errinfo {
-    uint32_t classes;       /**< RR_SC_ERR_* bits present */
-    rr_sc_ctrl_state state; /**< state this frame implies, RR_SC_STATE_UNKNOWN if none */
-    uint8_t ctrl;           /**< RR_SC_CTRL_* bits (with RR_SC_ERR_CRTL) */
-    uint8_t prot_type;      /**< Linux CAN_ERR_PROT_* type bits (with RR_SC_ERR_PROT) */
-    uint8_t prot_loc;       /**< Linux CAN_ERR_PROT_LOC_* location (with RR_SC_ERR_PROT) */
-    uint8_t trx;            /**< Linux CAN_ERR_TRX_* status (with RR_SC_ERR_TRX) */
-    uint8_t lostarb_bit;    /**< bit where arbitration was lost, 0 = unspecified */
-    uint8_t tx_errors;      /**< transmit error counter (with RR_SC_ERR_CNT) */
-    uint8_t rx_errors;      /**< receive error counter (with RR_SC_ERR_CNT) */
-} rr_sc_errinfo;
+/** What an error frame says (rr_can_errinfo). */
+typedef rr_can_errinfo rr_sc_errinfo;
 
 /**
  * Per-interface options, copied by rr_sc_open. Start from
@@ -329,11 +320,8 @@ rr_sc_status rr_sc_get_ctrl_state(rr_sc_bus *bus, uint8_t index, rr_sc_ctrl_stat
 rr_sc_status rr_sc_restart(rr_sc_bus *bus, uint8_t index);
 
 /**
- * Classify an error frame (one with RR_CAN_FLAG_ERR, len 8, as rr_sc_recv
- * delivers them): classes from the id, details from the data bytes, and the
- * controller state it implies (bus-off > passive > warning > active, from the
- * classes and controller bits, else from the error counters when
- * RR_SC_ERR_CNT is set). Pure function, O(1).
+ * rr_can_classify_error (radreg/can_error.h, in radreg_can) with the
+ * driver's status codes, for the driver's callers. Pure function, O(1).
  * Errors: RR_SC_E_ARG (NULL), RR_SC_E_FRAME (no RR_CAN_FLAG_ERR, or len != 8).
  */
 rr_sc_status rr_sc_classify_error(const rr_can_frame *frame, rr_sc_errinfo *info);

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "config.h"
+#include "persist.h"
 #include "pipeline.h"
 #include "state.h"
 
@@ -77,10 +78,10 @@ static size_t save_reference(void)
     char tmp[600];
     init_daemon(&g_cfg_a);
     for (s = 0; s < 3u; ++s) {
-        make_state(&g_cfg_a, g_d.core->meta[1][s].kind, 40u + 10u * s, &g_saved[s]);
+        make_state(&g_cfg_a, g_d.core->bank.meta[1][s].kind, 40u + 10u * s, &g_saved[s]);
         ck_assert_int_eq(regd_daemon_set_estimator(&g_d, 1, s, &g_saved[s]), 0);
     }
-    ck_assert_int_eq(regd_state_save(&g_d, g_state), 0);
+    ck_assert_int_eq(regd_persist_save(&g_d, g_state), 0);
     (void)snprintf(tmp, sizeof tmp, "%s.tmp", g_state);
     ck_assert_int_ne(access(tmp, F_OK), 0); /* renamed, nothing left over */
     ck_assert_int_eq(stat(g_state, &st), 0);
@@ -133,7 +134,7 @@ static void expect_rejected(const char *fragment)
 {
     unsigned n = 99u, s;
     init_daemon(&g_cfg_a);
-    ck_assert_int_eq(regd_state_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_REJECTED);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_REJECTED);
     ck_assert_uint_eq(n, 0u);
     ck_assert_msg(strstr(g_why, fragment) != NULL, "message '%s' lacks '%s'", g_why, fragment);
     ck_assert_msg(strstr(g_why, ": cold start") != NULL, "message '%s' lacks the cold start", g_why);
@@ -169,7 +170,7 @@ START_TEST(round_trip_is_bit_identical)
                                 3u * (REGD_STATE_RECORD_HEADER + sizeof(rr_estimator)) + 4u);
     init_daemon(&g_cfg_a);
     ck_assert_uint_eq(count_of(1, 0), 0u);
-    ck_assert_int_eq(regd_state_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
     ck_assert_uint_eq(n, 3u);
     for (s = 0; s < 3u; ++s) {
         const rr_estimator *est = regd_daemon_estimator(&g_d, 1, s);
@@ -190,7 +191,7 @@ START_TEST(absent_file_is_a_cold_start)
 {
     unsigned n = 99u;
     init_daemon(&g_cfg_a);
-    ck_assert_int_eq(regd_state_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_ABSENT);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_ABSENT);
     ck_assert_uint_eq(n, 0u);
     (void)snprintf(g_err, sizeof g_err, "no state file %s: cold start", g_state);
     ck_assert_str_eq(g_why, g_err);
@@ -332,7 +333,7 @@ START_TEST(changed_configuration_starts_those_estimators_cold)
     /* Primary window and KF process noise changed; MSR unchanged. */
     load_cfg(&g_cfg_b, "window = 64\n[estimator.kf]\nq_r = 5\n");
     init_daemon(&g_cfg_b);
-    ck_assert_int_eq(regd_state_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
     ck_assert_uint_eq(n, 1u);
     ck_assert_ptr_nonnull(strstr(g_why, "radar 1 igmsr: configuration changed since the state was "
                                         "saved: cold start"));
@@ -362,7 +363,7 @@ START_TEST(moved_site_or_main_radar_is_a_changed_configuration)
     ck_assert_int_eq(fclose(fp), 0);
     ck_assert_int_eq(regd_config_load(&g_cfg_b, g_ini, g_err, sizeof g_err), 0);
     init_daemon(&g_cfg_b);
-    ck_assert_int_eq(regd_state_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
     ck_assert_uint_eq(n, 0u);
     ck_assert_ptr_nonnull(strstr(g_why, "restored 0 of 3 estimators"));
 }
@@ -375,7 +376,7 @@ START_TEST(new_radar_is_not_in_the_file)
     load_cfg(&g_cfg_b, "[radar.3]\nsite = 1, 1, 1\nnoise_r = 100\nnoise_az_deg = 0.3\n"
                        "noise_el_deg = 0.3\n");
     init_daemon(&g_cfg_b);
-    ck_assert_int_eq(regd_state_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
     ck_assert_uint_eq(n, 3u);
     ck_assert_ptr_nonnull(strstr(g_why, "radar 3 igmsr: not in the state file: cold start"));
     ck_assert_ptr_nonnull(strstr(g_why, "restored 3 of 6 estimators"));
@@ -396,9 +397,9 @@ START_TEST(leftover_temporary_file_is_harmless)
     (void)fputs("RRREGDST half a file", fp);
     ck_assert_int_eq(fclose(fp), 0);
     init_daemon(&g_cfg_a);
-    ck_assert_int_eq(regd_state_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
     ck_assert_uint_eq(n, 3u);
-    ck_assert_int_eq(regd_state_save(&g_d, g_state), 0);
+    ck_assert_int_eq(regd_persist_save(&g_d, g_state), 0);
     ck_assert_int_ne(access(tmp, F_OK), 0);
 }
 END_TEST
@@ -408,7 +409,7 @@ START_TEST(failed_save_keeps_the_old_file)
     char bad[600];
     const size_t size = save_reference();
     (void)snprintf(bad, sizeof bad, "%s/no/such/dir/state.bin", g_dir);
-    ck_assert_int_eq(regd_state_save(&g_d, bad), -1);
+    ck_assert_int_eq(regd_persist_save(&g_d, bad), -1);
     ck_assert_uint_eq(read_file(), size);
 }
 END_TEST

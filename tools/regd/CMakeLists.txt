@@ -6,16 +6,22 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
 add_library(regd_lib STATIC
+    bank.c
     config.c
     control.c
     help.c
     live.c
     log.c
+    persist.c
     pipeline.c
+    publish.c
     replay.c
+    report.c
     sig.c
     state.c
     stats.c
+    timerule.c
+    timers.c
 )
 target_include_directories(regd_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(regd_lib PUBLIC radreg radreg_can radreg_socketcan PkgConfig::INIH)

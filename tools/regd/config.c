@@ -25,6 +25,7 @@
 
 #include "log.h"
 #include "radreg/can_codec.h"
+#include "radreg/static_assert.h"
 
 #define MAX_ENTRIES 512
 #define MAX_SECTIONS 64
@@ -1037,8 +1038,8 @@ static void load_can(loader *ld, regd_config *cfg)
         }
         if (strcmp(e->key, "input") == 0) {
             char buf[VALUE_SIZE];
-            char *items[RR_SC_MAX_IFACES + 1];
-            int n = split_list(ld, e, buf, sizeof buf, items, RR_SC_MAX_IFACES);
+            char *items[REGD_MAX_INPUTS + 1];
+            int n = split_list(ld, e, buf, sizeof buf, items, REGD_MAX_INPUTS);
             int j, m;
             have_input = -1;
             if (n == 0) {
@@ -1104,11 +1105,11 @@ static void load_can(loader *ld, regd_config *cfg)
         for (j = 0; j < cfg->n_input; ++j) {
             found |= strcmp(cfg->input[j], cfg->output) == 0;
         }
-        if (!found && n + 1u > RR_SC_MAX_IFACES) {
+        if (!found && n + 1u > REGD_MAX_INPUTS) {
             for (i = 0; i < ld->n_ent; ++i) {
                 if (in_section(&ld->ent[i], "can") && strcmp(ld->ent[i].key, "output") == 0) {
                     key_error(ld, &ld->ent[i], "too many interfaces (inputs and output: at most %d)",
-                              RR_SC_MAX_IFACES);
+                              REGD_MAX_INPUTS);
                 }
             }
         }
@@ -1416,7 +1417,7 @@ typedef struct mirror_rls {
 typedef struct mirror_kf {
     rr_sph q, noise;
 } mirror_kf;
-#define HASH_COVERS(a, b) typedef char regd_hash_covers_##a[(sizeof(a) == sizeof(b)) ? 1 : -1]
+#define HASH_COVERS(a, b) RR_STATIC_ASSERT(sizeof(a) == sizeof(b), hash_covers_##a)
 HASH_COVERS(rr_igmsr_config, mirror_igmsr);
 HASH_COVERS(rr_msr_config, mirror_msr);
 HASH_COVERS(rr_ls_config, mirror_ls);

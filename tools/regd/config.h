@@ -15,11 +15,11 @@
 #include <stdint.h>
 
 #include "radreg/radreg.h"
-#include "radreg/socketcan.h"
 
 #define REGD_MAX_COMPARE (RR_EST_KIND_COUNT - 1) /**< comparison estimators per radar */
 #define REGD_MAX_EST (1 + REGD_MAX_COMPARE)       /**< estimators per radar, primary first */
-#define REGD_IFNAME_SIZE RR_SC_IFNAME_SIZE        /**< 15 characters + NUL */
+#define REGD_IFNAME_SIZE 16                       /**< 15 characters + NUL (IFNAMSIZ; live.c checks) */
+#define REGD_MAX_INPUTS 4                         /**< [can] input interfaces (live.c checks the driver takes them) */
 #define REGD_PATH_SIZE 512
 #define REGD_NAME_SIZE 32
 #define REGD_ERR_SIZE 8192                        /**< error text buffer a caller passes */
@@ -48,7 +48,7 @@ typedef struct regd_config {
     uint32_t radar_mask;                  /**< bit N: radar N configured (main included) */
     char radar_name[RR_MAX_RADARS][REGD_NAME_SIZE];
     /* [can] */
-    char input[RR_SC_MAX_IFACES][REGD_IFNAME_SIZE];
+    char input[REGD_MAX_INPUTS][REGD_IFNAME_SIZE];
     uint8_t n_input;
     char output[REGD_IFNAME_SIZE];
     uint8_t fd;                           /**< open interfaces in CAN FD mode where possible */

@@ -10,11 +10,15 @@
 
 #include "log.h"
 #include "radreg/socketcan.h"
+#include "radreg/static_assert.h"
 #include "sig.h"
 #include "stats.h"
 
-/* Link state is kept per bus interface index. */
-typedef char regd_links_fit[(RR_SC_MAX_IFACES <= REGD_MAX_LINKS) ? 1 : -1];
+/* Link state is kept per bus interface index; the configuration's sizes are
+ * the driver's (config.h does not include the driver). */
+RR_STATIC_ASSERT(RR_SC_MAX_IFACES <= REGD_MAX_LINKS, links_fit);
+RR_STATIC_ASSERT(REGD_MAX_INPUTS == RR_SC_MAX_IFACES, inputs_are_the_bus_interfaces);
+RR_STATIC_ASSERT(REGD_IFNAME_SIZE == RR_SC_IFNAME_SIZE, ifname_size);
 
 /* The longest wait in one rr_sc_recv call: link checks happen inside it. */
 #define MAX_WAIT_MS 100

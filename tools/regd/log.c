@@ -30,25 +30,12 @@ void regd_log_set_level(regd_log_level level)
     g_level = level;
 }
 
-regd_log_level regd_log_get_level(void)
-{
-    return g_level;
-}
-
 void regd_log_close(void)
 {
     if (g_syslog) {
         closelog();
         g_syslog = 0;
     }
-}
-
-const char *regd_log_level_name(regd_log_level level)
-{
-    if ((unsigned)level < sizeof level_names / sizeof level_names[0]) {
-        return level_names[level];
-    }
-    return "?";
 }
 
 int regd_log_level_from_name(const char *name, regd_log_level *level)

@@ -19,11 +19,8 @@ typedef enum regd_log_level {
  *  `level` are dropped. May be called again (e.g. after a reload). */
 void regd_log_open(int use_syslog, regd_log_level level);
 void regd_log_set_level(regd_log_level level);
-regd_log_level regd_log_get_level(void);
 void regd_log_close(void);
 
-/** Name of a level as written in the log and in the config ("error", ...). */
-const char *regd_log_level_name(regd_log_level level);
 /** Level from its name; 0 on success, -1 for an unknown name. */
 int regd_log_level_from_name(const char *name, regd_log_level *level);
 

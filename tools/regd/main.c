@@ -20,7 +20,7 @@
 #include "radreg/can_codec.h"
 #include "replay.h"
 #include "sig.h"
-#include "state.h"
+#include "persist.h"
 #include "stats.h"
 
 static regd_app g_app;
@@ -175,14 +175,16 @@ int main(int argc, char **argv)
         }
     }
     if (app->opt.replay_path != NULL) {
-        (void)regd_replay_sink(app, &sink, replay_out);
+        regd_replay_sink(app, &sink, replay_out);
     }
     regd_app_state_path(app, cfg, state_path, sizeof state_path);
     if (regd_daemon_init(&app->d, cfg, state_path, sink, app->estimates) != 0) {
         return EX_SOFTWARE;
     }
     if (state_path[0] != '\0') {
-        (void)regd_state_load(&app->d, state_path, NULL, 0u, NULL);
+        const regd_save_hook hook = {regd_persist_hook, NULL};
+        regd_daemon_set_save_hook(&app->d, hook);
+        (void)regd_persist_load(&app->d, state_path, NULL, 0u, NULL);
     } else {
         regd_info("no state file: cold start, nothing will be saved");
     }

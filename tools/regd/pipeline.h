@@ -4,15 +4,18 @@
  * and of which clock drives it (CLOCK_MONOTONIC live, the log's timestamps
  * in replay). live.c and replay.c feed it; it never blocks.
  *
- * Per frame (regd_daemon_frame): count it, classify it, join plot parts
- * (rr_can_asm), apply the per-radar time rule, pair it (rr_pairing), feed
- * the samples to the comparison estimators, write the estimate updates as
- * JSON lines, and publish the corrected plot. On timers (regd_daemon_advance):
- * bias estimates, the heartbeat burst, the periodic state save, the
- * assembler's expiry of stale parts.
+ * Per frame (regd_daemon_frame, pipeline.c): count it, classify it once,
+ * join plot parts (rr_can_asm_push_classified), apply the time rules
+ * (timerule.c), pair it (rr_pairing, inside the estimator bank, bank.c),
+ * feed the samples to every estimator of the bank, write the estimate
+ * updates as JSON lines (report.c), and publish the corrected plot
+ * (publish.c, corrected through rr_pairing_correct_by). On timers
+ * (regd_daemon_advance, timers.c): bias estimates, the heartbeat burst, the
+ * periodic state save (through the save hook the application installs),
+ * the assembler's expiry of stale parts.
  *
- * Memory: all static (the cores are ~3 MB each: one rr_pairing and up to 40
- * comparison estimators); nothing is allocated. One daemon per process.
+ * Memory: all static (the cores are ~3 MB each: one estimator bank);
+ * nothing is allocated. One daemon per process.
  */
 #ifndef REGD_PIPELINE_H
 #define REGD_PIPELINE_H
@@ -20,9 +23,11 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "bank.h"
 #include "config.h"
 #include "radreg/can_codec.h"
 #include "stats.h"
+#include "timerule.h"
 
 /** Where published frames go. send() returns 0, or -1 if the frame could
  *  not be sent (counted in the heartbeat's TxDrops). t_us is the daemon's
@@ -32,28 +37,24 @@ typedef struct regd_sink {
     void *ctx;
 } regd_sink;
 
-/** Bookkeeping of one estimator of one radar. */
-typedef struct regd_est_meta {
-    rr_estimator_kind kind;
-    uint64_t hash;             /**< regd_config_reg_hash of its configuration */
-    uint8_t latched;           /**< Valid reached and quality not yet below invalid_quality */
-    uint8_t have_rx;           /**< last_sample_rx_us is set */
-    uint8_t check_future;      /**< warm-started: compare with the first plot's time */
-    uint8_t updated;           /**< scratch: took a sample in the current step */
-    int64_t last_sample_rx_us; /**< daemon clock of its newest sample (for Stale) */
-} regd_est_meta;
-
-/** What a configuration (re)load rebuilds. Estimator slot 0 of a radar is
- *  the primary (inside the pairing engine), slots 1.. the comparisons. */
+/** What a configuration (re)load rebuilds: the estimator bank and the
+ *  correction in use. */
 typedef struct regd_core {
-    rr_pairing pairing;
-    rr_estimator compare[RR_MAX_RADARS][REGD_MAX_COMPARE];
-    regd_est_meta meta[RR_MAX_RADARS][REGD_MAX_EST];
-    uint8_t n_est[RR_MAX_RADARS];
+    regd_bank bank;
     rr_sph applied[RR_MAX_RADARS];   /**< the correction in use: the last published primary
-                                          estimate, as decoded from its own Bias frame */
+                                          estimate, as its Bias frame carries it */
     uint8_t applied_ok[RR_MAX_RADARS];
 } regd_core;
+
+struct regd_daemon;
+
+/** Where the state is saved: the application installs it (persist.c's
+ *  regd_persist_hook); the save timer and the stop call it. Returns 0 when
+ *  the state was written (counted in saves), -1 otherwise. */
+typedef struct regd_save_hook {
+    int (*save)(void *ctx, const struct regd_daemon *d, const char *path);
+    void *ctx;
+} regd_save_hook;
 
 /** Counters. hb[] are the heartbeat's (indexed by rr_can_hb_page, 1..10,
  *  wrap at 2^32); the rest appear in the status line and --stats. */
@@ -93,10 +94,9 @@ typedef struct regd_daemon {
     regd_sink out;
     FILE *estimates;               /**< JSON lines, or NULL */
     char state_path[REGD_PATH_SIZE]; /**< "" = no state file */
+    regd_save_hook save;           /**< {NULL, NULL}: nothing is saved */
     /* kept across reloads */
-    int64_t last_plot_t[RR_MAX_RADARS];
-    uint8_t has_last_plot[RR_MAX_RADARS];
-    uint16_t back_run[RR_MAX_RADARS];   /**< consecutive plots rejected as TimeBackwards */
+    regd_timerule time;            /**< regd's time rules (timerule.h; move to rr_pairing) */
     uint8_t bias_counter[RR_MAX_RADARS];
     uint8_t corr_counter[RR_MAX_RADARS];
     uint32_t hb_sequence;
@@ -113,15 +113,6 @@ typedef struct regd_daemon {
     regd_hist latency;
     int64_t t_in_ns;               /**< CLOCK_MONOTONIC when the current frame was read */
 } regd_daemon;
-
-/** Mission clock reset: this many consecutive main-radar plots, each older
- *  than the main radar's newest accepted plot by more than track_timeout_s,
- *  are taken as the shared mission clock having gone back (PROTOCOL.md:
- *  all radars share it): every stored time (tracks, pending plots, every
- *  estimator, the per-radar time rule) is shifted by the jump and the
- *  estimates are kept. Fewer, or a smaller jump, are reordered or replayed
- *  frames: rejected and counted (TimeBackwards). */
-#define REGD_CLOCK_RESET_PLOTS 8u
 
 /** Result bits of regd_daemon_frame. */
 #define REGD_FRAME_BUS_OFF 0x1 /**< an error frame said bus-off (live: restart the controller) */
@@ -149,8 +140,12 @@ int64_t regd_daemon_next_due(const regd_daemon *d);
 int regd_daemon_frame(regd_daemon *d, const rr_can_frame *f, int64_t now_us, int64_t wall_us,
                       unsigned link);
 
+/** Install the save hook (none after init: nothing is saved). */
+void regd_daemon_set_save_hook(regd_daemon *d, regd_save_hook hook);
+
 /** Stop: decide the pending plots (rr_pairing_flush), publish the final
- *  estimates and a heartbeat burst with state Stopping, save the state. */
+ *  estimates and a heartbeat burst with state Stopping, save the state
+ *  (through the save hook). */
 void regd_daemon_stop(regd_daemon *d);
 
 /** Apply a new (valid) configuration: decide the pending plots, rebuild

@@ -157,12 +157,11 @@ int regd_run_replay(regd_app *app)
     return status;
 }
 
-int regd_replay_sink(regd_app *app, regd_sink *sink, FILE *fp)
+void regd_replay_sink(regd_app *app, regd_sink *sink, FILE *fp)
 {
     const regd_config *cfg = &app->cfg[app->cur];
     g_out.fp = fp;
     (void)snprintf(g_out.ifname, sizeof g_out.ifname, "%s", cfg->output);
     sink->send = fp != NULL ? replay_send : NULL;
     sink->ctx = &g_out;
-    return 0;
 }

@@ -11,7 +11,7 @@
 #include "app.h"
 
 /** The replay's sink: frames go to fp as candump lines (NULL: dropped). */
-int regd_replay_sink(regd_app *app, regd_sink *sink, FILE *fp);
+void regd_replay_sink(regd_app *app, regd_sink *sink, FILE *fp);
 
 /** Run the replay; returns the process exit status. */
 int regd_run_replay(regd_app *app);

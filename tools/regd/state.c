@@ -12,12 +12,12 @@
 #include <unistd.h>
 
 #include "log.h"
-#include "pipeline.h"
+#include "stats.h"
 
 static const char g_magic[8] = {'R', 'R', 'R', 'E', 'G', 'D', 'S', 'T'};
 
 #define RECORD_SIZE (REGD_STATE_RECORD_HEADER + sizeof(rr_estimator))
-#define MAX_RECORDS (RR_MAX_RADARS * REGD_MAX_EST)
+#define MAX_RECORDS REGD_STATE_MAX_RECORDS
 #define MAX_FILE (REGD_STATE_HEADER_SIZE + MAX_RECORDS * RECORD_SIZE + 4u)
 
 /* One buffer for saving and loading (about 2.8 MB). */
@@ -108,38 +108,24 @@ static void dir_of(const char *path, char *dir, size_t size)
     }
 }
 
-int regd_state_save(const regd_daemon *d, const char *path)
+/* The file image of n records in g_buf; returns its size. */
+static size_t encode(const regd_state_record *rec, unsigned n)
 {
-    const regd_core *c = d->core;
-    char tmp[REGD_PATH_SIZE + 8];
-    char dir[REGD_PATH_SIZE];
     uint8_t *p = g_buf + REGD_STATE_HEADER_SIZE;
-    uint32_t n_rec = 0;
     uint64_t cfg_hash = 0xcbf29ce484222325ull;
-    unsigned r, s, i;
+    unsigned k, i;
     size_t total;
-    int fd, dfd;
-    if (path == NULL || path[0] == '\0') {
-        return -1;
-    }
     memset(g_buf, 0, REGD_STATE_HEADER_SIZE);
-    for (r = 0; r < RR_MAX_RADARS; ++r) {
-        for (s = 0; s < c->n_est[r]; ++s) {
-            const rr_estimator *est = regd_daemon_estimator(d, (uint8_t)r, s);
-            const uint64_t h = c->meta[r][s].hash;
-            if (est == NULL) {
-                continue;
-            }
-            memset(p, 0, REGD_STATE_RECORD_HEADER);
-            p[0] = (uint8_t)r;
-            p[1] = (uint8_t)c->meta[r][s].kind;
-            put_u64(p + 8, h);
-            memcpy(p + REGD_STATE_RECORD_HEADER, est, sizeof *est);
-            p += RECORD_SIZE;
-            ++n_rec;
-            for (i = 0; i < 8u; ++i) {
-                cfg_hash = (cfg_hash ^ ((h >> (8u * i)) & 0xFFu)) * 0x100000001b3ull;
-            }
+    for (k = 0; k < n; ++k) {
+        const uint64_t h = rec[k].hash;
+        memset(p, 0, REGD_STATE_RECORD_HEADER);
+        p[0] = rec[k].radar;
+        p[1] = rec[k].kind;
+        put_u64(p + 8, h);
+        memcpy(p + REGD_STATE_RECORD_HEADER, &rec[k].est, sizeof rec[k].est);
+        p += RECORD_SIZE;
+        for (i = 0; i < 8u; ++i) {
+            cfg_hash = (cfg_hash ^ ((h >> (8u * i)) & 0xFFu)) * 0x100000001b3ull;
         }
     }
     memcpy(g_buf, g_magic, sizeof g_magic);
@@ -148,12 +134,24 @@ int regd_state_save(const regd_daemon *d, const char *path)
     (void)strncpy((char *)g_buf + 16, rr_version(), 15);
     put_u32(g_buf + 32, (uint32_t)rr_abi_sizeof("rr_estimator"));
     put_u32(g_buf + 36, (uint32_t)rr_real_is_float());
-    put_u32(g_buf + 40, n_rec);
+    put_u32(g_buf + 40, n);
     put_u64(g_buf + 48, cfg_hash);
     put_u64(g_buf + 56, (uint64_t)regd_wall_us());
     total = (size_t)(p - g_buf);
     put_u32(p, regd_crc32(g_buf, total));
-    total += 4u;
+    return total + 4u;
+}
+
+int regd_state_write(const char *path, const regd_state_record *rec, unsigned n_rec)
+{
+    char tmp[REGD_PATH_SIZE + 8];
+    char dir[REGD_PATH_SIZE];
+    size_t total;
+    int fd, dfd;
+    if (path == NULL || path[0] == '\0' || n_rec > MAX_RECORDS || (rec == NULL && n_rec > 0u)) {
+        return -1;
+    }
+    total = encode(rec, n_rec);
 
     (void)snprintf(tmp, sizeof tmp, "%s.tmp", path);
     fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
@@ -216,32 +214,20 @@ static regd_state_result reject(char *why, size_t size, const char *fmt, ...)
     return REGD_STATE_REJECTED;
 }
 
-regd_state_result regd_state_load(regd_daemon *d, const char *path, char *why, size_t why_size,
-                                  unsigned *n_restored)
+/* Read the whole file into g_buf: its size, or -1 with why set. */
+static long read_image(const char *path, char *why, size_t why_size, regd_state_result *res)
 {
-    static char tmp_why[1024];
-    size_t got = 0, expect;
-    uint32_t version, hsize, est_size, is_float, n_rec, stored_crc, crc;
-    char ver[17];
-    unsigned i, r, s, restored = 0, total = 0;
-    int fd;
-    regd_core *c = d->core;
-    if (why == NULL || why_size == 0u) {
-        why = tmp_why;
-        why_size = sizeof tmp_why;
-    }
-    why[0] = '\0';
-    if (n_restored != NULL) {
-        *n_restored = 0u;
-    }
-    fd = open(path, O_RDONLY | O_CLOEXEC);
+    size_t got = 0;
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
         if (errno == ENOENT) {
             (void)snprintf(why, why_size, "no state file %s: cold start", path);
             regd_info("%s", why);
-            return REGD_STATE_ABSENT;
+            *res = REGD_STATE_ABSENT;
+            return -1;
         }
-        return reject(why, why_size, "state file %s: cannot open: %s", path, strerror(errno));
+        *res = reject(why, why_size, "state file %s: cannot open: %s", path, strerror(errno));
+        return -1;
     }
     for (;;) {
         const ssize_t n = read(fd, g_buf + got, sizeof g_buf - got);
@@ -251,143 +237,140 @@ regd_state_result regd_state_load(regd_daemon *d, const char *path, char *why, s
         if (n < 0) {
             const int e = errno;
             (void)close(fd);
-            return reject(why, why_size, "state file %s: read error: %s", path, strerror(e));
-        }
-        if (n == 0 || got + (size_t)n >= sizeof g_buf) {
-            got += (size_t)n;
-            break;
+            *res = reject(why, why_size, "state file %s: read error: %s", path, strerror(e));
+            return -1;
         }
         got += (size_t)n;
+        if (n == 0 || got >= sizeof g_buf) {
+            break;
+        }
     }
     (void)close(fd);
+    return (long)got;
+}
+
+/* The header and the trailer of an image of `got` bytes: the number of
+ * records, or -1 (rejected, why set). */
+static long check_header(const char *path, size_t got, char *why, size_t why_size)
+{
+    uint32_t version, hsize, est_size, is_float, n_rec, stored_crc, crc;
+    size_t expect;
+    char ver[17];
     if (got > MAX_FILE) {
-        return reject(why, why_size, "state file %s: too large (more than %zu bytes)", path,
-                      (size_t)MAX_FILE);
+        (void)reject(why, why_size, "state file %s: too large (more than %zu bytes)", path,
+                     (size_t)MAX_FILE);
+        return -1;
     }
     if (got < 16u) {
-        return reject(why, why_size, "state file %s: truncated (%zu bytes, the header needs %u)",
-                      path, got, REGD_STATE_HEADER_SIZE);
+        (void)reject(why, why_size, "state file %s: truncated (%zu bytes, the header needs %u)",
+                     path, got, REGD_STATE_HEADER_SIZE);
+        return -1;
     }
     if (memcmp(g_buf, g_magic, sizeof g_magic) != 0) {
-        return reject(why, why_size, "state file %s: not a regd state file (bad magic)", path);
+        (void)reject(why, why_size, "state file %s: not a regd state file (bad magic)", path);
+        return -1;
     }
     version = get_u32(g_buf + 8);
     if (version != REGD_STATE_VERSION) {
-        return reject(why, why_size, "state file %s: format version %lu, this regd reads version %u",
-                      path, (unsigned long)version, REGD_STATE_VERSION);
+        (void)reject(why, why_size, "state file %s: format version %lu, this regd reads version %u",
+                     path, (unsigned long)version, REGD_STATE_VERSION);
+        return -1;
     }
     hsize = get_u32(g_buf + 12);
     if (got < REGD_STATE_HEADER_SIZE + 4u) {
-        return reject(why, why_size, "state file %s: truncated (%zu bytes, the header needs %u)",
-                      path, got, REGD_STATE_HEADER_SIZE);
+        (void)reject(why, why_size, "state file %s: truncated (%zu bytes, the header needs %u)",
+                     path, got, REGD_STATE_HEADER_SIZE);
+        return -1;
     }
     n_rec = get_u32(g_buf + 40);
     if (hsize != REGD_STATE_HEADER_SIZE || n_rec > MAX_RECORDS) {
-        return reject(why, why_size, "state file %s: corrupted header (header size %lu, %lu records)",
-                      path, (unsigned long)hsize, (unsigned long)n_rec);
+        (void)reject(why, why_size,
+                     "state file %s: corrupted header (header size %lu, %lu records)", path,
+                     (unsigned long)hsize, (unsigned long)n_rec);
+        return -1;
     }
     /* Record size from the file's own estimator size, so that a file of
      * another build is told apart (below) from a truncated one. */
     est_size = get_u32(g_buf + 32);
-    expect = REGD_STATE_HEADER_SIZE + (size_t)n_rec * (REGD_STATE_RECORD_HEADER + (size_t)est_size) + 4u;
+    expect = REGD_STATE_HEADER_SIZE +
+             (size_t)n_rec * (REGD_STATE_RECORD_HEADER + (size_t)est_size) + 4u;
     if (est_size > sizeof(rr_estimator) * 4u || got != expect) {
-        return reject(why, why_size,
-                      "state file %s: truncated or corrupted (%zu bytes, the header says %zu)", path,
-                      got, expect);
+        (void)reject(why, why_size,
+                     "state file %s: truncated or corrupted (%zu bytes, the header says %zu)",
+                     path, got, expect);
+        return -1;
     }
     stored_crc = get_u32(g_buf + got - 4u);
     crc = regd_crc32(g_buf, got - 4u);
     if (stored_crc != crc) {
-        return reject(why, why_size,
-                      "state file %s: CRC mismatch (stored %08lx, computed %08lx): corrupted", path,
-                      (unsigned long)stored_crc, (unsigned long)crc);
+        (void)reject(why, why_size,
+                     "state file %s: CRC mismatch (stored %08lx, computed %08lx): corrupted", path,
+                     (unsigned long)stored_crc, (unsigned long)crc);
+        return -1;
     }
     memcpy(ver, g_buf + 16, 16);
     ver[16] = '\0';
     if (strcmp(ver, rr_version()) != 0) {
-        return reject(why, why_size, "state file %s: written by radreg %s, this is radreg %s", path,
-                      ver, rr_version());
+        (void)reject(why, why_size, "state file %s: written by radreg %s, this is radreg %s",
+                     path, ver, rr_version());
+        return -1;
     }
     if (est_size != rr_abi_sizeof("rr_estimator") || est_size != sizeof(rr_estimator)) {
-        return reject(why, why_size,
-                      "state file %s: rr_estimator is %lu bytes in the file, %zu in this build "
-                      "(ABI changed)",
-                      path, (unsigned long)est_size, sizeof(rr_estimator));
+        (void)reject(why, why_size,
+                     "state file %s: rr_estimator is %lu bytes in the file, %zu in this build "
+                     "(ABI changed)",
+                     path, (unsigned long)est_size, sizeof(rr_estimator));
+        return -1;
     }
     is_float = get_u32(g_buf + 36);
     if (is_float != (uint32_t)rr_real_is_float()) {
-        return reject(why, why_size, "state file %s: written with rr_real %s, this build has %s",
-                      path, is_float ? "float" : "double", rr_real_is_float() ? "float" : "double");
+        (void)reject(why, why_size, "state file %s: written with rr_real %s, this build has %s",
+                     path, is_float ? "float" : "double", rr_real_is_float() ? "float" : "double");
+        return -1;
     }
-    /* Every record must be sound before anything is restored. */
-    for (i = 0; i < n_rec; ++i) {
-        const uint8_t *rec = g_buf + REGD_STATE_HEADER_SIZE + (size_t)i * RECORD_SIZE;
-        static rr_estimator st;
-        memcpy(&st, rec + REGD_STATE_RECORD_HEADER, sizeof st);
-        if (rec[0] >= RR_MAX_RADARS || rec[1] >= RR_EST_KIND_COUNT || st.kind != (rr_estimator_kind)rec[1]) {
+    return (long)n_rec;
+}
+
+regd_state_result regd_state_read(const char *path, regd_state_record *rec, unsigned *n, char *why,
+                                  size_t why_size)
+{
+    static char tmp_why[1024];
+    regd_state_result res = REGD_STATE_REJECTED;
+    long got, n_rec;
+    unsigned i;
+    if (why == NULL || why_size == 0u) {
+        why = tmp_why;
+        why_size = sizeof tmp_why;
+    }
+    why[0] = '\0';
+    *n = 0u;
+    got = read_image(path, why, why_size, &res);
+    if (got < 0) {
+        return res;
+    }
+    n_rec = check_header(path, (size_t)got, why, why_size);
+    if (n_rec < 0) {
+        return REGD_STATE_REJECTED;
+    }
+    /* Every record must be sound before any is returned. */
+    for (i = 0; i < (unsigned)n_rec; ++i) {
+        const uint8_t *p = g_buf + REGD_STATE_HEADER_SIZE + (size_t)i * RECORD_SIZE;
+        regd_state_record *r = &rec[i];
+        r->radar = p[0];
+        r->kind = p[1];
+        r->hash = get_u64(p + 8);
+        memcpy(&r->est, p + REGD_STATE_RECORD_HEADER, sizeof r->est);
+        if (r->radar >= RR_MAX_RADARS || r->kind >= RR_EST_KIND_COUNT ||
+            r->est.kind != (rr_estimator_kind)r->kind) {
             return reject(why, why_size, "state file %s: record %u: bad radar %u or kind %u", path,
-                          i, (unsigned)rec[0], (unsigned)rec[1]);
+                          i, (unsigned)r->radar, (unsigned)r->kind);
         }
-        if (rr_estimator_check(&st) != RR_OK) {
+        if (rr_estimator_check(&r->est) != RR_OK) {
             return reject(why, why_size,
                           "state file %s: record %u (radar %u %s): fails rr_estimator_check", path,
-                          i, (unsigned)rec[0], rr_estimator_name(st.kind));
+                          i, (unsigned)r->radar, rr_estimator_name(r->est.kind));
         }
     }
-    (void)snprintf(why, why_size, "state file %s:", path);
-    for (r = 0; r < RR_MAX_RADARS; ++r) {
-        for (s = 0; s < c->n_est[r]; ++s) {
-            regd_est_meta *m = &c->meta[r][s];
-            const char *kname = rr_estimator_name(m->kind);
-            int found = 0;
-            ++total;
-            for (i = 0; i < n_rec; ++i) {
-                const uint8_t *rec = g_buf + REGD_STATE_HEADER_SIZE + (size_t)i * RECORD_SIZE;
-                static rr_estimator st;
-                rr_estimator_config embedded;
-                const rr_estimator_config *want;
-                if (rec[0] != r || rec[1] != (uint8_t)m->kind) {
-                    continue;
-                }
-                found = 1;
-                memcpy(&st, rec + REGD_STATE_RECORD_HEADER, sizeof st);
-                (void)rr_estimator_config_of(&st, &embedded);
-                want = regd_config_estimator(d->cfg, (uint8_t)r, m->kind);
-                if (get_u64(rec + 8) != m->hash || want == NULL ||
-                    regd_estimator_config_hash(&embedded) != regd_estimator_config_hash(want)) {
-                    append(why, why_size,
-                           " radar %u %s: configuration changed since the state was saved: cold "
-                           "start;",
-                           r, kname);
-                } else if (regd_daemon_set_estimator(d, (uint8_t)r, s, &st) != 0) {
-                    append(why, why_size, " radar %u %s: state refused by the core: cold start;", r,
-                           kname);
-                } else {
-                    rr_estimate e;
-                    memset(&e, 0, sizeof e);
-                    (void)rr_estimator_get(&st, &e);
-                    m->check_future = 1u;
-                    m->have_rx = 1u;
-                    m->last_sample_rx_us = d->now_us;
-                    m->latched = (e.count >= d->cfg->valid_min_samples &&
-                                  (double)e.quality >= d->cfg->valid_min_quality)
-                                     ? 1u
-                                     : 0u;
-                    append(why, why_size, " radar %u %s: warm start (%lu samples);", r, kname,
-                           (unsigned long)e.count);
-                    ++restored;
-                }
-                break;
-            }
-            if (!found) {
-                append(why, why_size, " radar %u %s: not in the state file: cold start;", r, kname);
-            }
-        }
-    }
-    append(why, why_size, " restored %u of %u estimators", restored, total);
-    regd_info("%s", why);
-    if (n_restored != NULL) {
-        *n_restored = restored;
-    }
+    *n = (unsigned)n_rec;
     return REGD_STATE_RESTORED;
 }

@@ -2,6 +2,10 @@
  * regd state file: the estimator states (primary and comparisons of every
  * registered radar), saved at stop and periodically, restored at start.
  *
+ * This module is the file format only: it writes a set of records and reads
+ * them back, checked; it knows nothing of the daemon. Which records to write
+ * and how a read record is applied (persist.c) is the caller's.
+ *
  * Layout (little-endian; docs/regd.md has the table):
  *
  *   header, 64 bytes:
@@ -32,32 +36,41 @@
 #include <stddef.h>
 #include <stdint.h>
 
-struct regd_daemon;
+#include "config.h"
+#include "radreg/radreg.h"
 
 #define REGD_STATE_VERSION 1u
 #define REGD_STATE_HEADER_SIZE 64u
 #define REGD_STATE_RECORD_HEADER 16u
+#define REGD_STATE_MAX_RECORDS (RR_MAX_RADARS * REGD_MAX_EST)
 
-/** Outcome of regd_state_load. */
+/** One record: an estimator state and what it belongs to. */
+typedef struct regd_state_record {
+    uint8_t radar;
+    uint8_t kind;     /**< rr_estimator_kind */
+    uint64_t hash;    /**< regd_config_reg_hash of its configuration */
+    rr_estimator est;
+} regd_state_record;
+
+/** Outcome of regd_state_read. */
 typedef enum regd_state_result {
-    REGD_STATE_RESTORED = 0, /**< the file was valid; some or all estimators restored */
+    REGD_STATE_RESTORED = 0, /**< the file was valid (its records are returned) */
     REGD_STATE_ABSENT = 1,   /**< no state file: cold start */
     REGD_STATE_REJECTED = 2  /**< the file is unusable (why says why): cold start */
 } regd_state_result;
 
-/** Save every estimator of d to `path` (atomically). 0, or -1 (logged). */
-int regd_state_save(const struct regd_daemon *d, const char *path);
+/** Write n records to `path` (atomically). 0, or -1 (logged). */
+int regd_state_write(const char *path, const regd_state_record *rec, unsigned n);
 
 /**
- * Restore d's estimators from `path`. Each estimator whose radar, kind and
- * registration hash match a record (and that passes rr_estimator_check) is
- * restored; the others start cold. `why` receives one summary line (also
- * logged), e.g. "restored 3 of 4 estimators; radar 1 msr: configuration
- * changed since the state was saved: cold start".
- * *n_restored (may be NULL) receives the number restored.
+ * Read `path`: header, CRC, build identity, and every record sound (radar
+ * and kind in range, rr_estimator_check) before any is returned. rec must
+ * hold REGD_STATE_MAX_RECORDS; *n receives the number read. On
+ * REGD_STATE_ABSENT or REGD_STATE_REJECTED, `why` (size > 0) receives one
+ * line ending in ": cold start" (also logged) and *n is 0.
  */
-regd_state_result regd_state_load(struct regd_daemon *d, const char *path, char *why,
-                                  size_t why_size, unsigned *n_restored);
+regd_state_result regd_state_read(const char *path, regd_state_record *rec, unsigned *n, char *why,
+                                  size_t why_size);
 
 /** CRC-32 (IEEE, reflected, init and final xor 0xFFFFFFFF) of n bytes. */
 uint32_t regd_crc32(const void *data, size_t n);
