@@ -430,13 +430,3 @@ rr_status rr_estimator_kind_from_name(const char *name, rr_estimator_kind *kind)
     }
     return RR_E_CONFIG;
 }
-
-size_t rr_estimator_sizeof(void)
-{
-    return sizeof(rr_estimator);
-}
-
-size_t rr_estimator_config_sizeof(void)
-{
-    return sizeof(rr_estimator_config);
-}

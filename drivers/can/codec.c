@@ -29,7 +29,7 @@ RR_STATIC_ASSERT(-RR_CAN_E_IO == RR_CAN_STATUS_COUNT - 1, status_count);
 RR_STATIC_ASSERT(RR_CAN_ID_HEARTBEAT <= RR_CAN_SFF_MASK, ids_are_standard);
 
 #define RR_PI 3.14159265358979323846
-#define RR_TWO_PI 6.28318530717958647692
+#define RR_TWO_PI (2.0 * RR_PI) /* exact: doubling */
 #define RR_RAD_PER_DEG (RR_PI / 180.0)
 
 /* ---- Signal descriptors ------------------------------------------------------ */

@@ -105,11 +105,6 @@ const char *rr_estimator_name(rr_estimator_kind kind);
  *  RR_E_ARG for NULL. O(1). */
 rr_status rr_estimator_kind_from_name(const char *name, rr_estimator_kind *kind);
 
-/** sizeof(rr_estimator) and sizeof(rr_estimator_config), for bindings that
- *  allocate them as opaque buffers. */
-size_t rr_estimator_sizeof(void);
-size_t rr_estimator_config_sizeof(void);
-
 #ifdef __cplusplus
 }
 #endif

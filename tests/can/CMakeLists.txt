@@ -18,6 +18,7 @@ radreg_check_test(test_can_candump SOURCES test_candump.c LIBS radreg::canio)
 target_compile_definitions(test_can_candump PRIVATE
     RADREG_CAN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 radreg_check_test(test_can_vectors SOURCES test_vectors.c LIBS radreg::can)
+radreg_check_test(test_can_error SOURCES test_can_error.c LIBS radreg::can)
 
 add_executable(can_write_log write_log.c)
 target_link_libraries(can_write_log PRIVATE radreg::canio)

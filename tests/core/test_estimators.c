@@ -385,7 +385,6 @@ START_TEST(config_setter_and_init_errors)
     ck_assert_int_eq(rr_estimator_kind_from_name("bogus", &k), RR_E_CONFIG);
     ck_assert_str_eq(rr_estimator_name(RR_EST_KF), "kf");
     ck_assert_str_eq(rr_estimator_name((rr_estimator_kind)77), "?");
-    ck_assert_uint_eq(rr_estimator_sizeof(), sizeof(rr_estimator));
     /* the configuration a state carries comes back out, for every kind */
     for (k = (rr_estimator_kind)0; k < RR_EST_KIND_COUNT; k = (rr_estimator_kind)(k + 1)) {
         rr_estimator_config back;

@@ -37,16 +37,15 @@
 #define INIH_SECTION_MAX 49
 #define INIH_NAME_MAX 49
 
-#define PI 3.14159265358979323846
-#define DEG (PI / 180.0)
-
 /* Degrees to radians in the order the core writes its own defaults,
  * (v * pi) / 180, so that "2 deg" here is bit-identical to its "2 deg". */
+#define DEG (M_PI / 180.0)
+
 static void copy_str(char *dst, size_t size, const char *src);
 
 static double deg_to_rad(double v)
 {
-    return v * PI / 180.0;
+    return v * M_PI / 180.0;
 }
 
 typedef struct entry {
