@@ -11,6 +11,7 @@ set(RADREG_CORE_SOURCES
     ls.c
     kf.c
     estimator.c
+    params.c
     pairing.c
     abi.c
 )

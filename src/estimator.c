@@ -2,6 +2,8 @@
 
 #include <string.h>
 
+#include "radreg/params.h"
+
 #include "rr_math.h"
 
 rr_status rr_estimator_config_default(rr_estimator_config *cfg, rr_estimator_kind kind,
@@ -98,12 +100,27 @@ static rr_status set_meanshift(uint32_t *window, uint32_t *iterations, rr_real *
 
 rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, double value)
 {
+    const rr_param *param;
     rr_real *axis;
     rr_sph *noise;
     if (cfg == NULL || key == NULL) {
         return RR_E_ARG;
     }
     if (value != value) { /* NaN */
+        return RR_E_CONFIG;
+    }
+    if ((unsigned)cfg->kind >= RR_EST_KIND_COUNT) {
+        return RR_E_CONFIG;
+    }
+    /* The keys are the parameter table's (radreg/params.h); whole numbers
+     * must be whole; a shorthand without a field of its own is range checked
+     * here, every other value by rr_estimator_config_check. */
+    param = rr_param_find(key, RR_PARAM_KIND(cfg->kind));
+    if (param == NULL || (param->type != RR_PARAM_REAL &&
+                          !(value >= 0.0 && value < 4294967296.0 && value == (double)(uint32_t)value))) {
+        return RR_E_CONFIG;
+    }
+    if ((param->bounds & RR_PARAM_SET_ONLY) != 0u && !rr_param_in_domain(param, value)) {
         return RR_E_CONFIG;
     }
     switch (cfg->kind) {
@@ -193,10 +210,99 @@ rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, dou
     }
 }
 
+/* The field of parameter `key` of cfg's kind, as a double; 0 if none. */
+static int config_get(const rr_estimator_config *cfg, const char *key, double *v)
+{
+    const rr_sph *noise = NULL, *bw = NULL;
+    const rr_igmsr_config *ig = NULL;
+    const size_t n = strlen(key);
+    switch (cfg->kind) {
+    case RR_EST_IGMSR:
+    case RR_EST_IGMSRT:
+        ig = &cfg->u.igmsr;
+        noise = &ig->noise;
+        bw = &ig->bandwidth;
+        break;
+    case RR_EST_MSR:
+        noise = &cfg->u.msr.noise;
+        bw = &cfg->u.msr.bandwidth;
+        break;
+    case RR_EST_LS:
+        noise = &cfg->u.ls.noise;
+        break;
+    case RR_EST_RLS:
+        noise = &cfg->u.rls.noise;
+        break;
+    case RR_EST_KF:
+        noise = &cfg->u.kf.noise;
+        break;
+    default:
+        return 0;
+    }
+    if (n > 2u && (strncmp(key, "noise_", 6) == 0 || strncmp(key, "bandwidth_", 10) == 0 ||
+                   strncmp(key, "q_", 2) == 0)) {
+        const rr_sph *v3 = key[0] == 'n' ? noise : key[0] == 'b' ? bw
+                         : (cfg->kind == RR_EST_KF ? &cfg->u.kf.q : NULL);
+        const char *axis = key + (key[0] == 'n' ? 6 : key[0] == 'b' ? 10 : 2);
+        if (v3 == NULL || (ig != NULL && ig->adaptive && key[0] == 'b')) {
+            return 0; /* an adaptive bandwidth is computed, not configured */
+        }
+        *v = (double)(strcmp(axis, "r") == 0 ? v3->r : strcmp(axis, "az") == 0 ? v3->az : v3->el);
+        return 1;
+    }
+    if (strcmp(key, "window") == 0) {
+        *v = (double)(ig ? ig->window : cfg->kind == RR_EST_MSR ? cfg->u.msr.window
+                                                                : cfg->u.ls.window);
+        return 1;
+    }
+    if (cfg->kind == RR_EST_MSR) {
+        const rr_msr_config *m = &cfg->u.msr;
+        *v = strcmp(key, "iterations") == 0 ? (double)m->max_iterations : (double)m->tolerance;
+        return strcmp(key, "iterations") == 0 || strcmp(key, "tolerance") == 0;
+    }
+    if (cfg->kind == RR_EST_RLS && strcmp(key, "forgetting") == 0) {
+        *v = (double)cfg->u.rls.forgetting;
+        return 1;
+    }
+    if (ig == NULL) {
+        return 0;
+    }
+    *v = strcmp(key, "iterations") == 0         ? (double)ig->max_iterations
+       : strcmp(key, "tolerance") == 0          ? (double)ig->tolerance
+       : strcmp(key, "lambda") == 0             ? (double)ig->lambda
+       : strcmp(key, "kappa") == 0              ? (double)ig->kappa
+       : strcmp(key, "adaptive") == 0           ? (double)ig->adaptive
+       : strcmp(key, "adaptive_scale") == 0     ? (double)ig->adaptive_scale
+       : strcmp(key, "slope_shrink") == 0       ? (double)ig->slope_shrink
+       : strcmp(key, "change_threshold") == 0   ? (double)ig->change_threshold
+                                                : 0.0;
+    return 1;
+}
+
+/* Every parameter of cfg's kind within its domain (radreg/params.h). */
+static rr_status check_domains(const rr_estimator_config *cfg)
+{
+    size_t i;
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        double v = 0.0;
+        if ((p->scope & RR_PARAM_KIND(cfg->kind)) == 0u || (p->bounds & RR_PARAM_SET_ONLY) != 0u) {
+            continue;
+        }
+        if (config_get(cfg, p->name, &v) && !rr_param_in_domain(p, v)) {
+            return RR_E_CONFIG;
+        }
+    }
+    return RR_OK;
+}
+
 rr_status rr_estimator_config_check(const rr_estimator_config *cfg)
 {
     if (cfg == NULL) {
         return RR_E_ARG;
+    }
+    if ((unsigned)cfg->kind < RR_EST_KIND_COUNT && check_domains(cfg) != RR_OK) {
+        return RR_E_CONFIG;
     }
     switch (cfg->kind) {
     case RR_EST_IGMSR:

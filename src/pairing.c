@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "radreg/geometry.h"
+#include "radreg/params.h"
 #include "rr_math.h"
 
 #define PAIRING_MAGIC 0x50414952u /* "PAIR" */
@@ -73,6 +74,67 @@ rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
     return RR_OK;
 }
 
+/* The value of engine parameter `key` (a RR_PARAM_PAIRING row) of cfg. */
+static double pairing_param(const rr_pairing_config *cfg, const char *key)
+{
+    static const char *const names[] = {"max_gap_s",      "track_timeout_s", "gate_chi2",
+                                        "bias_prior_r",   "bias_prior_az",   "bias_prior_el",
+                                        "min_count_for_gate", "reacquire_after", "sample_method",
+                                        "min_cos_el",     "max_abs_r",       "max_abs_az",
+                                        "max_abs_el"};
+    const double v[] = {(double)cfg->max_gap_us / 1e6,
+                        (double)cfg->track_timeout_us / 1e6,
+                        (double)cfg->gate_chi2,
+                        (double)cfg->bias_prior.r,
+                        (double)cfg->bias_prior.az,
+                        (double)cfg->bias_prior.el,
+                        (double)cfg->min_count_for_gate,
+                        (double)cfg->reacquire_after,
+                        cfg->sample.method == RR_SAMPLE_EXACT ? 1.0 : 0.0,
+                        (double)cfg->sample.min_cos_el,
+                        (double)cfg->sample.max_abs.r,
+                        (double)cfg->sample.max_abs.az,
+                        (double)cfg->sample.max_abs.el};
+    size_t i;
+    for (i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        if (strcmp(names[i], key) == 0) {
+            return v[i];
+        }
+    }
+    return (double)NAN; /* a table row without a field here: fails the check */
+}
+
+/* The engine's parameters and every configured radar's site and noise
+ * within the table's domains (radreg/params.h). */
+static rr_status check_domains(const rr_pairing_config *cfg)
+{
+    const rr_param *site = rr_param_find("site", RR_PARAM_RADAR);
+    const rr_param *nr = rr_param_find("noise_r", RR_PARAM_RADAR);
+    const rr_param *naz = rr_param_find("noise_az", RR_PARAM_RADAR);
+    const rr_param *nel = rr_param_find("noise_el", RR_PARAM_RADAR);
+    size_t k;
+    uint8_t i;
+    for (k = 0; k < rr_param_count(); ++k) {
+        const rr_param *p = rr_param_at(k);
+        if ((p->scope & RR_PARAM_PAIRING) != 0u && !rr_param_in_domain(p, pairing_param(cfg, p->name))) {
+            return RR_E_CONFIG;
+        }
+    }
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
+        const rr_vec3 *s = &cfg->site[i];
+        const rr_sph *n = &cfg->noise[i];
+        if (!configured(cfg, i)) {
+            continue;
+        }
+        if (!rr_param_in_domain(site, (double)s->x) || !rr_param_in_domain(site, (double)s->y) ||
+            !rr_param_in_domain(site, (double)s->z) || !rr_param_in_domain(nr, (double)n->r) ||
+            !rr_param_in_domain(naz, (double)n->az) || !rr_param_in_domain(nel, (double)n->el)) {
+            return RR_E_CONFIG;
+        }
+    }
+    return RR_OK;
+}
+
 rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
 {
     uint8_t i;
@@ -90,6 +152,9 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
     st = rr_sample_config_check(&cfg->sample);
     if (st != RR_OK) {
         return st;
+    }
+    if (check_domains(cfg) != RR_OK) {
+        return RR_E_CONFIG;
     }
     for (i = 0; i < (uint8_t)RR_MAX_RADARS; ++i) {
         if (!configured(cfg, i)) {
@@ -110,10 +175,17 @@ rr_status rr_pairing_config_check(const rr_pairing_config *cfg)
 
 rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double value)
 {
+    const rr_param *param;
     if (cfg == NULL || key == NULL) {
         return RR_E_ARG;
     }
     if (value != value) {
+        return RR_E_CONFIG;
+    }
+    /* The keys are the parameter table's (radreg/params.h); ranges are
+     * checked by rr_pairing_config_check. */
+    param = rr_param_find(key, RR_PARAM_PAIRING);
+    if (param == NULL) {
         return RR_E_CONFIG;
     }
     if (strcmp(key, "max_gap_s") == 0 || strcmp(key, "track_timeout_s") == 0) {

@@ -20,6 +20,7 @@
 #include "radreg/estimator.h"
 #include "radreg/geometry.h"
 #include "radreg/pairing.h"
+#include "radreg/params.h"
 #include "radreg/sample.h"
 #include "radreg/types.h"
 

@@ -1,0 +1,144 @@
+/* radreg parameter table (radreg/params.h). One row per parameter and
+ * domain; rows are looked up by name and scope. */
+#include "radreg/params.h"
+
+#include <string.h>
+
+#include "radreg/estimator.h"
+#include "rr_math.h"
+
+#define K_IGMSR RR_PARAM_KIND(RR_EST_IGMSR)
+#define K_IGMSRT RR_PARAM_KIND(RR_EST_IGMSRT)
+#define K_MSR RR_PARAM_KIND(RR_EST_MSR)
+#define K_LS RR_PARAM_KIND(RR_EST_LS)
+#define K_RLS RR_PARAM_KIND(RR_EST_RLS)
+#define K_KF RR_PARAM_KIND(RR_EST_KF)
+#define K_ALL ((1u << RR_EST_KIND_COUNT) - 1u)
+#define K_IG (K_IGMSR | K_IGMSRT)
+#define K_MS (K_IG | K_MSR)
+
+#define HALF_PI 1.57079632679489661923
+#define PI_D 3.14159265358979323846
+#define UINT32_MAX_D 4294967295.0
+
+/* Why these domains (issue 9, "configuration and numerics"): the lower
+ * bounds of noise, bandwidth and prior keep every variance, kernel width
+ * and gate away from zero (a sigma of 1e-300 squares to 0 and divides); the
+ * upper bounds keep their squares and products far below the float range
+ * (1e6 m squared is 1e12; float holds 3e38); gate_chi2 below 0.1 would
+ * refuse every pair; sites within 10,000 km of the origin keep positions
+ * and their differences exact to well under a millimetre in double. */
+static const rr_param g_params[] = {
+    /* every estimator, and the radars' measurement noise */
+    {"noise_r", K_ALL | RR_PARAM_RADAR, RR_PARAM_REAL, 0, 0, 1e-3, 1e6, "m", "",
+     "1-sigma range noise of the samples (estimators) or the radar's plots ([radar.N])"},
+    {"noise_az", K_ALL | RR_PARAM_RADAR, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
+     "1-sigma azimuth noise"},
+    {"noise_el", K_ALL | RR_PARAM_RADAR, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
+     "1-sigma elevation noise"},
+    {"site", RR_PARAM_RADAR, RR_PARAM_REAL, 0, 0, -1e7, 1e7, "m", "each of x, y, z (ENU)",
+     "the radar's site in the common frame"},
+    /* windowed estimators */
+    {"window", K_IG | K_LS, RR_PARAM_UINT, 0, 0, 1.0, (double)RR_IGMSR_MAX_WINDOW, "", "",
+     "samples kept (W)"},
+    {"window", K_MSR, RR_PARAM_UINT, 0, 0, 1.0, (double)RR_MSR_MAX_WINDOW, "", "",
+     "samples kept (W)"},
+    {"iterations", K_MS, RR_PARAM_UINT, 0, 0, 1.0, (double)RR_IGMSR_MAX_ITERATIONS, "", "",
+     "mean-shift iterations per sample (K)"},
+    {"tolerance", K_MS, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN, 0.0, 1e6, "bandwidths", "",
+     "mean-shift stops when a step is below this"},
+    {"lambda", K_IG, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN, 0.0, 1.0, "", "",
+     "forgetting factor per sample"},
+    {"kappa", K_IG, RR_PARAM_REAL, 0, 0, 0.0, 1e3, "per second", "",
+     "forgetting rate per second of sample age"},
+    {"bandwidth_r", K_MS, RR_PARAM_REAL, 0, 0, 1e-3, 1e7, "m", "",
+     "kernel bandwidth, range (not adaptive)"},
+    {"bandwidth_az", K_MS, RR_PARAM_REAL, 1, 0, 1e-9, PI_D, "rad", "",
+     "kernel bandwidth, azimuth (not adaptive)"},
+    {"bandwidth_el", K_MS, RR_PARAM_REAL, 1, 0, 1e-9, PI_D, "rad", "",
+     "kernel bandwidth, elevation (not adaptive)"},
+    {"bandwidth_scale", K_MS, RR_PARAM_REAL, 0, RR_PARAM_SET_ONLY, 1e-2, 1e2, "", "",
+     "sets every bandwidth to this times the noise"},
+    {"adaptive", K_IG, RR_PARAM_BOOL, 0, 0, 0.0, 1.0, "", "", "bandwidth from the data"},
+    {"adaptive_scale", K_IG, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN, 0.0, 1e3, "", "",
+     "adaptive bandwidth factor"},
+    {"slope_shrink", K_IGMSRT, RR_PARAM_REAL, 0, 0, 0.0, 1e6, "", "", "trend slope shrinkage"},
+    {"change_threshold", K_IGMSRT, RR_PARAM_REAL, 0, RR_PARAM_NO_MAX, 0.0, 0.0, "sample sigmas",
+     "0: off", "step detector threshold"},
+    {"forgetting", K_RLS, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN, 0.0, 1.0, "", "",
+     "RLS forgetting factor"},
+    {"q_r", K_KF, RR_PARAM_REAL, 0, 0, 0.0, 1e6, "m^2/s", "", "KF process noise, range"},
+    {"q_az", K_KF, RR_PARAM_REAL, 0, 0, 0.0, 1.0, "rad^2/s", "", "KF process noise, azimuth"},
+    {"q_el", K_KF, RR_PARAM_REAL, 0, 0, 0.0, 1.0, "rad^2/s", "", "KF process noise, elevation"},
+    /* the pairing engine */
+    {"max_gap_s", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN | RR_PARAM_NO_MAX, 0.0,
+     0.0, "s", "", "longest main-track gap interpolated across"},
+    {"track_timeout_s", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN | RR_PARAM_NO_MAX,
+     0.0, 0.0, "s", "", "a track silent this long is forgotten"},
+    {"gate_chi2", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, 0, 0.1, 1e4, "", "",
+     "association gate, chi-square with 3 degrees of freedom"},
+    {"bias_prior_r", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, 0, 1e-3, 1e6, "m", "",
+     "1-sigma of the bias before the estimate is trusted, range"},
+    {"bias_prior_az", RR_PARAM_PAIRING, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
+     "the same, azimuth"},
+    {"bias_prior_el", RR_PARAM_PAIRING, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
+     "the same, elevation"},
+    {"min_count_for_gate", RR_PARAM_PAIRING, RR_PARAM_UINT, 0, 0, 0.0, UINT32_MAX_D, "", "",
+     "samples before the estimate's own error gates"},
+    {"reacquire_after", RR_PARAM_PAIRING, RR_PARAM_UINT, 0, 0, 1.0, UINT32_MAX_D, "", "",
+     "plots paired only in the wide gate before re-acquisition"},
+    {"sample_method", RR_PARAM_PAIRING, RR_PARAM_CHOICE, 0, 0, 0.0, 1.0, "",
+     "0 linearised, 1 exact", "how a sample is computed"},
+    {"min_cos_el", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN | RR_PARAM_MAX_OPEN, 0.0,
+     1.0, "", "", "plots steeper than this are not sampled"},
+    {"max_abs_r", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, RR_PARAM_NO_MIN | RR_PARAM_NO_MAX, 0.0, 0.0,
+     "m", "<= 0 turns the bound off", "samples beyond this are implausible, range"},
+    {"max_abs_az", RR_PARAM_PAIRING, RR_PARAM_REAL, 1, RR_PARAM_NO_MIN | RR_PARAM_NO_MAX, 0.0,
+     0.0, "rad", "<= 0 turns the bound off", "the same, azimuth"},
+    {"max_abs_el", RR_PARAM_PAIRING, RR_PARAM_REAL, 1, RR_PARAM_NO_MIN | RR_PARAM_NO_MAX, 0.0,
+     0.0, "rad", "<= 0 turns the bound off", "the same, elevation"},
+};
+
+size_t rr_param_count(void)
+{
+    return sizeof g_params / sizeof g_params[0];
+}
+
+const rr_param *rr_param_at(size_t i)
+{
+    return i < rr_param_count() ? &g_params[i] : NULL;
+}
+
+const rr_param *rr_param_find(const char *name, uint32_t scope)
+{
+    size_t i;
+    if (name == NULL) {
+        return NULL;
+    }
+    for (i = 0; i < rr_param_count(); ++i) {
+        if ((g_params[i].scope & scope) != 0u && strcmp(g_params[i].name, name) == 0) {
+            return &g_params[i];
+        }
+    }
+    return NULL;
+}
+
+int rr_param_in_domain(const rr_param *p, double v)
+{
+    if (p == NULL || !(v - v == 0.0)) { /* NaN or infinite */
+        return 0;
+    }
+    if ((p->bounds & RR_PARAM_NO_MIN) == 0u &&
+        ((p->bounds & RR_PARAM_MIN_OPEN) ? !(v > p->min) : !(v >= p->min))) {
+        return 0;
+    }
+    if ((p->bounds & RR_PARAM_NO_MAX) == 0u &&
+        ((p->bounds & RR_PARAM_MAX_OPEN) ? !(v < p->max) : !(v <= p->max))) {
+        return 0;
+    }
+    /* whole numbers: every bounded one is below 2^53, so the cast is exact */
+    if (p->type != RR_PARAM_REAL && v != (double)(int64_t)v) {
+        return 0;
+    }
+    return 1;
+}
