@@ -8,6 +8,10 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 add_library(regd_lib STATIC
     bank.c
     config.c
+    config_hash.c
+    config_ini.c
+    config_params.c
+    config_values.c
     control.c
     help.c
     live.c

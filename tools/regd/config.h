@@ -108,6 +108,11 @@ uint64_t regd_estimator_config_hash(const rr_estimator_config *ec);
 unsigned regd_config_estimators(const regd_config *cfg, uint8_t radar,
                                 rr_estimator_kind kinds[REGD_MAX_EST]);
 
+/** The domain of a parameter of the core's table as configuration text,
+ *  e.g. "> 0 and <= 1", "1 .. 512", ">= 0 sample sigmas; 0: off"; in
+ *  degrees when is_deg and the parameter is an angle. Returns buf. */
+const char *regd_param_domain(const rr_param *p, int is_deg, char *buf, size_t size);
+
 /** Print a summary (radars, estimators, interfaces, outputs) as lines of
  *  text into buf; returns buf. */
 const char *regd_config_summary(const regd_config *cfg, char *buf, size_t size);
