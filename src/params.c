@@ -125,15 +125,27 @@ const rr_param *rr_param_find(const char *name, uint32_t scope)
 
 int rr_param_in_domain(const rr_param *p, double v)
 {
+    double lo, hi;
     if (p == NULL || !(v - v == 0.0)) { /* NaN or infinite */
         return 0;
     }
+    /* Reals as an rr_real holds them (a float build stores the value in a
+     * float field): value and bounds are both rounded to rr_real first. */
+    lo = p->type == RR_PARAM_REAL ? (double)(rr_real)p->min : p->min;
+    hi = p->type == RR_PARAM_REAL ? (double)(rr_real)p->max : p->max;
+    if (p->type == RR_PARAM_REAL) {
+        if (v > 3e38 || v < -3e38) { /* beyond every table bound, and beyond float */
+            return (p->bounds & (RR_PARAM_NO_MIN | RR_PARAM_NO_MAX)) ==
+                       (RR_PARAM_NO_MIN | RR_PARAM_NO_MAX) ? 1 : 0;
+        }
+        v = (double)(rr_real)v;
+    }
     if ((p->bounds & RR_PARAM_NO_MIN) == 0u &&
-        ((p->bounds & RR_PARAM_MIN_OPEN) ? !(v > p->min) : !(v >= p->min))) {
+        ((p->bounds & RR_PARAM_MIN_OPEN) ? !(v > lo) : !(v >= lo))) {
         return 0;
     }
     if ((p->bounds & RR_PARAM_NO_MAX) == 0u &&
-        ((p->bounds & RR_PARAM_MAX_OPEN) ? !(v < p->max) : !(v <= p->max))) {
+        ((p->bounds & RR_PARAM_MAX_OPEN) ? !(v < hi) : !(v <= hi))) {
         return 0;
     }
     /* whole numbers: every bounded one is below 2^53, so the cast is exact */

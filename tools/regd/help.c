@@ -1,9 +1,14 @@
-/* regd --help text (help.h). Keep in step with docs/regd.md and regd.ini. */
+/* regd --help text (help.h). Keep in step with docs/regd.md and regd.ini.
+ * The estimator and [pairing] keys and every domain are printed from the
+ * core's parameter table (radreg/params.h), never written here. */
 #include "help.h"
 
 #include <stdio.h>
+#include <string.h>
 
-static const char *const help_text[] = {
+#include "config.h"
+
+static const char *const help_head[] = {
     "NAME\n",
     "    regd - radar bias registration daemon (radreg)\n",
     "\n",
@@ -98,18 +103,9 @@ static const char *const help_text[] = {
     "                  heartbeat\n",
     "    [status]      valid_min_samples, valid_min_quality, invalid_quality,\n",
     "                  stale_after_s\n",
-    "    [pairing]     max_gap_s, track_timeout_s, gate_chi2, bias_prior_r,\n",
-    "                  bias_prior_az, bias_prior_el, min_count_for_gate, sample_method\n",
-    "                  (linearised|exact), min_cos_el, max_abs_r, max_abs_az, max_abs_el\n",
-    "    [estimator]   kind (igmsr|msr|ls|rls|kf|igmsr-t), compare = KIND[, KIND...],\n",
-    "                  and the primary's parameters: window, iterations, tolerance,\n",
-    "                  lambda, kappa, bandwidth_r, bandwidth_az, bandwidth_el,\n",
-    "                  bandwidth_scale, adaptive, adaptive_scale, slope_shrink and\n",
-    "                  change_threshold (igmsr-t),\n",
-    "                  forgetting, q_r, q_az, q_el, noise_r, noise_az, noise_el (as the\n",
-    "                  kind allows)\n",
-    "    [estimator.KIND]      parameters of comparison estimator KIND\n",
-    "    [radar.N.estimator]   parameters of radar N's primary estimator only\n",
+};
+
+static const char *const help_tail[] = {
     "\n",
     "ESTIMATES (--estimates-out)\n",
     "    One JSON object per line: event (update, restored, reset, reload), rx_us\n",
@@ -158,10 +154,95 @@ static const char *const help_text[] = {
     "    docs/regd.md, tools/regd/regd.ini, tools/regd/regd.service,\n",
     "    drivers/can/PROTOCOL.md, candump(1), canplayer(1)\n",
 };
+
+#define ALL_KINDS ((1u << RR_EST_KIND_COUNT) - 1u)
+
+/* The names of the rows in `scope`, once each, wrapped at 80 columns. */
+static void print_keys(FILE *fp, const char *label, uint32_t scope)
+{
+    size_t i, j, col, n = 0;
+    col = (size_t)fprintf(fp, "    %-14s", label);
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        int seen = 0;
+        if ((p->scope & scope) == 0u) {
+            continue;
+        }
+        for (j = 0; j < i; ++j) {
+            const rr_param *q = rr_param_at(j);
+            seen |= (q->scope & scope) != 0u && strcmp(q->name, p->name) == 0;
+        }
+        if (seen) {
+            continue;
+        }
+        if (n++ > 0u) {
+            col += (size_t)fprintf(fp, ",");
+        }
+        if (col + strlen(p->name) + 2u > 80u) {
+            (void)fprintf(fp, "\n%18s", "");
+            col = 18;
+        } else if (n > 1u) {
+            col += (size_t)fprintf(fp, " ");
+        }
+        col += (size_t)fprintf(fp, "%s", p->name);
+    }
+    (void)fputs("\n", fp);
+}
+
+static void print_scope(FILE *fp, uint32_t scope)
+{
+    unsigned k;
+    const char *sep = "";
+    if ((scope & ALL_KINDS) == ALL_KINDS) {
+        (void)fputs("every estimator", fp);
+        sep = ", ";
+    } else {
+        for (k = 0; k < RR_EST_KIND_COUNT; ++k) {
+            if ((scope & RR_PARAM_KIND(k)) != 0u) {
+                (void)fprintf(fp, "%s%s", sep, rr_estimator_name((rr_estimator_kind)k));
+                sep = ", ";
+            }
+        }
+    }
+    if ((scope & RR_PARAM_PAIRING) != 0u) {
+        (void)fprintf(fp, "%s[pairing]", sep);
+        sep = ", ";
+    }
+    if ((scope & RR_PARAM_RADAR) != 0u) {
+        (void)fprintf(fp, "%s[radar.N]", sep);
+    }
+}
+
+void regd_print_help_config(FILE *fp)
+{
+    size_t i;
+    char domain[128];
+    print_keys(fp, "[pairing]", RR_PARAM_PAIRING);
+    (void)fputs("    [estimator]   kind (igmsr|msr|ls|rls|kf|igmsr-t), compare = KIND[, KIND...],\n"
+                "                  and the primary's parameters (as its kind allows):\n", fp);
+    print_keys(fp, "", ALL_KINDS);
+    (void)fputs("    [estimator.KIND]      parameters of comparison estimator KIND\n"
+                "    [radar.N.estimator]   parameters of radar N's primary estimator only\n"
+                "\n"
+                "PARAMETERS (the radreg core's table, radreg/params.h; angles in radians or\n"
+                "as <key>_deg in degrees)\n",
+                fp);
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        (void)fprintf(fp, "    %-18s %s\n      ", p->name, p->doc);
+        print_scope(fp, p->scope);
+        (void)fprintf(fp, ": %s\n", regd_param_domain(p, 0, domain, sizeof domain));
+    }
+}
+
 void regd_print_help(void)
 {
     size_t i;
-    for (i = 0; i < sizeof help_text / sizeof help_text[0]; ++i) {
-        (void)fputs(help_text[i], stdout);
+    for (i = 0; i < sizeof help_head / sizeof help_head[0]; ++i) {
+        (void)fputs(help_head[i], stdout);
+    }
+    regd_print_help_config(stdout);
+    for (i = 0; i < sizeof help_tail / sizeof help_tail[0]; ++i) {
+        (void)fputs(help_tail[i], stdout);
     }
 }
