@@ -29,13 +29,21 @@
  * refuse every pair; sites within 10,000 km of the origin keep positions
  * and their differences exact to well under a millimetre in double. */
 static const rr_param g_params[] = {
-    /* every estimator, and the radars' measurement noise */
-    {"noise_r", K_ALL | RR_PARAM_RADAR, RR_PARAM_REAL, 0, 0, 1e-3, 1e6, "m", "",
-     "1-sigma range noise of the samples (estimators) or the radar's plots ([radar.N])"},
-    {"noise_az", K_ALL | RR_PARAM_RADAR, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
-     "1-sigma azimuth noise"},
-    {"noise_el", K_ALL | RR_PARAM_RADAR, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
-     "1-sigma elevation noise"},
+    /* the radars' measurement noise */
+    {"noise_r", RR_PARAM_RADAR, RR_PARAM_REAL, 0, 0, 1e-3, 1e6, "m", "",
+     "1-sigma range noise of the radar's plots"},
+    {"noise_az", RR_PARAM_RADAR, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
+     "1-sigma azimuth noise of the radar's plots"},
+    {"noise_el", RR_PARAM_RADAR, RR_PARAM_REAL, 1, 0, 1e-9, HALF_PI, "rad", "",
+     "1-sigma elevation noise of the radar's plots"},
+    /* every estimator: the noise of its samples, sqrt(a^2 + b^2) of two
+     * radars' noise by default, hence twice the radar's upper bound */
+    {"noise_r", K_ALL, RR_PARAM_REAL, 0, 0, 1e-3, 2e6, "m", "",
+     "1-sigma range noise of the samples"},
+    {"noise_az", K_ALL, RR_PARAM_REAL, 1, 0, 1e-9, PI_D, "rad", "",
+     "1-sigma azimuth noise of the samples"},
+    {"noise_el", K_ALL, RR_PARAM_REAL, 1, 0, 1e-9, PI_D, "rad", "",
+     "1-sigma elevation noise of the samples"},
     {"site", RR_PARAM_RADAR, RR_PARAM_REAL, 0, 0, -1e7, 1e7, "m", "each of x, y, z (ENU)",
      "the radar's site in the common frame"},
     /* windowed estimators */
@@ -51,11 +59,11 @@ static const rr_param g_params[] = {
      "forgetting factor per sample"},
     {"kappa", K_IG, RR_PARAM_REAL, 0, 0, 0.0, 1e3, "per second", "",
      "forgetting rate per second of sample age"},
-    {"bandwidth_r", K_MS, RR_PARAM_REAL, 0, 0, 1e-3, 1e7, "m", "",
+    {"bandwidth_r", K_MS, RR_PARAM_REAL, 0, 0, 1e-3, 1e8, "m", "",
      "kernel bandwidth, range (not adaptive)"},
-    {"bandwidth_az", K_MS, RR_PARAM_REAL, 1, 0, 1e-9, PI_D, "rad", "",
+    {"bandwidth_az", K_MS, RR_PARAM_REAL, 1, 0, 1e-9, 100.0, "rad", "",
      "kernel bandwidth, azimuth (not adaptive)"},
-    {"bandwidth_el", K_MS, RR_PARAM_REAL, 1, 0, 1e-9, PI_D, "rad", "",
+    {"bandwidth_el", K_MS, RR_PARAM_REAL, 1, 0, 1e-9, 100.0, "rad", "",
      "kernel bandwidth, elevation (not adaptive)"},
     {"bandwidth_scale", K_MS, RR_PARAM_REAL, 0, RR_PARAM_SET_ONLY, 1e-2, 1e2, "", "",
      "sets every bandwidth to this times the noise"},

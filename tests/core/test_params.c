@@ -43,10 +43,10 @@ static unsigned outside(const rr_param *p, double v[2])
 {
     unsigned n = 0;
     if ((p->bounds & RR_PARAM_NO_MIN) == 0u) {
-        v[n++] = (p->bounds & RR_PARAM_MIN_OPEN) ? p->min : p->min - fmax(1.0, fabs(p->min)) * 1e-3;
+        v[n++] = (p->bounds & RR_PARAM_MIN_OPEN) ? p->min : p->min - (p->type != RR_PARAM_REAL ? 1.0 : fmax(1.0, fabs(p->min)) * 1e-3);
     }
     if ((p->bounds & RR_PARAM_NO_MAX) == 0u) {
-        v[n++] = (p->bounds & RR_PARAM_MAX_OPEN) ? p->max : p->max + fmax(1.0, fabs(p->max)) * 1e-3;
+        v[n++] = (p->bounds & RR_PARAM_MAX_OPEN) ? p->max : p->max + (p->type != RR_PARAM_REAL ? 1.0 : fmax(1.0, fabs(p->max)) * 1e-3);
     }
     return n;
 }

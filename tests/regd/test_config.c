@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "config.h"
+#include "help.h"
 
 /* Equal as the build's rr_real can hold them: a value read from the file
  * (in degrees, converted in double) and the same default computed by the
@@ -531,6 +532,198 @@ START_TEST(unreadable_file)
 }
 END_TEST
 
+/* ---- the core's parameter table drives the keys ------------------------------ */
+
+/* In-domain values of p (each closed end, or just inside an open one) and
+ * values just outside; as in tests/core/test_params.c. */
+static unsigned table_values(const rr_param *p, double in[2], double out[2], unsigned *n_out)
+{
+    const int lo = (p->bounds & RR_PARAM_NO_MIN) == 0u, hi = (p->bounds & RR_PARAM_NO_MAX) == 0u;
+    *n_out = 0;
+    if (p->type == RR_PARAM_BOOL) { /* on / off: nothing in between to refuse */
+        in[0] = 0.0;
+        in[1] = 1.0;
+        return 2;
+    }
+    if (lo) {
+        out[(*n_out)++] = (p->bounds & RR_PARAM_MIN_OPEN) ? p->min
+                                                          : p->min - (p->type != RR_PARAM_REAL ? 1.0 : fmax(1.0, fabs(p->min)) * 1e-3);
+    }
+    if (hi) {
+        out[(*n_out)++] = (p->bounds & RR_PARAM_MAX_OPEN) ? p->max
+                                                          : p->max + (p->type != RR_PARAM_REAL ? 1.0 : fmax(1.0, fabs(p->max)) * 1e-3);
+    }
+    if (lo && hi) {
+        in[0] = (p->bounds & RR_PARAM_MIN_OPEN) ? p->min + (p->max - p->min) * 1e-3 : p->min;
+        in[1] = (p->bounds & RR_PARAM_MAX_OPEN) ? p->max - (p->max - p->min) * 1e-3 : p->max;
+    } else if (lo) {
+        in[0] = (p->bounds & RR_PARAM_MIN_OPEN) ? p->min + 1.0 : p->min;
+        in[1] = p->min + 1e6;
+    } else {
+        in[0] = 0.0;
+        in[1] = hi ? p->max : -1e6;
+    }
+    return 2;
+}
+
+static void format_value(const rr_param *p, double v, char *buf, size_t size)
+{
+    if (p->type == RR_PARAM_BOOL) {
+        (void)snprintf(buf, size, "%s", v != 0.0 ? "on" : "off");
+    } else if (p->type == RR_PARAM_REAL) {
+        (void)snprintf(buf, size, "%.17g", v);
+    } else {
+        (void)snprintf(buf, size, "%.0f", v);
+    }
+}
+
+/* Every estimator parameter of the table, for every kind it applies to, is
+ * an [estimator] key taking exactly the table's domain; the value loaded is
+ * the value the core's setter gives. */
+START_TEST(estimator_keys_are_the_table)
+{
+    size_t i;
+    unsigned k, j, n_out, checked = 0;
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        double in[2], out[2];
+        const unsigned n_in = table_values(p, in, out, &n_out);
+        for (k = 0; k < RR_EST_KIND_COUNT; ++k) {
+            char head[128], extra[256], val[64], key[80];
+            const char *adaptive = "";
+            if ((p->scope & RR_PARAM_KIND(k)) == 0u) {
+                continue;
+            }
+            if (strncmp(p->name, "bandwidth_", 10) == 0 && (k == RR_EST_IGMSR || k == RR_EST_IGMSRT)) {
+                adaptive = "adaptive = off\n";
+            }
+            (void)snprintf(head, sizeof head, "[estimator]\nkind = %s\n%s",
+                           rr_estimator_name((rr_estimator_kind)k), adaptive);
+            ck_assert_str_eq(load_with(head, &g_cfg2), "");
+            (void)snprintf(key, sizeof key, "[estimator] %s:", p->name);
+            for (j = 0; j < n_in + n_out; ++j) {
+                const double v = j < n_in ? in[j] : out[j - n_in];
+                const char *err;
+                format_value(p, v, val, sizeof val);
+                (void)snprintf(extra, sizeof extra, "%s%s = %s\n", head, p->name, val);
+                err = load_with(extra, &g_cfg);
+                if (j >= n_in) {
+                    ck_assert_msg(strstr(err, key) != NULL, "%s = %s (%s) accepted: '%s'", p->name,
+                                  val, rr_estimator_name((rr_estimator_kind)k), err);
+                    continue;
+                }
+                ck_assert_msg(err[0] == '\0', "%s = %s (%s): %s", p->name, val,
+                              rr_estimator_name((rr_estimator_kind)k), err);
+                ck_assert_int_eq(rr_estimator_config_set(&g_cfg2.pairing.estimator[1], p->name, v),
+                                 RR_OK);
+                ck_assert_msg(regd_estimator_config_hash(&g_cfg.pairing.estimator[1]) ==
+                                  regd_estimator_config_hash(&g_cfg2.pairing.estimator[1]),
+                              "%s = %s (%s) not applied as the core's setter applies it", p->name,
+                              val, rr_estimator_name((rr_estimator_kind)k));
+                ck_assert_str_eq(load_with(head, &g_cfg2), "");
+                ++checked;
+            }
+        }
+    }
+    ck_assert_uint_gt(checked, 80u);
+}
+END_TEST
+
+/* Every engine parameter of the table is a [pairing] key with its domain. */
+START_TEST(pairing_keys_are_the_table)
+{
+    size_t i;
+    unsigned j, n_out, rows = 0;
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        double in[2], out[2];
+        const unsigned n_in = table_values(p, in, out, &n_out);
+        char extra[256], val[64], key[80];
+        if ((p->scope & RR_PARAM_PAIRING) == 0u) {
+            continue;
+        }
+        ++rows;
+        (void)snprintf(key, sizeof key, "[pairing] %s:", p->name);
+        for (j = 0; j < n_in + n_out; ++j) {
+            const double v = j < n_in ? in[j] : out[j - n_in];
+            const char *err;
+            format_value(p, v, val, sizeof val);
+            (void)snprintf(extra, sizeof extra, "[pairing]\n%s = %s\n", p->name, val);
+            err = load_with(extra, &g_cfg);
+            if (j >= n_in) {
+                ck_assert_msg(strstr(err, key) != NULL, "%s = %s accepted", p->name, val);
+                continue;
+            }
+            ck_assert_msg(err[0] == '\0', "%s = %s: %s", p->name, val, err);
+            ck_assert_str_eq(load_with("", &g_cfg2), "");
+            ck_assert_int_eq(rr_pairing_config_set(&g_cfg2.pairing, p->name, v), RR_OK);
+            ck_assert_msg(memcmp(&g_cfg.pairing, &g_cfg2.pairing, sizeof g_cfg.pairing) == 0,
+                          "%s = %s not applied as the core's setter applies it", p->name, val);
+        }
+    }
+    ck_assert_uint_ge(rows, 13u); /* reacquire_after among them */
+}
+END_TEST
+
+/* A radar's site and noise take exactly the table's domains. */
+START_TEST(radar_keys_are_the_table)
+{
+    size_t i;
+    unsigned j, n_out, rows = 0;
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        double in[2], out[2];
+        const unsigned n_in = table_values(p, in, out, &n_out);
+        if ((p->scope & RR_PARAM_RADAR) == 0u) {
+            continue;
+        }
+        ++rows;
+        for (j = 0; j < n_in + n_out; ++j) {
+            const double v = j < n_in ? in[j] : out[j - n_in];
+            char extra[512], val[64], key[80];
+            const int is_site = strcmp(p->name, "site") == 0;
+            const char *err;
+            format_value(p, v, val, sizeof val);
+            (void)snprintf(extra, sizeof extra,
+                           "[radar.3]\nsite = %s, 0, 0\nnoise_r = %s\nnoise_az = %s\nnoise_el = %s\n",
+                           is_site ? val : "7", strcmp(p->name, "noise_r") == 0 ? val : "10",
+                           strcmp(p->name, "noise_az") == 0 ? val : "0.01",
+                           strcmp(p->name, "noise_el") == 0 ? val : "0.01");
+            err = load_with(extra, &g_cfg);
+            (void)snprintf(key, sizeof key, "[radar.3] %s:", p->name);
+            if (j >= n_in) {
+                ck_assert_msg(strstr(err, key) != NULL, "%s = %s accepted: '%s'", p->name, val, err);
+            } else {
+                ck_assert_msg(err[0] == '\0', "%s = %s: %s", p->name, val, err);
+            }
+        }
+    }
+    ck_assert_uint_eq(rows, 4u);
+}
+END_TEST
+
+/* --help lists every parameter of the table with its domain. */
+START_TEST(help_lists_the_table)
+{
+    char *text = NULL;
+    size_t len = 0, i;
+    FILE *fp = open_memstream(&text, &len);
+    ck_assert_ptr_nonnull(fp);
+    regd_print_help_config(fp);
+    ck_assert_int_eq(fclose(fp), 0);
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        char domain[160], line[256];
+        (void)snprintf(line, sizeof line, "    %-18s %s\n", p->name, p->doc);
+        ck_assert_msg(strstr(text, line) != NULL, "--help misses %s", p->name);
+        ck_assert_msg(strstr(text, regd_param_domain(p, 0, domain, sizeof domain)) != NULL,
+                      "--help misses the domain of %s", p->name);
+    }
+    ck_assert_ptr_nonnull(strstr(text, "reacquire_after"));
+    free(text);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("regd_config");
@@ -542,6 +735,10 @@ static Suite *suite(void)
     tcase_add_test(tc, order_indentation_comments_and_colons);
     tcase_add_test(tc, degrees_and_radians_agree);
     tcase_add_test(tc, hashes_follow_the_registration_configuration);
+    tcase_add_test(tc, estimator_keys_are_the_table);
+    tcase_add_test(tc, pairing_keys_are_the_table);
+    tcase_add_test(tc, radar_keys_are_the_table);
+    tcase_add_test(tc, help_lists_the_table);
     tcase_add_loop_test(tc, bad_file_gives_the_exact_message, 0,
                         (int)(sizeof bad_cases / sizeof bad_cases[0]));
     tcase_add_test(tc, window_beyond_the_build_limit);
