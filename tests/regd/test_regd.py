@@ -718,3 +718,62 @@ def test_regdconf(paper: Path, tmp_path: Path) -> None:
     assert regdconf.main([str(paper / "scenario.json"), "--compare", "nope"]) == 2
     with pytest.raises(ValueError):
         regdconf.regd_ini(paper / "scenario.json", estimator="nope")
+
+
+def _help_parameters() -> list[tuple[str, str]]:
+    """(name, domain) of every row of regd --help's PARAMETERS section."""
+    out = regd("--help").stdout
+    lines = out[out.index("\nPARAMETERS"):].splitlines()[3:]
+    rows = []
+    for name_line, domain_line in zip(lines[0::2], lines[1::2]):
+        if not name_line.startswith("    ") or name_line.startswith("     "):
+            break
+        rows.append((name_line.split()[0], domain_line.split(": ", 1)[1]))
+    return rows
+
+
+def test_regdconf_follows_the_param_table(paper: Path, tmp_path: Path) -> None:
+    """regdconf reads the core's parameter table (ctypes) and agrees with regd's
+    --help (generated from the same table) row for row; every [pairing] and
+    estimator key regdconf writes is one regd accepts, and one outside its
+    domain is refused before regd sees it."""
+    table = regdconf.parameters()
+    assert [(p.name, p.domain_text()) for p in table] == _help_parameters()
+    assert regdconf.find_param("reacquire_after", "pairing") is not None
+    checked = 0
+    for p in table:
+        kinds = (["pairing"] if p.applies_to("pairing") else []) + \
+                [k for k in regdconf.ESTIMATORS if p.applies_to(k)]
+        for kind in kinds:
+            section = "pairing" if kind == "pairing" else "estimator"
+            if p.bounds & regdconf.NO_MIN:
+                v = -1.0
+            elif not p.bounds & regdconf.MIN_OPEN:
+                v = p.min  # the closed lower end itself
+            elif p.bounds & regdconf.NO_MAX:
+                v = p.min + 1.0
+            else:
+                v = (p.min + p.max) / 2
+            value: Any = int(v) if p.type != regdconf.TYPE_REAL else v
+            if p.type == regdconf.TYPE_BOOL:
+                value = bool(v)
+            keys: dict[str, Any] = {p.name: value}
+            if p.name.startswith("bandwidth_") and kind in ("igmsr", "igmsr-t"):
+                keys["adaptive"] = False
+            ini = tmp_path / f"{p.name}-{kind}.ini"
+            ini.write_text(regdconf.regd_ini(paper / "scenario.json", state_file="",
+                                             estimator="igmsr" if kind == "pairing" else kind,
+                                             overrides={section: keys}))
+            r = regd("--config", ini, "--check-config", check=False)
+            assert r.returncode == 0, (p.name, kind, value, r.stderr)
+            checked += 1
+            if p.type in (regdconf.TYPE_REAL, regdconf.TYPE_UINT) and not p.bounds & regdconf.NO_MAX:
+                with pytest.raises(ValueError, match="out of range"):
+                    regdconf.regd_ini(paper / "scenario.json", overrides={
+                        section: {p.name: p.max * 2 + 1}},
+                        estimator="igmsr" if kind == "pairing" else kind)
+    assert checked > 40
+    with pytest.raises(ValueError, match="not a parameter"):
+        regdconf.regd_ini(paper / "scenario.json", overrides={"pairing": {"no_such_key": 1}})
+    with pytest.raises(ValueError, match="not a parameter"):
+        regdconf.regd_ini(paper / "scenario.json", overrides={"estimator": {"forgetting": 0.9}})

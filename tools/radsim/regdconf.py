@@ -13,20 +13,188 @@ is tools/regd/regd.ini's; keys not written here keep regd's defaults.
 As a library: `regd_ini(scenario)` returns the text, `write_regd_ini(path,
 out)` writes it. `main(argv)` is the command line (for a `radsim
 regd-config` subcommand: `return regdconf.main(argv)`).
+
+The estimator, [pairing] and radar keys, and their domains, are not listed
+here: they are read from the core's parameter table (radreg/params.h, through
+libradreg with ctypes: `parameters()`), the same table regd's loader and
+`regd --help` are generated from. A key or value the table refuses raises
+ValueError here, before regd sees the file.
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
 import json
+import math
 import sys
+from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping, Sequence
+
+from radsim import core
 
 ESTIMATORS = ("igmsr", "msr", "ls", "rls", "kf", "igmsr-t")
 FRAMES = ("same", "classic", "fd")
 
 Overrides = Mapping[str, Mapping[str, Any]]
+
+# radreg/params.h
+SCOPE_PAIRING = 1 << 16
+SCOPE_RADAR = 1 << 17
+TYPE_REAL, TYPE_UINT, TYPE_BOOL, TYPE_CHOICE = 0, 1, 2, 3
+MIN_OPEN, MAX_OPEN, NO_MIN, NO_MAX = 0x1, 0x2, 0x4, 0x8
+
+
+class _CParam(ctypes.Structure):
+    _fields_ = [("name", ctypes.c_char_p), ("scope", ctypes.c_uint32),
+                ("type", ctypes.c_uint8), ("is_angle", ctypes.c_uint8),
+                ("bounds", ctypes.c_uint8), ("min", ctypes.c_double),
+                ("max", ctypes.c_double), ("unit", ctypes.c_char_p),
+                ("note", ctypes.c_char_p), ("doc", ctypes.c_char_p)]
+
+
+@dataclass(frozen=True)
+class Param:
+    """One row of the core's parameter table."""
+
+    name: str
+    scope: int
+    type: int
+    is_angle: bool
+    bounds: int
+    min: float
+    max: float
+    unit: str
+    note: str
+    doc: str
+
+    def applies_to(self, kind: str) -> bool:
+        """For an estimator kind name (ESTIMATORS), "pairing" or "radar"."""
+        if kind == "pairing":
+            return bool(self.scope & SCOPE_PAIRING)
+        if kind == "radar":
+            return bool(self.scope & SCOPE_RADAR)
+        return bool(self.scope & (1 << core.KINDS[kind]))
+
+    def domain_text(self) -> str:
+        """The domain as regd writes it (regd_param_domain: messages, --help)."""
+        def num(v: float) -> str:
+            return f"{v:g}" if self.type == TYPE_REAL else f"{v:.0f}"
+        lo, hi = not self.bounds & NO_MIN, not self.bounds & NO_MAX
+        lo_open, hi_open = bool(self.bounds & MIN_OPEN), bool(self.bounds & MAX_OPEN)
+        if self.type == TYPE_BOOL:
+            text = "on or off"
+        elif lo and hi and not lo_open and not hi_open:
+            text = f"{num(self.min)} .. {num(self.max)}"
+        else:
+            text = ""
+            if lo:
+                text = ("> " if lo_open else ">= ") + num(self.min)
+            if hi:
+                text += ((" and < " if hi_open else " and <= ") if lo
+                         else ("< " if hi_open else "<= ")) + num(self.max)
+        if self.unit and self.type != TYPE_BOOL:
+            text += (" " if text else "") + self.unit
+        if self.note:
+            text += ("; " if text else "") + self.note
+        return text
+
+    def contains(self, v: float) -> bool:
+        """v in the domain (as rr_param_in_domain, in double precision)."""
+        if not math.isfinite(v):
+            return False
+        if self.type != TYPE_REAL and v != int(v):
+            return False
+        if not self.bounds & NO_MIN and not (v > self.min if self.bounds & MIN_OPEN
+                                             else v >= self.min):
+            return False
+        if not self.bounds & NO_MAX and not (v < self.max if self.bounds & MAX_OPEN
+                                             else v <= self.max):
+            return False
+        return True
+
+
+@lru_cache(maxsize=1)
+def parameters() -> tuple[Param, ...]:
+    """The core's parameter table, read from libradreg (radsim.core.library_path())."""
+    lib = core.load().lib
+    lib.rr_param_count.restype = ctypes.c_size_t
+    lib.rr_param_at.restype = ctypes.POINTER(_CParam)
+    lib.rr_param_at.argtypes = [ctypes.c_size_t]
+    rows = []
+    for i in range(lib.rr_param_count()):
+        c = lib.rr_param_at(i).contents
+        rows.append(Param(c.name.decode(), int(c.scope), int(c.type), bool(c.is_angle),
+                          int(c.bounds), float(c.min), float(c.max), c.unit.decode(),
+                          c.note.decode(), c.doc.decode()))
+    return tuple(rows)
+
+
+def find_param(name: str, kind: str) -> Param | None:
+    """The row of `name` for `kind` (an estimator name, "pairing" or "radar")."""
+    for p in parameters():
+        if p.name == name and p.applies_to(kind):
+            return p
+    return None
+
+
+def _number(value: Any) -> float | None:
+    if isinstance(value, bool):
+        return float(value)
+    if isinstance(value, (int, float)):
+        return float(value)
+    text = str(value).strip().lower()
+    if text in ("on", "yes", "true"):
+        return 1.0
+    if text in ("off", "no", "false"):
+        return 0.0
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _check_key(section: str, key: str, value: Any, estimator: str) -> None:
+    """Raise ValueError if the table refuses [section] key = value."""
+    if section == "pairing":
+        kind = "pairing"
+    elif section == "estimator" or (section.startswith("radar.") and
+                                    section.endswith(".estimator")):
+        if key in ("kind", "compare"):
+            return
+        kind = estimator
+    elif section.startswith("estimator."):
+        kind = section.split(".", 1)[1]
+        if kind not in ESTIMATORS:
+            raise ValueError(f"[{section}]: unknown estimator {kind!r}")
+    elif section.startswith("radar.") and key == "site":
+        p = find_param("site", "radar")
+        coords = value if isinstance(value, (list, tuple)) else str(value).split(",")
+        if p is None or len(coords) != 3 or not all(
+                (c := _number(x)) is not None and p.contains(c) for x in coords):
+            raise ValueError(f"[{section}] site: {value!r} is not three numbers in "
+                             f"{p.domain_text() if p else '?'}")
+        return
+    elif section.startswith("radar.") and key in ("noise_r", "noise_az", "noise_el",
+                                                  "noise_az_deg", "noise_el_deg"):
+        kind = "radar"
+    else:
+        return  # regd's own sections ([regd], [can], [output], [status]): regd checks them
+    base = key[:-4] if key.endswith("_deg") else key
+    p = find_param(base, kind)
+    if p is None or (base != key and not p.is_angle):
+        raise ValueError(f"[{section}] {key}: not a parameter of {kind} "
+                         f"(radreg/params.h; see regd --help)")
+    if key == "sample_method" and str(value) in ("linearised", "linearized", "exact"):
+        return
+    v = _number(value)
+    if v is not None and base != key:
+        v = v * math.pi / 180.0
+    if v is None or not p.contains(v):
+        raise ValueError(f"[{section}] {key}: {value!r} is out of range ({p.domain_text()}"
+                         f"{', in radians' if p.is_angle else ''})")
 
 
 def _value(v: Any) -> str:
@@ -103,6 +271,10 @@ def regd_ini(scenario: Mapping[str, Any] | str | Path, *,
     sections["estimator"] = est
     for name, keys in (overrides or {}).items():
         sections.setdefault(name, {}).update(keys)
+    for name, keys in sections.items():
+        for key, v in keys.items():
+            if v is not None:
+                _check_key(name, key, v, estimator)
 
     lines = [
         "; regd configuration written by radsim.regdconf",
