@@ -98,6 +98,28 @@ static rr_status set_meanshift(uint32_t *window, uint32_t *iterations, rr_real *
     return RR_E_CONFIG;
 }
 
+/* The sample noise of cfg's kind, or NULL for an unknown kind. */
+static rr_sph *noise_of(rr_estimator_config *cfg)
+{
+    switch (cfg->kind) {
+    case RR_EST_IGMSR:
+    case RR_EST_IGMSRT:
+        return &cfg->u.igmsr.noise;
+    case RR_EST_MSR:
+        return &cfg->u.msr.noise;
+    case RR_EST_LS:
+        return &cfg->u.ls.noise;
+    case RR_EST_RLS:
+        return &cfg->u.rls.noise;
+    case RR_EST_KF:
+        return &cfg->u.kf.noise;
+    default:
+        return NULL;
+    }
+}
+
+static rr_status set_kind_param(rr_estimator_config *cfg, const char *key, double value);
+
 rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, double value)
 {
     const rr_param *param;
@@ -123,24 +145,8 @@ rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, dou
     if ((param->bounds & RR_PARAM_SET_ONLY) != 0u && !rr_param_in_domain(param, value)) {
         return RR_E_CONFIG;
     }
-    switch (cfg->kind) {
-    case RR_EST_IGMSR:
-    case RR_EST_IGMSRT:
-        noise = &cfg->u.igmsr.noise;
-        break;
-    case RR_EST_MSR:
-        noise = &cfg->u.msr.noise;
-        break;
-    case RR_EST_LS:
-        noise = &cfg->u.ls.noise;
-        break;
-    case RR_EST_RLS:
-        noise = &cfg->u.rls.noise;
-        break;
-    case RR_EST_KF:
-        noise = &cfg->u.kf.noise;
-        break;
-    default:
+    noise = noise_of(cfg);
+    if (noise == NULL) {
         return RR_E_CONFIG;
     }
     axis = axis_of(noise, key, "noise");
@@ -148,6 +154,13 @@ rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, dou
         *axis = (rr_real)value;
         return RR_OK;
     }
+    return set_kind_param(cfg, key, value);
+}
+
+/* The keys of one kind beyond noise_*. */
+static rr_status set_kind_param(rr_estimator_config *cfg, const char *key, double value)
+{
+    rr_real *axis;
     switch (cfg->kind) {
     case RR_EST_IGMSR:
     case RR_EST_IGMSRT: {

@@ -279,32 +279,10 @@ static void load_estimator_kinds(loader *ld, regd_config *cfg)
     }
 }
 
-static void load_estimation(loader *ld, regd_config *cfg)
+/* [radar.N.estimator]: one radar's primary. */
+static void load_radar_estimators(loader *ld, regd_config *cfg)
 {
-    unsigned i, r, c;
-    rr_estimator_config *all[RR_MAX_RADARS];
-    unsigned n_all = 0;
-    for (r = 0; r < RR_MAX_RADARS; ++r) {
-        if ((cfg->radar_mask & (1u << r)) != 0u && r != cfg->main_radar) {
-            all[n_all++] = &cfg->pairing.estimator[r];
-        }
-    }
-    /* [pairing] */
-    for (i = 0; i < ld->n_ent; ++i) {
-        if (in_section(&ld->ent[i], "pairing")) {
-            cfg_apply_pairing_key(ld, &ld->ent[i], &cfg->pairing);
-        }
-    }
-    /* [estimator]: the primary of every registered radar */
-    for (i = 0; i < ld->n_ent; ++i) {
-        const entry *e = &ld->ent[i];
-        if (!in_section(e, "estimator") || strcmp(e->key, "kind") == 0 ||
-            strcmp(e->key, "compare") == 0) {
-            continue;
-        }
-        cfg_apply_est_key(ld, e, all, n_all, cfg->primary);
-    }
-    /* [radar.N.estimator]: one radar's primary */
+    unsigned i, r;
     for (r = 0; r < RR_MAX_RADARS; ++r) {
         char sec[SECTION_SIZE];
         const section *s;
@@ -315,12 +293,13 @@ static void load_estimation(loader *ld, regd_config *cfg)
             continue;
         }
         if ((cfg->radar_mask & (1u << r)) == 0u) {
-            cfg_add_error(ld, s->line, "[%s]: radar %u is not configured (no [radar.%u])", sec, r, r);
+            cfg_add_error(ld, s->line, "[%s]: radar %u is not configured (no [radar.%u])", sec, r,
+                          r);
             continue;
         }
         if (r == cfg->main_radar) {
-            cfg_add_error(ld, s->line, "[%s]: radar %u is the main radar, it has no estimator", sec,
-                      r);
+            cfg_add_error(ld, s->line, "[%s]: radar %u is the main radar, it has no estimator",
+                          sec, r);
             continue;
         }
         one[0] = &cfg->pairing.estimator[r];
@@ -336,7 +315,12 @@ static void load_estimation(loader *ld, regd_config *cfg)
             cfg_apply_est_key(ld, e, one, 1u, cfg->primary);
         }
     }
-    /* Comparisons: defaults from each radar's sample noise, then [estimator.<kind>]. */
+}
+
+/* Comparisons: defaults from each radar's sample noise, then [estimator.<kind>]. */
+static void load_comparisons(loader *ld, regd_config *cfg)
+{
+    unsigned i, r, c;
     for (c = 0; c < cfg->n_compare; ++c) {
         rr_estimator_config *cs[RR_MAX_RADARS];
         unsigned n = 0;
@@ -363,7 +347,12 @@ static void load_estimation(loader *ld, regd_config *cfg)
             }
         }
     }
-    /* [estimator.<kind>] for a kind that is not compared */
+}
+
+/* [estimator.<kind>] for a kind that is not compared. */
+static void check_compare_sections(loader *ld, const regd_config *cfg)
+{
+    unsigned i;
     for (i = 0; i < ld->n_sec; ++i) {
         rr_estimator_kind k;
         unsigned j;
@@ -377,12 +366,74 @@ static void load_estimation(loader *ld, regd_config *cfg)
         }
         if (!found) {
             cfg_add_error(ld, ld->sec[i].line,
-                      "[%s]: %s is not in [estimator] compare (the primary's parameters go in "
-                      "[estimator])",
-                      ld->sec[i].name, rr_estimator_name(k));
+                          "[%s]: %s is not in [estimator] compare (the primary's parameters go in "
+                          "[estimator])",
+                          ld->sec[i].name, rr_estimator_name(k));
         }
     }
 }
+
+static void load_estimation(loader *ld, regd_config *cfg)
+{
+    unsigned i, r;
+    rr_estimator_config *all[RR_MAX_RADARS];
+    unsigned n_all = 0;
+    for (r = 0; r < RR_MAX_RADARS; ++r) {
+        if ((cfg->radar_mask & (1u << r)) != 0u && r != cfg->main_radar) {
+            all[n_all++] = &cfg->pairing.estimator[r];
+        }
+    }
+    /* [pairing] */
+    for (i = 0; i < ld->n_ent; ++i) {
+        if (in_section(&ld->ent[i], "pairing")) {
+            cfg_apply_pairing_key(ld, &ld->ent[i], &cfg->pairing);
+        }
+    }
+    /* [estimator]: the primary of every registered radar */
+    for (i = 0; i < ld->n_ent; ++i) {
+        const entry *e = &ld->ent[i];
+        if (!in_section(e, "estimator") || strcmp(e->key, "kind") == 0 ||
+            strcmp(e->key, "compare") == 0) {
+            continue;
+        }
+        cfg_apply_est_key(ld, e, all, n_all, cfg->primary);
+    }
+    load_radar_estimators(ld, cfg);
+    load_comparisons(ld, cfg);
+    check_compare_sections(ld, cfg);
+}
+
+/* [can] input: 1 if the interfaces were taken, -1 after reporting. */
+static int load_inputs(loader *ld, const entry *e, regd_config *cfg)
+{
+    char buf[VALUE_SIZE];
+    char *items[REGD_MAX_INPUTS + 1];
+    const int n = cfg_split_list(ld, e, buf, sizeof buf, items, REGD_MAX_INPUTS);
+    int j, m;
+    if (n == 0) {
+        cfg_key_error(ld, e, "no interface named");
+    }
+    for (j = 0; j < n; ++j) {
+        if (!cfg_valid_ifname(items[j])) {
+            cfg_key_error(ld, e, "'%s' is not an interface name (1 .. 15 characters)", items[j]);
+            return -1;
+        }
+        for (m = 0; m < j; ++m) {
+            if (strcmp(items[m], items[j]) == 0) {
+                cfg_key_error(ld, e, "%s listed twice", items[j]);
+                return -1;
+            }
+        }
+        cfg_copy_str(cfg->input[j], sizeof cfg->input[j], items[j]);
+    }
+    if (n <= 0) {
+        return -1;
+    }
+    cfg->n_input = (uint8_t)n;
+    return 1;
+}
+
+static void check_output(loader *ld, regd_config *cfg);
 
 static void load_can(loader *ld, regd_config *cfg)
 {
@@ -396,37 +447,7 @@ static void load_can(loader *ld, regd_config *cfg)
             continue;
         }
         if (strcmp(e->key, "input") == 0) {
-            char buf[VALUE_SIZE];
-            char *items[REGD_MAX_INPUTS + 1];
-            int n = cfg_split_list(ld, e, buf, sizeof buf, items, REGD_MAX_INPUTS);
-            int j, m;
-            have_input = -1;
-            if (n == 0) {
-                cfg_key_error(ld, e, "no interface named");
-            }
-            for (j = 0; j < n; ++j) {
-                if (!cfg_valid_ifname(items[j])) {
-                    cfg_key_error(ld, e, "'%s' is not an interface name (1 .. 15 characters)",
-                              items[j]);
-                    n = -1;
-                    break;
-                }
-                for (m = 0; m < j; ++m) {
-                    if (strcmp(items[m], items[j]) == 0) {
-                        cfg_key_error(ld, e, "%s listed twice", items[j]);
-                        n = -1;
-                        break;
-                    }
-                }
-                if (n < 0) {
-                    break;
-                }
-                cfg_copy_str(cfg->input[j], sizeof cfg->input[j], items[j]);
-            }
-            if (n > 0) {
-                cfg->n_input = (uint8_t)n;
-                have_input = 1;
-            }
+            have_input = load_inputs(ld, e, cfg);
         } else if (strcmp(e->key, "output") == 0) {
             if (!cfg_valid_ifname(e->value)) {
                 cfg_key_error(ld, e, "'%s' is not an interface name (1 .. 15 characters)", e->value);
@@ -456,6 +477,13 @@ static void load_can(loader *ld, regd_config *cfg)
     if (have_input < 0) {
         return;
     }
+    check_output(ld, cfg);
+}
+
+/* The output defaults to the first input; inputs and output fit the bus. */
+static void check_output(loader *ld, regd_config *cfg)
+{
+    unsigned i;
     if (cfg->output[0] == '\0') {
         cfg_copy_str(cfg->output, sizeof cfg->output, cfg->input[0]);
     } else {

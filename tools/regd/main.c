@@ -126,6 +126,65 @@ static int parse_options(int argc, char **argv, regd_options *o)
     return 0;
 }
 
+/* Load the configuration; 0, or EX_CONFIG with every problem logged. */
+static int load_config(regd_app *app)
+{
+    char *line, *save = NULL;
+    if (regd_config_load(&app->cfg[0], app->opt.config_path, g_err, sizeof g_err) != 0) {
+        for (line = strtok_r(g_err, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
+            regd_error("%s", line);
+        }
+        regd_error("invalid configuration: not started");
+        return EX_CONFIG;
+    }
+    return 0;
+}
+
+/* --estimates-out and --replay-out; 0, or EX_CANTCREAT (logged). */
+static int open_outputs(regd_app *app, FILE **replay_out)
+{
+    if (app->opt.estimates_out != NULL) {
+        app->estimates = open_output(app->opt.estimates_out, g_est_buf, sizeof g_est_buf,
+                                     app->opt.replay_path == NULL);
+        if (app->estimates == NULL) {
+            return EX_CANTCREAT;
+        }
+    }
+    if (app->opt.replay_out != NULL) {
+        *replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf, 0);
+        if (*replay_out == NULL) {
+            return EX_CANTCREAT;
+        }
+    }
+    return 0;
+}
+
+/* The last status line, output errors, --stats, closing; the exit status. */
+static int finish(regd_app *app, FILE *replay_out, int status)
+{
+    regd_info("%s", regd_daemon_status_line(&app->d, g_text, sizeof g_text));
+    if (app->estimates != NULL && (fflush(app->estimates) != 0 || ferror(app->estimates))) {
+        regd_error("%s: write error", app->opt.estimates_out);
+        status = status == EX_OK ? EX_IOERR : status;
+    }
+    if (replay_out != NULL && (fflush(replay_out) != 0 || ferror(replay_out))) {
+        regd_error("%s: write error", app->opt.replay_out);
+        status = status == EX_OK ? EX_IOERR : status;
+    }
+    if (app->opt.stats) {
+        regd_app_print_stats(app, app->opt.replay_path != NULL ? "replay" : "live");
+    }
+    if (app->estimates != NULL && app->estimates != stdout) {
+        (void)fclose(app->estimates);
+    }
+    if (replay_out != NULL && replay_out != stdout) {
+        (void)fclose(replay_out);
+    }
+    regd_info("stopped (exit status %d)", status);
+    regd_log_close();
+    return status;
+}
+
 int main(int argc, char **argv)
 {
     regd_app *app = &g_app;
@@ -139,12 +198,9 @@ int main(int argc, char **argv)
         return rc < 0 ? EX_OK : rc;
     }
     regd_log_open(app->opt.use_syslog, REGD_LOG_INFO);
-    if (regd_config_load(cfg, app->opt.config_path, g_err, sizeof g_err) != 0) {
-        for (line = strtok_r(g_err, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
-            regd_error("%s", line);
-        }
-        regd_error("invalid configuration: not started");
-        return EX_CONFIG;
+    rc = load_config(app);
+    if (rc != 0) {
+        return rc;
     }
     app->cur = 0;
     regd_app_apply_log_level(app);
@@ -161,18 +217,9 @@ int main(int argc, char **argv)
         regd_error("cannot install signal handlers: %s", strerror(errno));
         return EX_OSERR;
     }
-    if (app->opt.estimates_out != NULL) {
-        app->estimates = open_output(app->opt.estimates_out, g_est_buf, sizeof g_est_buf,
-                                     app->opt.replay_path == NULL);
-        if (app->estimates == NULL) {
-            return EX_CANTCREAT;
-        }
-    }
-    if (app->opt.replay_out != NULL) {
-        replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf, 0);
-        if (replay_out == NULL) {
-            return EX_CANTCREAT;
-        }
+    rc = open_outputs(app, &replay_out);
+    if (rc != 0) {
+        return rc;
     }
     if (app->opt.replay_path != NULL) {
         regd_replay_sink(app, &sink, replay_out);
@@ -199,25 +246,5 @@ int main(int argc, char **argv)
         app->run_end_cpu_s = regd_cpu_s();
     }
 
-    regd_info("%s", regd_daemon_status_line(&app->d, g_text, sizeof g_text));
-    if (app->estimates != NULL && (fflush(app->estimates) != 0 || ferror(app->estimates))) {
-        regd_error("%s: write error", app->opt.estimates_out);
-        status = status == EX_OK ? EX_IOERR : status;
-    }
-    if (replay_out != NULL && (fflush(replay_out) != 0 || ferror(replay_out))) {
-        regd_error("%s: write error", app->opt.replay_out);
-        status = status == EX_OK ? EX_IOERR : status;
-    }
-    if (app->opt.stats) {
-        regd_app_print_stats(app, app->opt.replay_path != NULL ? "replay" : "live");
-    }
-    if (app->estimates != NULL && app->estimates != stdout) {
-        (void)fclose(app->estimates);
-    }
-    if (replay_out != NULL && replay_out != stdout) {
-        (void)fclose(replay_out);
-    }
-    regd_info("stopped (exit status %d)", status);
-    regd_log_close();
-    return status;
+    return finish(app, replay_out, status);
 }
