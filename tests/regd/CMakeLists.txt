@@ -2,6 +2,8 @@
 #   regd_config  Check: the config loader (good files; bad files, exact messages)
 #   regd_state   Check: the state file (round trip; truncated, corrupted, wrong
 #                version / ABI / build, changed configuration -> cold start)
+#   regd_include_graph  include_graph.py: no include cycle in tools/regd; the
+#                state file format and the bank do not include the pipeline
 #   regd_replay  pytest (test_regd.py): radsim scenarios replayed through regd:
 #                convergence to truth.csv, corrected plots, bias and heartbeat
 #                frames decoded with cantools, counters on corrupted logs,
@@ -31,6 +33,9 @@ if(NOT DEFINED RADREG_PYTHON)
 endif()
 
 if(RADREG_PYTHON)
+    add_test(NAME regd_include_graph
+        COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/include_graph.py
+                ${PROJECT_SOURCE_DIR}/tools/regd)
     add_test(NAME regd_replay
         COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_regd.py)
     set_tests_properties(regd_replay PROPERTIES
