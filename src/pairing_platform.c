@@ -1,6 +1,9 @@
 /* The pairing engine's hooks into the extended platform model. */
 #include "pairing_platform.h"
 
+#include <math.h>
+#include <string.h>
+
 #include "radreg/geometry.h"
 #include "rr_math.h"
 
@@ -52,6 +55,51 @@ rr_status rr_pp_config_set(rr_pairing_config *cfg, const char *key, double value
         }
     }
     return RR_OK;
+}
+
+double rr_pp_config_param(const rr_pairing_config *cfg, const char *key)
+{
+    static const struct {
+        const char *key;
+        uint32_t bit;
+    } groups[] = {{"site", RR_PLATFORM_SITE}, {"tilt", RR_PLATFORM_TILT},
+                  {"clock", RR_PLATFORM_CLOCK}};
+    rr_platform_config def;
+    const rr_platform_config *pc = NULL;
+    size_t k;
+    uint8_t i;
+    for (i = 0; i < (uint8_t)RR_MAX_RADARS && pc == NULL; ++i) {
+        if (registered(cfg, i)) {
+            pc = &cfg->platform[i];
+        }
+    }
+    if (pc == NULL) {
+        rr_platform_config_default(&def, NULL);
+        pc = &def;
+    }
+    for (k = 0; k < sizeof groups / sizeof groups[0]; ++k) {
+        if (strcmp(key, groups[k].key) == 0) {
+            return (pc->groups & groups[k].bit) != 0u ? 1.0 : 0.0;
+        }
+    }
+    if (strcmp(key, "min_samples") == 0) {
+        return (double)pc->min_samples;
+    } else if (strcmp(key, "prior_site_m") == 0) {
+        return (double)pc->prior_site_m;
+    } else if (strcmp(key, "prior_tilt_rad") == 0) {
+        return (double)pc->prior_tilt_rad;
+    } else if (strcmp(key, "prior_clock_s") == 0) {
+        return (double)pc->prior_clock_s;
+    } else if (strcmp(key, "min_significance") == 0) {
+        return (double)pc->min_significance;
+    } else if (strcmp(key, "max_se_ratio") == 0) {
+        return (double)pc->max_se_ratio;
+    } else if (strcmp(key, "gate_chi2") == 0) {
+        return (double)pc->gate_chi2;
+    } else if (strcmp(key, "kernel_scale") == 0) {
+        return (double)pc->kernel_scale;
+    }
+    return (double)NAN;
 }
 
 void rr_pp_init(rr_pairing *e)

@@ -1,7 +1,9 @@
 /* Issue 9 numerics: an estimator never returns RR_OK with a non-finite
- * estimate. Extreme configurations (a KF noise of 1e300, a mean-shift
- * bandwidth far below the noise) and extreme but finite samples are pushed
- * into every kind; each push either reports a finite estimate, or resets the
+ * estimate. The configuration domains (radreg/params.h) refuse absurd
+ * settings (a KF noise of 1e300, a mean-shift bandwidth far below the
+ * noise); the guard behind them is tested by writing such values straight
+ * into an initialised state (as a corrupted or hand-made state would hold
+ * them), and with extreme but finite samples in every kind; each push either reports a finite estimate, or resets the
  * estimator, counts it (nonfinite_resets) and returns RR_E_NONFINITE. The
  * pairing engine counts such resets in stats.estimator_resets. */
 #include "radreg/pairing.h"
@@ -72,8 +74,14 @@ START_TEST(kf_huge_noise)
     rr_sph s[10];
     int i;
     ck_assert_int_eq(rr_estimator_config_default(&c, RR_EST_KF, NULL), RR_OK);
+    /* the domain refuses it ... */
     ck_assert_int_eq(rr_estimator_config_set(&c, "noise_r", big), RR_OK);
+    ck_assert_int_eq(rr_estimator_init(&est, &c), RR_E_CONFIG);
+    /* ... and the guard holds behind the domain */
+    ck_assert_int_eq(rr_estimator_config_default(&c, RR_EST_KF, NULL), RR_OK);
     ck_assert_int_eq(rr_estimator_init(&est, &c), RR_OK);
+    est.u.kf.cfg.noise.r = (rr_real)big;
+    rr_kf_reset(&est.u.kf); /* its variance: the square of that noise */
     for (i = 0; i < 10; ++i) {
         s[i] = sph(300 + i, 0.01, 0.02);
     }
@@ -101,7 +109,8 @@ START_TEST(every_kind_extreme_inputs)
     seen = feed(s, 40);
     ck_assert_msg(seen > 0, "%s: no reset on samples of %g", rr_estimator_name(kind), huge);
     if (kind == RR_EST_IGMSR || kind == RR_EST_IGMSRT || kind == RR_EST_MSR) {
-        ck_assert_int_eq(rr_estimator_config_set(&c, "bandwidth_scale", 1e-30), RR_OK);
+        /* refused by the domain of bandwidth_scale (1e-2 .. 1e2) */
+        ck_assert_int_eq(rr_estimator_config_set(&c, "bandwidth_scale", 1e-30), RR_E_CONFIG);
         if (rr_estimator_init(&est, &c) == RR_OK) {
             for (i = 0; i < 40; ++i) {
                 s[i] = sph(300 + 50 * (i % 3), 0.01 * (i % 5), 0.02);
@@ -131,7 +140,12 @@ START_TEST(pairing_counts_resets)
     ck_assert_int_eq(rr_pairing_config_set_estimator(&cfg, 1, "noise_r",
                                                      RR_REAL_IS_FLOAT ? 1e30 : 1e300),
                      RR_OK);
+    ck_assert_int_eq(rr_pairing_init(&eng, &cfg), RR_E_CONFIG); /* the domain */
+    ck_assert_int_eq(rr_pairing_config_default(&cfg, 3u, 0, sites, noises, RR_EST_KF), RR_OK);
     ck_assert_int_eq(rr_pairing_init(&eng, &cfg), RR_OK);
+    /* the guard behind it: the absurd noise written into the engine's state */
+    eng.est[1].u.kf.cfg.noise.r = (rr_real)(RR_REAL_IS_FLOAT ? 1e30 : 1e300);
+    rr_kf_reset(&eng.est[1].u.kf);
     for (i = 0; i < 40; ++i) {
         /* one target at 20 km, seen by both radars; main every 2 s, radar 1
          * 0.5 s after it */

@@ -20,7 +20,7 @@
 #include "radreg/can_codec.h"
 #include "replay.h"
 #include "sig.h"
-#include "state.h"
+#include "persist.h"
 #include "stats.h"
 
 static regd_app g_app;
@@ -126,41 +126,23 @@ static int parse_options(int argc, char **argv, regd_options *o)
     return 0;
 }
 
-int main(int argc, char **argv)
+/* Load the configuration; 0, or EX_CONFIG with every problem logged. */
+static int load_config(regd_app *app)
 {
-    regd_app *app = &g_app;
-    regd_config *cfg = &app->cfg[0];
-    FILE *replay_out = NULL;
-    regd_sink sink = {NULL, NULL};
-    char state_path[REGD_PATH_SIZE];
     char *line, *save = NULL;
-    int status, rc = parse_options(argc, argv, &app->opt);
-    if (rc != 0) {
-        return rc < 0 ? EX_OK : rc;
-    }
-    regd_log_open(app->opt.use_syslog, REGD_LOG_INFO);
-    if (regd_config_load(cfg, app->opt.config_path, g_err, sizeof g_err) != 0) {
+    if (regd_config_load(&app->cfg[0], app->opt.config_path, g_err, sizeof g_err) != 0) {
         for (line = strtok_r(g_err, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
             regd_error("%s", line);
         }
         regd_error("invalid configuration: not started");
         return EX_CONFIG;
     }
-    app->cur = 0;
-    regd_app_apply_log_level(app);
-    if (app->opt.check_config) {
-        (void)fputs(regd_config_summary(cfg, g_text, sizeof g_text), stdout);
-        (void)printf("%s: ok\n", app->opt.config_path);
-        return EX_OK;
-    }
-    (void)regd_config_summary(cfg, g_text, sizeof g_text);
-    for (line = strtok_r(g_text, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
-        regd_info("%s", line);
-    }
-    if (regd_signals_install() != 0) {
-        regd_error("cannot install signal handlers: %s", strerror(errno));
-        return EX_OSERR;
-    }
+    return 0;
+}
+
+/* --estimates-out and --replay-out; 0, or EX_CANTCREAT (logged). */
+static int open_outputs(regd_app *app, FILE **replay_out)
+{
     if (app->opt.estimates_out != NULL) {
         app->estimates = open_output(app->opt.estimates_out, g_est_buf, sizeof g_est_buf,
                                      app->opt.replay_path == NULL);
@@ -169,34 +151,17 @@ int main(int argc, char **argv)
         }
     }
     if (app->opt.replay_out != NULL) {
-        replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf, 0);
-        if (replay_out == NULL) {
+        *replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf, 0);
+        if (*replay_out == NULL) {
             return EX_CANTCREAT;
         }
     }
-    if (app->opt.replay_path != NULL) {
-        (void)regd_replay_sink(app, &sink, replay_out);
-    }
-    regd_app_state_path(app, cfg, state_path, sizeof state_path);
-    if (regd_daemon_init(&app->d, cfg, state_path, sink, app->estimates) != 0) {
-        return EX_SOFTWARE;
-    }
-    if (state_path[0] != '\0') {
-        (void)regd_state_load(&app->d, state_path, NULL, 0u, NULL);
-    } else {
-        regd_info("no state file: cold start, nothing will be saved");
-    }
+    return 0;
+}
 
-    if (app->opt.replay_path != NULL) {
-        status = regd_run_replay(app);
-    } else {
-        app->run_start_ns = regd_mono_ns();
-        app->run_start_cpu_s = regd_cpu_s();
-        status = regd_run_live(app);
-        app->run_end_ns = regd_mono_ns();
-        app->run_end_cpu_s = regd_cpu_s();
-    }
-
+/* The last status line, output errors, --stats, closing; the exit status. */
+static int finish(regd_app *app, FILE *replay_out, int status)
+{
     regd_info("%s", regd_daemon_status_line(&app->d, g_text, sizeof g_text));
     if (app->estimates != NULL && (fflush(app->estimates) != 0 || ferror(app->estimates))) {
         regd_error("%s: write error", app->opt.estimates_out);
@@ -218,4 +183,68 @@ int main(int argc, char **argv)
     regd_info("stopped (exit status %d)", status);
     regd_log_close();
     return status;
+}
+
+int main(int argc, char **argv)
+{
+    regd_app *app = &g_app;
+    regd_config *cfg = &app->cfg[0];
+    FILE *replay_out = NULL;
+    regd_sink sink = {NULL, NULL};
+    char state_path[REGD_PATH_SIZE];
+    char *line, *save = NULL;
+    int status, rc = parse_options(argc, argv, &app->opt);
+    if (rc != 0) {
+        return rc < 0 ? EX_OK : rc;
+    }
+    regd_log_open(app->opt.use_syslog, REGD_LOG_INFO);
+    rc = load_config(app);
+    if (rc != 0) {
+        return rc;
+    }
+    app->cur = 0;
+    regd_app_apply_log_level(app);
+    if (app->opt.check_config) {
+        (void)fputs(regd_config_summary(cfg, g_text, sizeof g_text), stdout);
+        (void)printf("%s: ok\n", app->opt.config_path);
+        return EX_OK;
+    }
+    (void)regd_config_summary(cfg, g_text, sizeof g_text);
+    for (line = strtok_r(g_text, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
+        regd_info("%s", line);
+    }
+    if (regd_signals_install() != 0) {
+        regd_error("cannot install signal handlers: %s", strerror(errno));
+        return EX_OSERR;
+    }
+    rc = open_outputs(app, &replay_out);
+    if (rc != 0) {
+        return rc;
+    }
+    if (app->opt.replay_path != NULL) {
+        regd_replay_sink(app, &sink, replay_out);
+    }
+    regd_app_state_path(app, cfg, state_path, sizeof state_path);
+    if (regd_daemon_init(&app->d, cfg, state_path, sink, app->estimates) != 0) {
+        return EX_SOFTWARE;
+    }
+    if (state_path[0] != '\0') {
+        const regd_save_hook hook = {regd_persist_hook, NULL};
+        regd_daemon_set_save_hook(&app->d, hook);
+        (void)regd_persist_load(&app->d, state_path, NULL, 0u, NULL);
+    } else {
+        regd_info("no state file: cold start, nothing will be saved");
+    }
+
+    if (app->opt.replay_path != NULL) {
+        status = regd_run_replay(app);
+    } else {
+        app->run_start_ns = regd_mono_ns();
+        app->run_start_cpu_s = regd_cpu_s();
+        status = regd_run_live(app);
+        app->run_end_ns = regd_mono_ns();
+        app->run_end_cpu_s = regd_cpu_s();
+    }
+
+    return finish(app, replay_out, status);
 }
