@@ -5,16 +5,17 @@
 #include "pairing_platform.h"
 #include "radreg/geometry.h"
 #include "radreg/params.h"
+#include "radreg/static_assert.h"
 #include "rr_math.h"
 
 #define PAIRING_MAGIC 0x50414952u /* "PAIR" */
 
 /* Radar ids index 32-bit masks; track history indices are uint8_t. */
-typedef char rr_assert_radars[(RR_MAX_RADARS >= 2 && RR_MAX_RADARS <= 32) ? 1 : -1];
-typedef char rr_assert_history[(RR_TRACK_HISTORY >= 2u && RR_TRACK_HISTORY <= 255u) ? 1 : -1];
+RR_STATIC_ASSERT(RR_MAX_RADARS >= 2 && RR_MAX_RADARS <= 32, radars_fit_a_mask);
+RR_STATIC_ASSERT(RR_TRACK_HISTORY >= 2u && RR_TRACK_HISTORY <= 255u, history_fits_uint8);
 /* order[] holds uint16_t slot indices. */
-typedef char rr_assert_pending[(RR_MAX_PENDING >= 1 && RR_MAX_PENDING <= 65535 &&
-                                RR_MAX_TRACKS >= 1) ? 1 : -1];
+RR_STATIC_ASSERT(RR_MAX_PENDING >= 1 && RR_MAX_PENDING <= 65535 && RR_MAX_TRACKS >= 1,
+                 pending_fits_uint16);
 
 /* The pending plot at position i of the time order. */
 #define PENDING(e, i) (&(e)->pending[(e)->order[i]])
