@@ -10,6 +10,8 @@ set(RADREG_CORE_SOURCES
     igmsrt.c
     ls.c
     kf.c
+    cvkf.c
+    igmsra.c
     estimator.c
     pairing.c
     abi.c

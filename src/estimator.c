@@ -29,6 +29,12 @@ rr_status rr_estimator_config_default(rr_estimator_config *cfg, rr_estimator_kin
     case RR_EST_KF:
         rr_kf_config_default(&cfg->u.kf, sample_noise);
         break;
+    case RR_EST_CVKF:
+        rr_cvkf_config_default(&cfg->u.cvkf, sample_noise);
+        break;
+    case RR_EST_IGMSRA:
+        rr_igmsra_config_default(&cfg->u.igmsra, sample_noise);
+        break;
     default:
         return RR_E_CONFIG;
     }
@@ -123,6 +129,12 @@ rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, dou
     case RR_EST_KF:
         noise = &cfg->u.kf.noise;
         break;
+    case RR_EST_CVKF:
+        noise = &cfg->u.cvkf.noise;
+        break;
+    case RR_EST_IGMSRA:
+        noise = &cfg->u.igmsra.noise;
+        break;
     default:
         return RR_E_CONFIG;
     }
@@ -188,6 +200,68 @@ rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, dou
             return RR_OK;
         }
         return RR_E_CONFIG;
+    case RR_EST_CVKF: {
+        rr_cvkf_config *c = &cfg->u.cvkf;
+        axis = axis_of(&c->q, key, "q");
+        if (axis == NULL) {
+            axis = axis_of(&c->rate_sigma, key, "rate_sigma");
+        }
+        if (axis != NULL) {
+            *axis = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "gate") == 0) {
+            c->gate = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "gate_reset") == 0) {
+            return set_u32(&c->gate_reset, value);
+        }
+        return RR_E_CONFIG;
+    }
+    case RR_EST_IGMSRA: {
+        rr_igmsra_config *c = &cfg->u.igmsra;
+        axis = axis_of(&c->q_level, key, "q_level");
+        if (axis == NULL) {
+            axis = axis_of(&c->q_trend, key, "q_trend");
+        }
+        if (axis == NULL) {
+            axis = axis_of(&c->q_fast, key, "q_fast");
+        }
+        if (axis == NULL) {
+            axis = axis_of(&c->rate_sigma, key, "rate_sigma");
+        }
+        if (axis != NULL) {
+            *axis = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "memory") == 0) {
+            return set_u32(&c->memory, value);
+        }
+        if (strcmp(key, "test_memory") == 0) {
+            return set_u32(&c->test_memory, value);
+        }
+        if (strcmp(key, "reacquire") == 0) {
+            return set_u32(&c->reacquire, value);
+        }
+        if (strcmp(key, "bandwidth_scale") == 0) {
+            c->bandwidth_scale = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "complexity") == 0) {
+            c->complexity = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "reseed") == 0) {
+            c->reseed = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "gate") == 0) {
+            c->gate = (rr_real)value;
+            return RR_OK;
+        }
+        return RR_E_CONFIG;
+    }
     default:
         return RR_E_CONFIG;
     }
@@ -210,6 +284,10 @@ rr_status rr_estimator_config_check(const rr_estimator_config *cfg)
         return rr_rls_config_check(&cfg->u.rls);
     case RR_EST_KF:
         return rr_kf_config_check(&cfg->u.kf);
+    case RR_EST_CVKF:
+        return rr_cvkf_config_check(&cfg->u.cvkf);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_config_check(&cfg->u.igmsra);
     default:
         return RR_E_CONFIG;
     }
@@ -244,6 +322,12 @@ rr_status rr_estimator_init(rr_estimator *e, const rr_estimator_config *cfg)
     case RR_EST_KF:
         st = rr_kf_init(&e->u.kf, &cfg->u.kf);
         break;
+    case RR_EST_CVKF:
+        st = rr_cvkf_init(&e->u.cvkf, &cfg->u.cvkf);
+        break;
+    case RR_EST_IGMSRA:
+        st = rr_igmsra_init(&e->u.igmsra, &cfg->u.igmsra);
+        break;
     default:
         return RR_E_CONFIG;
     }
@@ -271,6 +355,10 @@ rr_status rr_estimator_push(rr_estimator *e, const rr_sph *sample, rr_time_us t)
         return rr_rls_push(&e->u.rls, sample, t);
     case RR_EST_KF:
         return rr_kf_push(&e->u.kf, sample, t);
+    case RR_EST_CVKF:
+        return rr_cvkf_push(&e->u.cvkf, sample, t);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_push(&e->u.igmsra, sample, t);
     default:
         return RR_E_STATE;
     }
@@ -294,6 +382,10 @@ rr_status rr_estimator_get(const rr_estimator *e, rr_estimate *out)
         return rr_rls_get(&e->u.rls, out);
     case RR_EST_KF:
         return rr_kf_get(&e->u.kf, out);
+    case RR_EST_CVKF:
+        return rr_cvkf_get(&e->u.cvkf, out);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_get(&e->u.igmsra, out);
     default:
         return RR_E_STATE;
     }
@@ -323,6 +415,12 @@ void rr_estimator_reset(rr_estimator *e)
     case RR_EST_KF:
         rr_kf_reset(&e->u.kf);
         break;
+    case RR_EST_CVKF:
+        rr_cvkf_reset(&e->u.cvkf);
+        break;
+    case RR_EST_IGMSRA:
+        rr_igmsra_reset(&e->u.igmsra);
+        break;
     default:
         break;
     }
@@ -346,6 +444,10 @@ rr_status rr_estimator_shift_time(rr_estimator *e, rr_time_us delta_us)
         return rr_rls_shift_time(&e->u.rls, delta_us);
     case RR_EST_KF:
         return rr_kf_shift_time(&e->u.kf, delta_us);
+    case RR_EST_CVKF:
+        return rr_cvkf_shift_time(&e->u.cvkf, delta_us);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_shift_time(&e->u.igmsra, delta_us);
     default:
         return RR_E_STATE;
     }
@@ -376,6 +478,12 @@ rr_status rr_estimator_config_of(const rr_estimator *e, rr_estimator_config *out
     case RR_EST_KF:
         out->u.kf = e->u.kf.cfg;
         break;
+    case RR_EST_CVKF:
+        out->u.cvkf = e->u.cvkf.cfg;
+        break;
+    case RR_EST_IGMSRA:
+        out->u.igmsra = e->u.igmsra.cfg;
+        break;
     default:
         return RR_E_STATE;
     }
@@ -401,14 +509,28 @@ rr_status rr_estimator_check(const rr_estimator *e)
         return rr_rls_check(&e->u.rls);
     case RR_EST_KF:
         return rr_kf_check(&e->u.kf);
+    case RR_EST_CVKF:
+        return rr_cvkf_check(&e->u.cvkf);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_check(&e->u.igmsra);
     default:
         return RR_E_STATE;
     }
 }
 
 static const char *const kind_names[RR_EST_KIND_COUNT] = {
-    "igmsr", "msr", "ls", "rls", "kf", "igmsr-t",
+    "igmsr", "msr", "ls", "rls", "kf", "igmsr-t", "cvkf", "igmsr-a",
 };
+
+const char *rr_estimator_mode_name(const rr_estimator *e)
+{
+    uint32_t mode;
+    if (e == NULL || e->kind != RR_EST_IGMSRA ||
+        rr_igmsra_mode(&e->u.igmsra, &mode, NULL) != RR_OK) {
+        return NULL;
+    }
+    return rr_igmsra_mode_name(mode);
+}
 
 const char *rr_estimator_name(rr_estimator_kind kind)
 {

@@ -1,7 +1,7 @@
 /*
  * radreg estimates: what every estimator reports, in one shape.
  *
- * Every estimator (IGMSR, MSR, LS, RLS, KF, IGMSR-T) has the same API shape:
+ * Every estimator (IGMSR, MSR, LS, RLS, KF, IGMSR-T, CVKF, IGMSR-A) has the same API shape:
  *   rr_<est>_config_default(cfg, sample_noise)  defaults from the sample noise
  *   rr_<est>_init(state, cfg)                   check cfg, clear the state
  *   rr_<est>_push(state, sample, t)             add a sample, update the estimate
@@ -33,10 +33,12 @@ typedef enum rr_estimator_kind {
     RR_EST_LS = 2,     /**< least squares: mean over a sliding window (baseline) */
     RR_EST_RLS = 3,    /**< recursive least squares with a forgetting factor (baseline) */
     RR_EST_KF = 4,     /**< Kalman filter, random-walk bias model (baseline) */
-    RR_EST_IGMSRT = 5  /**< IGMSR-T: our variant, mean shift along a local linear trend */
+    RR_EST_IGMSRT = 5, /**< IGMSR-T: our variant, mean shift along a local linear trend */
+    RR_EST_CVKF = 6,   /**< constant-velocity Kalman filter with an innovation gate (baseline) */
+    RR_EST_IGMSRA = 7  /**< IGMSR-A: adaptive bank of robust filters (our estimator) */
 } rr_estimator_kind;
 
-#define RR_EST_KIND_COUNT 6
+#define RR_EST_KIND_COUNT 8
 
 /** The estimate of one estimator. */
 typedef struct rr_estimate {

@@ -1,6 +1,6 @@
 /*
  * One estimator of any kind behind one interface: a tagged union over
- * IGMSR, MSR, LS, RLS, KF and IGMSR-T, for code that picks the estimator
+ * IGMSR, MSR, LS, RLS, KF, IGMSR-T, CVKF and IGMSR-A, for code that picks the estimator
  * at run time (the pairing engine, the daemon, the Python bindings).
  *
  * Costs are those of the selected estimator (see its header); the dispatch
@@ -10,7 +10,9 @@
 #ifndef RADREG_ESTIMATOR_H
 #define RADREG_ESTIMATOR_H
 
+#include "radreg/cvkf.h"
 #include "radreg/igmsr.h"
+#include "radreg/igmsra.h"
 #include "radreg/igmsrt.h"
 #include "radreg/kf.h"
 #include "radreg/ls.h"
@@ -28,6 +30,8 @@ typedef struct rr_estimator_config {
         rr_ls_config ls;
         rr_rls_config rls;
         rr_kf_config kf;
+        rr_cvkf_config cvkf;
+        rr_igmsra_config igmsra;
     } u;
 } rr_estimator_config;
 
@@ -40,6 +44,8 @@ typedef struct rr_estimator {
         rr_ls ls;
         rr_rls rls;
         rr_kf kf;
+        rr_cvkf cvkf;
+        rr_igmsra igmsra;
     } u;
 } rr_estimator;
 
@@ -63,6 +69,11 @@ rr_status rr_estimator_config_default(rr_estimator_config *cfg, rr_estimator_kin
  *   LS:               window
  *   RLS:              forgetting
  *   KF:               q_r, q_az, q_el
+ *   CVKF:             q_r, q_az, q_el (rate noise, per s^3), rate_sigma_r,
+ *                     rate_sigma_az, rate_sigma_el, gate, gate_reset
+ *   IGMSR-A:          memory, q_level_*, q_trend_*, q_fast_*, rate_sigma_*
+ *                     (* = r, az, el), bandwidth_scale, test_memory,
+ *                     complexity, reseed, gate, reacquire
  * Integer parameters must be given as whole numbers in [0, 2^32).
  * Returns RR_OK, RR_E_ARG (NULL), RR_E_CONFIG (unknown key for this kind,
  * NaN, or a non-integer for an integer key). Range checks happen at init
@@ -98,7 +109,13 @@ rr_status rr_estimator_config_of(const rr_estimator *e, rr_estimator_config *out
 /** Validate a state (e.g. read back from a file): RR_OK, RR_E_STATE, RR_E_ARG. O(W). */
 rr_status rr_estimator_check(const rr_estimator *e);
 
-/** Short name: "igmsr", "msr", "ls", "rls", "kf", "igmsr-t"; "?" if unknown. */
+/** The dominant mode of an adaptive estimator (IGMSR-A: "still", "level",
+ *  "trend", "fast"), NULL for the other kinds, before the first sample and
+ *  for NULL e. Static string. O(1). */
+const char *rr_estimator_mode_name(const rr_estimator *e);
+
+/** Short name: "igmsr", "msr", "ls", "rls", "kf", "igmsr-t", "cvkf",
+ *  "igmsr-a"; "?" if unknown. */
 const char *rr_estimator_name(rr_estimator_kind kind);
 
 /** Kind from a name as above (case-sensitive). RR_E_CONFIG if unknown,

@@ -17,7 +17,9 @@
 #define RADREG_RADREG_H
 
 #include "radreg/abi.h"
+#include "radreg/cvkf.h"
 #include "radreg/estimator.h"
+#include "radreg/igmsra.h"
 #include "radreg/geometry.h"
 #include "radreg/pairing.h"
 #include "radreg/sample.h"

@@ -280,7 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--duration", type=_positive, metavar="S",
                    help="override the scenario's duration, seconds")
     e.add_argument("--estimators", type=_estimators, metavar="LIST",
-                   help="comma list of estimators (default: igmsr,msr,ls,rls,kf,igmsr-t)")
+                   help="comma list of estimators (default: igmsr,msr,ls,rls,kf,igmsr-t,cvkf,igmsr-a)")
     e.add_argument("--param", action="append", default=[], metavar="KIND.KEY=VALUE",
                    help="estimator parameter (rr_estimator_config_set key, SI units), e.g. "
                         "igmsr.window=64, kf.q_r=4; `pairing.KEY=VALUE` for the pairing "

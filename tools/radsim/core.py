@@ -26,7 +26,8 @@ from typing import Iterable, Sequence
 
 REPO = Path(__file__).resolve().parents[2]
 
-KINDS = {"igmsr": 0, "msr": 1, "ls": 2, "rls": 3, "kf": 4, "igmsr-t": 5}
+KINDS = {"igmsr": 0, "msr": 1, "ls": 2, "rls": 3, "kf": 4, "igmsr-t": 5, "cvkf": 6,
+         "igmsr-a": 7}
 KIND_NAMES = {v: k for k, v in KINDS.items()}
 STATUS = {0: "ok", -1: "bad argument", -2: "non-finite input", -3: "range not positive",
           -4: "ill-conditioned", -5: "implausible sample", -6: "invalid configuration",
@@ -121,6 +122,7 @@ class _Lib:
             "rr_estimator_push": ([vp, P(Sph), ctypes.c_int64], ctypes.c_int),
             "rr_estimator_get": ([vp, P(Estimate)], ctypes.c_int),
             "rr_estimator_reset": ([vp], None),
+            "rr_estimator_mode_name": ([vp], ctypes.c_char_p),
             "rr_pairing_config_default": ([vp, ctypes.c_uint32, ctypes.c_uint8, P(Vec3), P(Sph),
                                            ctypes.c_int], ctypes.c_int),
             "rr_pairing_config_set": ([vp, ctypes.c_char_p, ctypes.c_double], ctypes.c_int),
@@ -230,6 +232,12 @@ class Estimator:
 
     def reset(self) -> None:
         self.lib.lib.rr_estimator_reset(self.state)
+
+    def mode(self) -> str | None:
+        """The dominant mode of an adaptive estimator (igmsr-a: still, level,
+        trend, fast); None for the other kinds and before the first sample."""
+        m = self.lib.lib.rr_estimator_mode_name(self.state)
+        return None if m is None else m.decode()
 
 
 @dataclass(frozen=True)

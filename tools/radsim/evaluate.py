@@ -34,9 +34,9 @@ import numpy as np
 
 from . import crb, metrics
 
-KINDS = ("igmsr", "msr", "ls", "rls", "kf", "igmsr-t")
+KINDS = ("igmsr", "msr", "ls", "rls", "kf", "igmsr-t", "cvkf", "igmsr-a")
 LABELS = {"igmsr": "IGMSR", "msr": "MSR", "ls": "LS", "rls": "RLS", "kf": "KF",
-          "igmsr-t": "IGMSR-T"}
+          "igmsr-t": "IGMSR-T", "cvkf": "CVKF", "igmsr-a": "IGMSR-A"}
 # Estimators whose configured window is the window of "the first window is
 # full"; the others (MSR: all samples in the paper, ours capped only by the
 # build's buffer; RLS, KF: unbounded memory) use the reference (IGMSR) window.
@@ -584,7 +584,8 @@ def _stats(a: np.ndarray) -> dict[str, list[float]]:
 # regd's output: a candump log of Bias_R<n> frames, or JSON lines
 # --------------------------------------------------------------------------
 
-ESTIMATOR_IDS = {0: "igmsr", 1: "msr", 2: "ls", 3: "rls", 4: "kf", 5: "igmsr-t"}
+ESTIMATOR_IDS = {0: "igmsr", 1: "msr", 2: "ls", 3: "rls", 4: "kf", 5: "igmsr-t", 6: "cvkf",
+                 7: "igmsr-a"}
 STATUS_NAMES = {0: "converging", 1: "valid", 2: "stale", 3: "reset"}
 STATUS_RESET = 3
 

@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-ESTIMATORS = ("igmsr", "msr", "ls", "rls", "kf", "igmsr-t")
+ESTIMATORS = ("igmsr", "msr", "ls", "rls", "kf", "igmsr-t", "cvkf", "igmsr-a")
 FRAMES = ("same", "classic", "fd")
 
 Overrides = Mapping[str, Mapping[str, Any]]

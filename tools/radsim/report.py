@@ -120,7 +120,8 @@ def figures(series: Mapping[int, Mapping[str, Series]], t_s: np.ndarray,
     out_dir.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
     colors = {"igmsr": "tab:red", "msr": "tab:blue", "ls": "tab:green", "rls": "tab:olive",
-              "kf": "tab:purple", "igmsr-t": "tab:orange"}
+              "kf": "tab:purple", "igmsr-t": "tab:orange", "cvkf": "tab:cyan",
+              "igmsr-a": "tab:brown"}
     for rid, by_kind in series.items():
         for a in range(3):
             fig, ax = plt.subplots(figsize=(7.0, 3.4))

@@ -491,7 +491,7 @@ static int kind_from_name(const char *name, rr_estimator_kind *kind)
     return rr_estimator_kind_from_name(buf, kind) == RR_OK ? 0 : -1;
 }
 
-#define KIND_NAMES "igmsr, msr, ls, rls, kf, igmsr-t"
+#define KIND_NAMES "igmsr, msr, ls, rls, kf, igmsr-t, cvkf, igmsr-a"
 
 /* ---- estimator parameters ------------------------------------------------ */
 
@@ -501,7 +501,9 @@ static int kind_from_name(const char *name, rr_estimator_kind *kind)
 #define K_LS (1u << RR_EST_LS)
 #define K_RLS (1u << RR_EST_RLS)
 #define K_KF (1u << RR_EST_KF)
-#define K_ALL (K_IGMSR | K_IGMSRT | K_MSR | K_LS | K_RLS | K_KF)
+#define K_CVKF (1u << RR_EST_CVKF)
+#define K_IGMSRA (1u << RR_EST_IGMSRA)
+#define K_ALL (K_IGMSR | K_IGMSRT | K_MSR | K_LS | K_RLS | K_KF | K_CVKF | K_IGMSRA)
 #define K_MS (K_IGMSR | K_IGMSRT | K_MSR)
 
 typedef enum value_type { V_REAL, V_INT, V_BOOL } value_type;
@@ -526,15 +528,34 @@ static const est_key est_keys[] = {
     {"bandwidth_r", K_MS, V_REAL, 0, "> 0 m"},
     {"bandwidth_az", K_MS, V_REAL, 1, "> 0 rad"},
     {"bandwidth_el", K_MS, V_REAL, 1, "> 0 rad"},
-    {"bandwidth_scale", K_MS, V_REAL, 0, "> 0"},
+    {"bandwidth_scale", K_MS | K_IGMSRA, V_REAL, 0, "> 0"},
     {"adaptive", K_IGMSR | K_IGMSRT, V_BOOL, 0, "on or off"},
     {"adaptive_scale", K_IGMSR | K_IGMSRT, V_REAL, 0, "> 0"},
     {"slope_shrink", K_IGMSRT, V_REAL, 0, ">= 0"},
     {"change_threshold", K_IGMSRT, V_REAL, 0, ">= 0 sample sigmas; 0: off"},
     {"forgetting", K_RLS, V_REAL, 0, "> 0 and <= 1"},
-    {"q_r", K_KF, V_REAL, 0, ">= 0 m^2/s"},
-    {"q_az", K_KF, V_REAL, 0, ">= 0 rad^2/s"},
-    {"q_el", K_KF, V_REAL, 0, ">= 0 rad^2/s"},
+    {"q_r", K_KF | K_CVKF, V_REAL, 0, ">= 0 m^2/s (cvkf: m^2/s^3)"},
+    {"q_az", K_KF | K_CVKF, V_REAL, 0, ">= 0 rad^2/s (cvkf: rad^2/s^3)"},
+    {"q_el", K_KF | K_CVKF, V_REAL, 0, ">= 0 rad^2/s (cvkf: rad^2/s^3)"},
+    {"rate_sigma_r", K_CVKF | K_IGMSRA, V_REAL, 0, "> 0 m/s"},
+    {"rate_sigma_az", K_CVKF | K_IGMSRA, V_REAL, 1, "> 0 rad/s"},
+    {"rate_sigma_el", K_CVKF | K_IGMSRA, V_REAL, 1, "> 0 rad/s"},
+    {"gate", K_CVKF | K_IGMSRA, V_REAL, 0, "chi-square(3); cvkf >= 0 (0: off), igmsr-a > 0"},
+    {"gate_reset", K_CVKF, V_INT, 0, "samples; 0: never"},
+    {"memory", K_IGMSRA, V_INT, 0, ">= 2 samples"},
+    {"q_level_r", K_IGMSRA, V_REAL, 0, "> 0 m^2/s"},
+    {"q_level_az", K_IGMSRA, V_REAL, 0, "> 0 rad^2/s"},
+    {"q_level_el", K_IGMSRA, V_REAL, 0, "> 0 rad^2/s"},
+    {"q_trend_r", K_IGMSRA, V_REAL, 0, "> 0 m^2/s^3"},
+    {"q_trend_az", K_IGMSRA, V_REAL, 0, "> 0 rad^2/s^3"},
+    {"q_trend_el", K_IGMSRA, V_REAL, 0, "> 0 rad^2/s^3"},
+    {"q_fast_r", K_IGMSRA, V_REAL, 0, "> 0 m^2/s^3"},
+    {"q_fast_az", K_IGMSRA, V_REAL, 0, "> 0 rad^2/s^3"},
+    {"q_fast_el", K_IGMSRA, V_REAL, 0, "> 0 rad^2/s^3"},
+    {"test_memory", K_IGMSRA, V_INT, 0, "2 .. 4096 samples"},
+    {"complexity", K_IGMSRA, V_REAL, 0, ">= 0"},
+    {"reseed", K_IGMSRA, V_REAL, 0, ">= 0; 0: never"},
+    {"reacquire", K_IGMSRA, V_INT, 0, "1 .. 16 samples"},
 };
 
 static const est_key *find_est_key(const char *base)
@@ -1416,12 +1437,28 @@ typedef struct mirror_rls {
 typedef struct mirror_kf {
     rr_sph q, noise;
 } mirror_kf;
+typedef struct mirror_cvkf {
+    rr_sph q, noise, rate_sigma;
+    rr_real gate;
+    uint32_t gate_reset;
+} mirror_cvkf;
+typedef struct mirror_igmsra {
+    rr_sph noise;
+    uint32_t memory;
+    rr_sph q_level, q_trend, q_fast, rate_sigma;
+    rr_real bandwidth_scale;
+    uint32_t test_memory;
+    rr_real complexity, reseed, gate;
+    uint32_t reacquire;
+} mirror_igmsra;
 #define HASH_COVERS(a, b) typedef char regd_hash_covers_##a[(sizeof(a) == sizeof(b)) ? 1 : -1]
 HASH_COVERS(rr_igmsr_config, mirror_igmsr);
 HASH_COVERS(rr_msr_config, mirror_msr);
 HASH_COVERS(rr_ls_config, mirror_ls);
 HASH_COVERS(rr_rls_config, mirror_rls);
 HASH_COVERS(rr_kf_config, mirror_kf);
+HASH_COVERS(rr_cvkf_config, mirror_cvkf);
+HASH_COVERS(rr_igmsra_config, mirror_igmsra);
 
 uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
 {
@@ -1451,6 +1488,25 @@ uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
         h = fnv_sph(h, &ec->u.kf.q);
         h = fnv_sph(h, &ec->u.kf.noise);
         break;
+    case RR_EST_CVKF:
+        h = fnv_sph(h, &ec->u.cvkf.q);
+        h = fnv_sph(h, &ec->u.cvkf.noise);
+        h = fnv_sph(h, &ec->u.cvkf.rate_sigma);
+        h = fnv_real(h, ec->u.cvkf.gate);
+        h = fnv_u64(h, ec->u.cvkf.gate_reset);
+        break;
+    case RR_EST_IGMSRA: {
+        const rr_igmsra_config *a = &ec->u.igmsra;
+        h = fnv_sph(h, &a->noise);
+        h = fnv_u64(h, a->memory);
+        h = fnv_sph(fnv_sph(fnv_sph(fnv_sph(h, &a->q_level), &a->q_trend), &a->q_fast),
+                    &a->rate_sigma);
+        h = fnv_real(h, a->bandwidth_scale);
+        h = fnv_u64(h, a->test_memory);
+        h = fnv_real(fnv_real(fnv_real(h, a->complexity), a->reseed), a->gate);
+        h = fnv_u64(h, a->reacquire);
+        break;
+    }
     default:
         h = fnv_u64(h, 0xFFFFu);
         break;

@@ -1,0 +1,462 @@
+#include "radreg/igmsra.h"
+
+#include <string.h>
+
+#include "rr_math.h"
+
+#define IGMSRA_MAGIC 0x49474131u /* "IGA1" */
+#define IGMSRA_QUALITY_ALPHA RR_C(0.03125) /* 1/32 */
+#define IGMSRA_CLIP RR_C(3)          /* clip of the normalised innovation in the test */
+#define IGMSRA_MIN_WEIGHT RR_C(1e-6) /* kernel weights below this skip the update */
+
+void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
+{
+    rr_sph n;
+    if (cfg == NULL) {
+        return;
+    }
+    n = (sample_noise != NULL) ? *sample_noise : rr_default_sample_noise();
+    cfg->noise = n;
+    cfg->memory = 1024u;
+#define SQ(x) ((x) * (x))
+    cfg->q_level.r = SQ(n.r / RR_C(50));
+    cfg->q_level.az = SQ(n.az / RR_C(50));
+    cfg->q_level.el = SQ(n.el / RR_C(50));
+    cfg->q_trend.r = SQ(n.r / RR_C(20000));
+    cfg->q_trend.az = SQ(n.az / RR_C(20000));
+    cfg->q_trend.el = SQ(n.el / RR_C(20000));
+    cfg->q_fast.r = SQ(n.r / RR_C(2000));
+    cfg->q_fast.az = SQ(n.az / RR_C(2000));
+    cfg->q_fast.el = SQ(n.el / RR_C(2000));
+#undef SQ
+    cfg->rate_sigma.r = n.r / RR_C(100);
+    cfg->rate_sigma.az = n.az / RR_C(100);
+    cfg->rate_sigma.el = n.el / RR_C(100);
+    cfg->bandwidth_scale = RR_C(2);
+    cfg->test_memory = 32u;
+    cfg->complexity = RR_C(1);
+    cfg->reseed = RR_C(16);
+    cfg->gate = RR_C(16.266236196238129);
+    cfg->reacquire = 4u;
+}
+
+rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
+{
+    if (cfg == NULL) {
+        return RR_E_ARG;
+    }
+    if (!rr_sph_positive(&cfg->noise) || cfg->memory < 2u || !rr_sph_positive(&cfg->q_level) ||
+        !rr_sph_positive(&cfg->q_trend) || !rr_sph_positive(&cfg->q_fast) ||
+        !rr_sph_positive(&cfg->rate_sigma) || !(cfg->bandwidth_scale > RR_C(0)) ||
+        !RR_FINITE(cfg->bandwidth_scale) || cfg->test_memory < 2u ||
+        cfg->test_memory > 4096u || !(cfg->complexity >= RR_C(0)) ||
+        !RR_FINITE(cfg->complexity) || !(cfg->reseed >= RR_C(0)) || !RR_FINITE(cfg->reseed) ||
+        !(cfg->gate > RR_C(0)) || !RR_FINITE(cfg->gate) || cfg->reacquire < 1u ||
+        cfg->reacquire > RR_IGMSRA_MAX_REACQUIRE) {
+        return RR_E_CONFIG;
+    }
+    return RR_OK;
+}
+
+static rr_real ax(const rr_sph *v, int d)
+{
+    return (d == 0) ? v->r : (d == 1) ? v->az : v->el;
+}
+
+static void set_ax(rr_sph *v, int d, rr_real x)
+{
+    if (d == 0) {
+        v->r = x;
+    } else if (d == 1) {
+        v->az = x;
+    } else {
+        v->el = x;
+    }
+}
+
+/* The prior probabilities exp(-complexity m), normalised. */
+static void prior(const rr_igmsra_config *cfg, rr_real pr[RR_IGMSRA_MODES])
+{
+    rr_real sum = RR_C(0);
+    int m;
+    for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+        pr[m] = RR_EXP(-cfg->complexity * (rr_real)m);
+        sum += pr[m];
+    }
+    for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+        pr[m] /= sum;
+    }
+}
+
+static void update_output(rr_igmsra *s);
+
+/* Every filter starts on level y with variance var_d per axis, rate 0. */
+static void start_all(rr_igmsra *s, const rr_sph *y, const rr_sph *var)
+{
+    rr_real pr[RR_IGMSRA_MODES];
+    int m, d;
+    prior(&s->cfg, pr);
+    for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+        for (d = 0; d < 3; ++d) {
+            const rr_real rs = ax(&s->cfg.rate_sigma, d);
+            s->b[m][d] = ax(y, d);
+            s->c[m][d] = RR_C(0);
+            s->p[m][d][0] = ax(var, d);
+            s->p[m][d][1] = RR_C(0);
+            s->p[m][d][2] = (m >= RR_IGMSRA_TREND) ? rs * rs : RR_C(0);
+            s->u[m][d] = RR_C(0);
+            s->prob[m][d] = pr[m];
+        }
+    }
+    s->gated_run = 0u;
+    update_output(s);
+}
+
+static rr_sph noise_var(const rr_igmsra *s)
+{
+    rr_sph v;
+    v.r = s->cfg.noise.r * s->cfg.noise.r;
+    v.az = s->cfg.noise.az * s->cfg.noise.az;
+    v.el = s->cfg.noise.el * s->cfg.noise.el;
+    return v;
+}
+
+void rr_igmsra_reset(rr_igmsra *s)
+{
+    rr_sph zero, var;
+    if (s == NULL) {
+        return;
+    }
+    zero.r = zero.az = zero.el = RR_C(0);
+    var = noise_var(s);
+    start_all(s, &zero, &var);
+    s->count = 0u;
+    s->used = 0u;
+    s->restarts = 0u;
+    s->t_latest = 0;
+    s->quality = RR_C(0);
+    memset(s->buf, 0, sizeof s->buf);
+}
+
+rr_status rr_igmsra_init(rr_igmsra *s, const rr_igmsra_config *cfg)
+{
+    rr_status st;
+    if (s == NULL || cfg == NULL) {
+        return RR_E_ARG;
+    }
+    st = rr_igmsra_config_check(cfg);
+    if (st != RR_OK) {
+        return st;
+    }
+    s->cfg = *cfg;
+    s->magic = IGMSRA_MAGIC;
+    rr_igmsra_reset(s);
+    return RR_OK;
+}
+
+/* Mixture value, its spread, and the dominant mode. */
+static void update_output(rr_igmsra *s)
+{
+    rr_real tot[RR_IGMSRA_MODES] = {RR_C(0), RR_C(0), RR_C(0), RR_C(0)};
+    int m, d;
+    uint32_t best = 0u;
+    for (d = 0; d < 3; ++d) {
+        rr_real v = RR_C(0), var = RR_C(0);
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            v += s->prob[m][d] * s->b[m][d];
+            tot[m] += s->prob[m][d];
+        }
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            const rr_real e = s->b[m][d] - v;
+            var += s->prob[m][d] * (s->p[m][d][0] + e * e);
+        }
+        set_ax(&s->value, d, v);
+        set_ax(&s->std_error, d, RR_SQRT(var));
+    }
+    for (m = 1; m < RR_IGMSRA_MODES; ++m) {
+        if (tot[m] > tot[best]) {
+            best = (uint32_t)m;
+        }
+    }
+    s->dominant = best;
+}
+
+/* Predicted level, rate and covariance of mode m on axis d after dt s. */
+typedef struct pred {
+    rr_real b, c, pbb, pbc, pcc;
+} pred;
+
+static pred predict(const rr_igmsra *s, int m, int d, rr_real dt)
+{
+    const rr_real *p = s->p[m][d];
+    pred o;
+    if (m == RR_IGMSRA_STILL) {
+        const rr_real sg = ax(&s->cfg.noise, d);
+        const rr_real floor_var = sg * sg / (rr_real)(s->cfg.memory - 1u);
+        o.b = s->b[m][d];
+        o.c = RR_C(0);
+        /* bounded memory: the gain never falls below 1 / memory */
+        o.pbb = (p[0] > floor_var) ? p[0] : floor_var;
+        o.pbc = o.pcc = RR_C(0);
+    } else if (m == RR_IGMSRA_LEVEL) {
+        o.b = s->b[m][d];
+        o.c = RR_C(0);
+        o.pbb = p[0] + ax(&s->cfg.q_level, d) * dt;
+        o.pbc = o.pcc = RR_C(0);
+    } else {
+        const rr_real q = ax(m == RR_IGMSRA_TREND ? &s->cfg.q_trend : &s->cfg.q_fast, d);
+        o.b = s->b[m][d] + dt * s->c[m][d];
+        o.c = s->c[m][d];
+        o.pbb = p[0] + dt * (RR_C(2) * p[1] + dt * p[2]) + q * dt * dt * dt / RR_C(3);
+        o.pbc = p[1] + dt * p[2] + q * dt * dt / RR_C(2);
+        o.pcc = p[2] + q * dt;
+    }
+    return o;
+}
+
+static rr_real clip(rr_real x, rr_real lim)
+{
+    return (x > lim) ? lim : (x < -lim) ? -lim : x;
+}
+
+rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
+{
+    pred pr[RR_IGMSRA_MODES][3];
+    rr_real w[RR_IGMSRA_MODES];
+    rr_real nis_dom = RR_C(0), nis_q = RR_C(0);
+    rr_real dt, alpha, v, h2;
+    int m, d;
+    if (s == NULL || sample == NULL) {
+        return RR_E_ARG;
+    }
+    if (s->magic != IGMSRA_MAGIC || rr_igmsra_config_check(&s->cfg) != RR_OK ||
+        s->dominant >= (uint32_t)RR_IGMSRA_MODES || s->gated_run >= s->cfg.reacquire) {
+        return RR_E_STATE;
+    }
+    if (!rr_sph_finite(sample)) {
+        return RR_E_NONFINITE;
+    }
+    if (s->count > 0u && t < s->t_latest) {
+        return RR_E_TIME;
+    }
+    if (s->count == 0u) {
+        const rr_sph var = noise_var(s);
+        start_all(s, sample, &var);
+        s->used = 1u;
+        s->quality = RR_C(1);
+        s->count = 1u;
+        s->t_latest = t;
+        return RR_OK;
+    }
+    dt = rr_us_to_s(t - s->t_latest);
+    h2 = s->cfg.bandwidth_scale * s->cfg.bandwidth_scale;
+    for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+        rr_real g = RR_C(0);
+        for (d = 0; d < 3; ++d) {
+            const rr_real sg = ax(&s->cfg.noise, d);
+            const rr_real nu = ax(sample, d) - (pr[m][d] = predict(s, m, d, dt)).b;
+            const rr_real sv = pr[m][d].pbb + sg * sg;
+            g += nu * nu / sv;
+            if ((uint32_t)m == s->dominant) {
+                nis_dom += nu * nu / sv;
+            }
+        }
+        w[m] = RR_EXP(RR_C(-0.5) * g / h2);
+    }
+    for (d = 0; d < 3; ++d) {
+        const rr_real sg = ax(&s->cfg.noise, d);
+        const rr_real e = ax(sample, d) - ax(&s->value, d);
+        nis_q += e * e / (sg * sg);
+    }
+    s->quality += IGMSRA_QUALITY_ALPHA *
+                  ((nis_q <= RR_C(RR_QUALITY_GATE_CHI2) ? RR_C(1) : RR_C(0)) - s->quality);
+    if (s->count < UINT32_MAX) {
+        s->count++;
+    }
+    s->t_latest = t;
+
+    /* Re-acquisition: a run of samples outside the dominant mode's gate. */
+    if (nis_dom > s->cfg.gate) {
+        s->buf[s->gated_run++] = *sample;
+        if (s->gated_run >= s->cfg.reacquire) {
+            rr_sph mean, var;
+            uint32_t i;
+            const rr_real n = (rr_real)s->gated_run;
+            mean.r = mean.az = mean.el = RR_C(0);
+            for (i = 0u; i < s->gated_run; ++i) {
+                mean.r += s->buf[i].r / n;
+                mean.az += s->buf[i].az / n;
+                mean.el += s->buf[i].el / n;
+            }
+            var = noise_var(s);
+            var.r /= n;
+            var.az /= n;
+            var.el /= n;
+            start_all(s, &mean, &var);
+            s->used = s->gated_run;
+            s->restarts++;
+            s->gated_run = 0u;
+            return RR_OK;
+        }
+    } else {
+        s->gated_run = 0u;
+    }
+
+    /* Robust updates (one mean-shift step each) and the innovation tests. */
+    alpha = RR_C(1) / (rr_real)s->cfg.test_memory;
+    v = alpha / (RR_C(2) - alpha);
+    for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+        for (d = 0; d < 3; ++d) {
+            const rr_real sg = ax(&s->cfg.noise, d);
+            const pred *q = &pr[m][d];
+            const rr_real nu = ax(sample, d) - q->b;
+            const rr_real sv = q->pbb + sg * sg;
+            rr_real *p = s->p[m][d];
+            s->u[m][d] += alpha * (clip(nu / RR_SQRT(sv), IGMSRA_CLIP) - s->u[m][d]);
+            if (w[m] > IGMSRA_MIN_WEIGHT) {
+                const rr_real se = q->pbb + sg * sg / w[m];
+                const rr_real kb = q->pbb / se, kc = q->pbc / se;
+                s->b[m][d] = q->b + kb * nu;
+                s->c[m][d] = q->c + kc * nu;
+                p[0] = q->pbb - kb * q->pbb;
+                p[1] = q->pbc - kb * q->pbc;
+                p[2] = q->pcc - kc * q->pbc;
+            } else {
+                s->b[m][d] = q->b;
+                s->c[m][d] = q->c;
+                p[0] = q->pbb;
+                p[1] = q->pbc;
+                p[2] = q->pcc;
+            }
+        }
+    }
+    /* Mode probabilities per axis: prior x likelihood of the averages. */
+    for (d = 0; d < 3; ++d) {
+        rr_real lp[RR_IGMSRA_MODES], mx = -RR_REAL_MAX, sum = RR_C(0);
+        int dom = 0;
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            lp[m] = -s->cfg.complexity * (rr_real)m -
+                    RR_C(0.5) * s->u[m][d] * s->u[m][d] / v;
+            if (lp[m] > mx) {
+                mx = lp[m];
+                dom = m;
+            }
+        }
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            s->prob[m][d] = RR_EXP(lp[m] - mx);
+            sum += s->prob[m][d];
+        }
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            s->prob[m][d] /= sum;
+        }
+        /* Interaction: a clearly wrong mode restarts from the dominant one's
+         * level (and rate, if it has one); its statistic is kept, so it
+         * returns only once its own predictions are right again. */
+        if (s->cfg.reseed > RR_C(0)) {
+            for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+                if (m != dom && s->u[m][d] * s->u[m][d] / v > s->cfg.reseed) {
+                    s->b[m][d] = s->b[dom][d];
+                    if (s->p[m][d][0] < s->p[dom][d][0]) {
+                        s->p[m][d][0] = s->p[dom][d][0];
+                    }
+                    if (m >= RR_IGMSRA_TREND) {
+                        s->c[m][d] = (dom >= RR_IGMSRA_TREND) ? s->c[dom][d] : RR_C(0);
+                        s->p[m][d][1] = RR_C(0);
+                    }
+                }
+            }
+        }
+    }
+    if (s->used < UINT32_MAX) {
+        s->used++;
+    }
+    update_output(s);
+    return RR_OK;
+}
+
+rr_status rr_igmsra_get(const rr_igmsra *s, rr_estimate *out)
+{
+    if (s == NULL || out == NULL) {
+        return RR_E_ARG;
+    }
+    memset(out, 0, sizeof *out);
+    if (s->count == 0u) {
+        return RR_E_EMPTY;
+    }
+    out->value = s->value;
+    out->std_error = s->std_error;
+    out->quality = s->quality;
+    out->count = s->count;
+    out->window = s->used;
+    out->iterations = 1u;
+    out->t = s->t_latest;
+    return RR_OK;
+}
+
+rr_status rr_igmsra_mode(const rr_igmsra *s, uint32_t *mode, rr_real *probs)
+{
+    int m, d;
+    if (s == NULL || mode == NULL) {
+        return RR_E_ARG;
+    }
+    *mode = s->dominant;
+    if (probs != NULL) {
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            for (d = 0; d < 3; ++d) {
+                probs[m * 3 + d] = s->prob[m][d];
+            }
+        }
+    }
+    return (s->count == 0u) ? RR_E_EMPTY : RR_OK;
+}
+
+const char *rr_igmsra_mode_name(uint32_t mode)
+{
+    static const char *const names[RR_IGMSRA_MODES] = {"still", "level", "trend", "fast"};
+    return (mode < (uint32_t)RR_IGMSRA_MODES) ? names[mode] : "?";
+}
+
+uint32_t rr_igmsra_restarts(const rr_igmsra *s)
+{
+    return (s == NULL) ? 0u : s->restarts;
+}
+
+rr_status rr_igmsra_shift_time(rr_igmsra *s, rr_time_us delta_us)
+{
+    if (s == NULL) {
+        return RR_E_ARG;
+    }
+    s->t_latest += delta_us;
+    return RR_OK;
+}
+
+rr_status rr_igmsra_check(const rr_igmsra *s)
+{
+    int m, d;
+    if (s == NULL) {
+        return RR_E_ARG;
+    }
+    if (s->magic != IGMSRA_MAGIC || rr_igmsra_config_check(&s->cfg) != RR_OK ||
+        s->dominant >= (uint32_t)RR_IGMSRA_MODES || s->gated_run >= s->cfg.reacquire ||
+        s->used > s->count || !rr_sph_finite(&s->value) || !rr_sph_finite(&s->std_error) ||
+        !(s->quality >= RR_C(0) && s->quality <= RR_C(1))) {
+        return RR_E_STATE;
+    }
+    for (d = 0; d < 3; ++d) {
+        rr_real sum = RR_C(0);
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            const rr_real *p = s->p[m][d];
+            if (!RR_FINITE(s->b[m][d]) || !RR_FINITE(s->c[m][d]) || !RR_FINITE(s->u[m][d]) ||
+                !RR_FINITE(p[0]) || !RR_FINITE(p[1]) || !RR_FINITE(p[2]) || !(p[0] > RR_C(0)) ||
+                p[2] < RR_C(0) || !(s->prob[m][d] >= RR_C(0) && s->prob[m][d] <= RR_C(1)) ||
+                RR_FABS(s->u[m][d]) > IGMSRA_CLIP) {
+                return RR_E_STATE;
+            }
+            sum += s->prob[m][d];
+        }
+        if (RR_FABS(sum - RR_C(1)) > RR_C(1e-3)) {
+            return RR_E_STATE;
+        }
+    }
+    return RR_OK;
+}
