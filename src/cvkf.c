@@ -6,7 +6,7 @@
 
 #define CVKF_MAGIC 0x43564b31u /* "CVK1" */
 #define CVKF_QUALITY_ALPHA RR_C(0.03125) /* 1/32 */
-#define CVKF_DEFAULT_Q_DIV RR_C(2000)
+#define CVKF_DEFAULT_Q_DIV RR_C(1000)
 #define CVKF_DEFAULT_RATE_DIV RR_C(100)
 
 void rr_cvkf_config_default(rr_cvkf_config *cfg, const rr_sph *sample_noise)

@@ -248,8 +248,16 @@ rr_status rr_estimator_config_set(rr_estimator_config *cfg, const char *key, dou
             c->bandwidth_scale = (rr_real)value;
             return RR_OK;
         }
+        if (strcmp(key, "dispersion") == 0) {
+            c->dispersion = (rr_real)value;
+            return RR_OK;
+        }
         if (strcmp(key, "complexity") == 0) {
             c->complexity = (rr_real)value;
+            return RR_OK;
+        }
+        if (strcmp(key, "change_threshold") == 0) {
+            c->change_threshold = (rr_real)value;
             return RR_OK;
         }
         if (strcmp(key, "reseed") == 0) {

@@ -32,12 +32,14 @@ void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
     cfg->rate_sigma.r = n.r / RR_C(100);
     cfg->rate_sigma.az = n.az / RR_C(100);
     cfg->rate_sigma.el = n.el / RR_C(100);
-    cfg->bandwidth_scale = RR_C(2);
+    cfg->bandwidth_scale = RR_C(4);
     cfg->test_memory = 32u;
     cfg->complexity = RR_C(1);
+    cfg->dispersion = RR_C(1);
     cfg->reseed = RR_C(16);
     cfg->gate = RR_C(16.266236196238129);
     cfg->reacquire = 4u;
+    cfg->change_threshold = RR_C(15);
 }
 
 rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
@@ -50,9 +52,11 @@ rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
         !rr_sph_positive(&cfg->rate_sigma) || !(cfg->bandwidth_scale > RR_C(0)) ||
         !RR_FINITE(cfg->bandwidth_scale) || cfg->test_memory < 2u ||
         cfg->test_memory > 4096u || !(cfg->complexity >= RR_C(0)) ||
-        !RR_FINITE(cfg->complexity) || !(cfg->reseed >= RR_C(0)) || !RR_FINITE(cfg->reseed) ||
+        !RR_FINITE(cfg->complexity) || !(cfg->dispersion > RR_C(0)) ||
+        !RR_FINITE(cfg->dispersion) || !(cfg->reseed >= RR_C(0)) || !RR_FINITE(cfg->reseed) ||
         !(cfg->gate > RR_C(0)) || !RR_FINITE(cfg->gate) || cfg->reacquire < 1u ||
-        cfg->reacquire > RR_IGMSRA_MAX_REACQUIRE) {
+        cfg->reacquire > RR_IGMSRA_MAX_REACQUIRE || !(cfg->change_threshold >= RR_C(0)) ||
+        !RR_FINITE(cfg->change_threshold)) {
         return RR_E_CONFIG;
     }
     return RR_OK;
@@ -109,6 +113,9 @@ static void start_all(rr_igmsra *s, const rr_sph *y, const rr_sph *var)
         }
     }
     s->gated_run = 0u;
+    memset(s->cusum, 0, sizeof s->cusum);
+    memset(s->run_sum, 0, sizeof s->run_sum);
+    memset(s->run_len, 0, sizeof s->run_len);
     update_output(s);
 }
 
@@ -133,6 +140,7 @@ void rr_igmsra_reset(rr_igmsra *s)
     s->count = 0u;
     s->used = 0u;
     s->restarts = 0u;
+    s->changes = 0u;
     s->t_latest = 0;
     s->quality = RR_C(0);
     memset(s->buf, 0, sizeof s->buf);
@@ -302,9 +310,53 @@ rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
         s->gated_run = 0u;
     }
 
+    /* Per-axis change detector on the mixture's prediction. */
+    if (s->cfg.change_threshold > RR_C(0)) {
+        for (d = 0; d < 3; ++d) {
+            const rr_real sg = ax(&s->cfg.noise, d);
+            rr_real yp = RR_C(0), pp = RR_C(0), z;
+            int k;
+            for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+                yp += s->prob[m][d] * pr[m][d].b;
+                pp += s->prob[m][d] * pr[m][d].pbb;
+            }
+            z = clip((ax(sample, d) - yp) / RR_SQRT(sg * sg + pp), IGMSRA_CLIP);
+            for (k = 0; k < 2; ++k) {
+                const rr_real zk = (k == 0) ? z : -z;
+                s->cusum[d][k] += zk - RR_C(0.5);
+                if (s->cusum[d][k] <= RR_C(0)) {
+                    s->cusum[d][k] = RR_C(0);
+                    s->run_sum[d][k] = RR_C(0);
+                    s->run_len[d][k] = 0u;
+                } else {
+                    s->run_sum[d][k] += ax(sample, d);
+                    s->run_len[d][k]++;
+                }
+            }
+            for (k = 0; k < 2; ++k) {
+                if (s->cusum[d][k] > s->cfg.change_threshold && s->run_len[d][k] > 0u) {
+                    const rr_real n = (rr_real)s->run_len[d][k];
+                    const rr_real lvl = s->run_sum[d][k] / n;
+                    for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+                        /* the level restarts; a rate, if any, is kept */
+                        pr[m][d].b = lvl;
+                        pr[m][d].pbb = sg * sg / n;
+                        pr[m][d].pbc = RR_C(0);
+                        s->u[m][d] = RR_C(0);
+                    }
+                    s->cusum[d][0] = s->cusum[d][1] = RR_C(0);
+                    s->run_sum[d][0] = s->run_sum[d][1] = RR_C(0);
+                    s->run_len[d][0] = s->run_len[d][1] = 0u;
+                    s->changes++;
+                    break;
+                }
+            }
+        }
+    }
+
     /* Robust updates (one mean-shift step each) and the innovation tests. */
     alpha = RR_C(1) / (rr_real)s->cfg.test_memory;
-    v = alpha / (RR_C(2) - alpha);
+    v = s->cfg.dispersion * alpha / (RR_C(2) - alpha);
     for (m = 0; m < RR_IGMSRA_MODES; ++m) {
         for (d = 0; d < 3; ++d) {
             const rr_real sg = ax(&s->cfg.noise, d);

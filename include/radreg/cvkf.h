@@ -65,7 +65,7 @@ typedef struct rr_cvkf {
 } rr_cvkf;
 
 /**
- * Defaults: q = (sigma_d / 2000)^2 per s^3 per axis, rate_sigma = sigma_d /
+ * Defaults: q = (sigma_d / 1000)^2 per s^3 per axis, rate_sigma = sigma_d /
  * 100 per second, gate RR_CVKF_DEFAULT_GATE, gate_reset
  * RR_CVKF_DEFAULT_GATE_RESET; sigma the sample noise (NULL: 141 m, 0.42
  * degree). q was chosen on training seeds 1000..1019 of scenarios/paper.toml

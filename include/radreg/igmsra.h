@@ -30,7 +30,10 @@
  * Re-acquisition: when `reacquire` samples in a row fall outside the
  * chi-square(3) `gate` of the dominant mode, every filter restarts on their
  * mean (a step is followed after `reacquire` samples, an isolated outlier
- * never restarts anything).
+ * never restarts anything). A smaller step is found per axis by a
+ * two-sided CUSUM of the mixture's normalised innovation (clipped at 3,
+ * reference 0.5) above change_threshold: that axis's filters restart on
+ * the mean of the samples since the alarming statistic last left zero.
  *
  * Cost of a push: O(RR_IGMSRA_MODES * 3) scalar operations plus 3
  * exponentials per mode, and O(reacquire) (at most RR_IGMSRA_MAX_REACQUIRE)
@@ -67,14 +70,19 @@ typedef struct rr_igmsra_config {
     rr_sph q_trend;          /**< mode 2 rate noise (m^2/s^3, rad^2/s^3), > 0 */
     rr_sph q_fast;           /**< mode 3 rate noise (m^2/s^3, rad^2/s^3), > 0 */
     rr_sph rate_sigma;       /**< 1-sigma of the initial rate (m/s, rad/s), > 0 */
-    rr_real bandwidth_scale; /**< h of the kernel weights, in sigmas, > 0. Default 2 */
+    rr_real bandwidth_scale; /**< h of the kernel weights, in sigmas, > 0. Default 4 */
     uint32_t test_memory;    /**< samples of the innovation average, 2 .. 4096. Default 32 */
     rr_real complexity;      /**< log-prior penalty per mode index, >= 0. Default 1 */
+    rr_real dispersion;      /**< variance of the innovation average in units of v, > 0:
+                                  > 1 where consecutive samples are correlated (they
+                                  share main-radar plots). Default 1 */
     rr_real reseed;          /**< statistic (in v units) above which a mode is re-seeded
                                   from the dominant one, > 0; 0: never. Default 16 */
     rr_real gate;            /**< chi-square(3) gate of the re-acquisition, > 0. Default 16.27 */
     uint32_t reacquire;      /**< gated samples in a row that restart, 1 ..
                                   RR_IGMSRA_MAX_REACQUIRE; default 4 */
+    rr_real change_threshold;/**< CUSUM threshold of the per-axis change detector, in
+                                  sample sigmas, >= 0 (0: off). Default 15 */
 } rr_igmsra_config;
 
 typedef struct rr_igmsra {
@@ -91,6 +99,10 @@ typedef struct rr_igmsra {
     rr_real u[RR_IGMSRA_MODES][3];   /* average normalised innovation */
     rr_real prob[RR_IGMSRA_MODES][3];/* mode probabilities per axis */
     rr_sph buf[RR_IGMSRA_MAX_REACQUIRE]; /* the gated samples in a row */
+    rr_real cusum[3][2];     /* per axis: upward, downward statistic */
+    rr_real run_sum[3][2];   /* sum of the samples since each statistic left zero */
+    uint32_t run_len[3][2];  /* their number */
+    uint32_t changes;        /* per-axis restarts by the change detector */
     rr_sph value;
     rr_sph std_error;
     rr_real quality;
@@ -101,7 +113,7 @@ typedef struct rr_igmsra {
  * Defaults for the sample noise sigma (NULL: 141 m, 0.42 degree): memory
  * 1024, q_level (sigma / 50)^2 per s, q_trend (sigma / 20000)^2 per s^3,
  * q_fast (sigma / 2000)^2 per s^3, rate_sigma sigma / 100 per s,
- * bandwidth_scale 2, test_memory 32, complexity 1, reseed 16, gate 16.27
+ * bandwidth_scale 4, test_memory 32, complexity 1, reseed 16, gate 16.27
  * (chi-square(3) 99.9 %), reacquire 4. One configuration for every
  * scenario, chosen on training seeds 1000 and up (docs/igmsr-a.md gives the
  * commands). No-op for NULL cfg. O(1).

@@ -532,7 +532,7 @@ static const est_key est_keys[] = {
     {"adaptive", K_IGMSR | K_IGMSRT, V_BOOL, 0, "on or off"},
     {"adaptive_scale", K_IGMSR | K_IGMSRT, V_REAL, 0, "> 0"},
     {"slope_shrink", K_IGMSRT, V_REAL, 0, ">= 0"},
-    {"change_threshold", K_IGMSRT, V_REAL, 0, ">= 0 sample sigmas; 0: off"},
+    {"change_threshold", K_IGMSRT | K_IGMSRA, V_REAL, 0, ">= 0 sample sigmas; 0: off"},
     {"forgetting", K_RLS, V_REAL, 0, "> 0 and <= 1"},
     {"q_r", K_KF | K_CVKF, V_REAL, 0, ">= 0 m^2/s (cvkf: m^2/s^3)"},
     {"q_az", K_KF | K_CVKF, V_REAL, 0, ">= 0 rad^2/s (cvkf: rad^2/s^3)"},
@@ -554,6 +554,7 @@ static const est_key est_keys[] = {
     {"q_fast_el", K_IGMSRA, V_REAL, 0, "> 0 rad^2/s^3"},
     {"test_memory", K_IGMSRA, V_INT, 0, "2 .. 4096 samples"},
     {"complexity", K_IGMSRA, V_REAL, 0, ">= 0"},
+    {"dispersion", K_IGMSRA, V_REAL, 0, "> 0"},
     {"reseed", K_IGMSRA, V_REAL, 0, ">= 0; 0: never"},
     {"reacquire", K_IGMSRA, V_INT, 0, "1 .. 16 samples"},
 };
@@ -1448,8 +1449,9 @@ typedef struct mirror_igmsra {
     rr_sph q_level, q_trend, q_fast, rate_sigma;
     rr_real bandwidth_scale;
     uint32_t test_memory;
-    rr_real complexity, reseed, gate;
+    rr_real complexity, dispersion, reseed, gate;
     uint32_t reacquire;
+    rr_real change_threshold;
 } mirror_igmsra;
 #define HASH_COVERS(a, b) typedef char regd_hash_covers_##a[(sizeof(a) == sizeof(b)) ? 1 : -1]
 HASH_COVERS(rr_igmsr_config, mirror_igmsr);
@@ -1503,8 +1505,10 @@ uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
                     &a->rate_sigma);
         h = fnv_real(h, a->bandwidth_scale);
         h = fnv_u64(h, a->test_memory);
-        h = fnv_real(fnv_real(fnv_real(h, a->complexity), a->reseed), a->gate);
+        h = fnv_real(fnv_real(fnv_real(h, a->complexity), a->dispersion), a->reseed);
+        h = fnv_real(h, a->gate);
         h = fnv_u64(h, a->reacquire);
+        h = fnv_real(h, a->change_threshold);
         break;
     }
     default:
