@@ -100,7 +100,10 @@ static void bench_estimator(rr_estimator_kind kind, const char *name, uint32_t w
     long i;
     int r;
     rr_estimator_config_default(&cfg, kind, &n);
-    if (kind != RR_EST_LS && kind != RR_EST_RLS && kind != RR_EST_KF) {
+    if (kind == RR_EST_IGMSRA) {
+        rr_estimator_config_set(&cfg, "memory", window); /* equivalent memory; cost is O(1) */
+    } else if (kind != RR_EST_LS && kind != RR_EST_RLS && kind != RR_EST_KF &&
+               kind != RR_EST_CVKF) {
         rr_estimator_config_set(&cfg, "window", window);
         rr_estimator_config_set(&cfg, "iterations", k);
         if (worst) {
@@ -163,6 +166,53 @@ static void bench_estimator(rr_estimator_kind kind, const char *name, uint32_t w
                name, window, k, RR_REAL_IS_FLOAT ? "float" : "double", worst ? "worst" : "typical",
                med, p90, runs, isa());
     }
+}
+
+/* IGMSR-A's restart push (the last of
+ * `reacquire` samples in a row outside the gate: every filter predicted and
+ * tested, then the restart). Each timed push starts from the same saved
+ * state (copied back untimed). */
+static void bench_igmsra_worst(uint32_t memory, int runs)
+{
+    static rr_estimator saved;
+    rr_estimator_config cfg;
+    const rr_sph n = {(rr_real)noise_r, (rr_real)noise_a, (rr_real)noise_a};
+    long i;
+    int r;
+    rr_estimator_config_default(&cfg, RR_EST_IGMSRA, &n);
+    rr_estimator_config_set(&cfg, "memory", memory);
+    if (rr_estimator_init(&est, &cfg) != RR_OK) {
+        fprintf(stderr, "bench_core: init igmsr-a failed\n");
+        exit(1);
+    }
+    for (i = 0; i < 600; ++i) {
+        const rr_sph s = stream_sample(i);
+        rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
+    }
+    for (; i < 600 + (long)cfg.u.igmsra.reacquire - 1; ++i) {
+        rr_sph s = stream_sample(i);
+        s.r += (rr_real)(50.0 * noise_r);
+        rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
+    }
+    saved = est;
+    for (r = 0; r < runs; ++r) {
+        rr_sph s = stream_sample(i);
+        double t0, t1;
+        s.r += (rr_real)(50.0 * noise_r);
+        est = saved;
+        t0 = now_ns();
+        rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
+        t1 = now_ns();
+        timings[r] = t1 - t0;
+    }
+    if (rr_igmsra_restarts(&est.u.igmsra) != 1u) {
+        fprintf(stderr, "bench_core: the igmsr-a restart case did not restart\n");
+        exit(1);
+    }
+    printf("{\"bench\":\"igmsra_push\",\"window\":%u,\"iterations\":1,\"real\":\"%s\","
+           "\"case\":\"restart\",\"median_ns\":%.1f,\"p90_ns\":%.1f,\"runs\":%d,\"isa\":\"%s\"}\n",
+           memory, RR_REAL_IS_FLOAT ? "float" : "double", percentile(timings, runs, 0.5),
+           percentile(timings, runs, 0.9), runs, isa());
 }
 
 /* For scale: the same worst-case update (weights, then K mean-shift steps
@@ -310,6 +360,9 @@ int main(int argc, char **argv)
     bench_estimator(RR_EST_MSR, "msr", RR_MSR_MAX_WINDOW, 10, 1, runs, NULL);
     bench_estimator(RR_EST_LS, "ls", 128, 1, 0, runs, NULL);
     bench_estimator(RR_EST_KF, "kf", 1, 1, 0, runs, NULL);
+    bench_estimator(RR_EST_CVKF, "cvkf", 1, 1, 0, runs, NULL);
+    bench_estimator(RR_EST_IGMSRA, "igmsra", 128, 1, 0, runs, NULL);
+    bench_igmsra_worst(128, runs);
     bench_pairing(runs);
     printf("{\"bench\":\"sizeof\",\"real\":\"%s\",\"rr_igmsr\":%zu,\"rr_estimator\":%zu,"
            "\"rr_pairing\":%zu,\"igmsr_max_window\":%d}\n",

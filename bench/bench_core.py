@@ -99,9 +99,21 @@ def markdown(records: list[dict], command: str, repeat: int) -> str:
             "| bench | real | W | K | case | median ns | p90 ns |", "|---|---|---|---|---|---|---|"]
     for r in records:
         if r["bench"] in ("plain_libm_update", "igmsrt_push", "msr_push", "ls_push", "kf_push",
-                          "pairing_push"):
+                          "cvkf_push", "igmsra_push", "pairing_push"):
             out.append(f"| {r['bench']} | {r['real']} | {r['window']} | {r['iterations']} | "
                        f"{r['case']} | {r['median_ns']:.0f} | {r['p90_ns']:.0f} |")
+    ada: dict[str, dict] = {}
+    for r in records:  # IGMSR-A's worst: the slower of a full update and a restart
+        if r["bench"] == "igmsra_push" and (r["real"] not in ada or
+                                            r["median_ns"] > ada[r["real"]]["median_ns"]):
+            ada[r["real"]] = r
+    if ada and worst:
+        out += ["", "IGMSR-A's worst case (the slower of its full update, which includes the "
+                "change detector, and a restart of the bank; memory 128) against IGMSR's worst "
+                "case at W = 128, K = 10, same run (target: at most 3 times): " +
+                "; ".join(f"{p} {ada[p]['median_ns']:.0f} ns, "
+                          f"{ada[p]['median_ns'] / worst[p]['median_ns']:.2f} times"
+                          for p in sorted(ada) if p in worst) + "."]
     out += ["", "## State sizes of these builds (bytes)", "", "| real | W max | rr_igmsr | "
             "rr_estimator | rr_pairing |", "|---|---|---|---|---|"]
     for r in records:

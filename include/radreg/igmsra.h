@@ -35,11 +35,13 @@
  * reference 0.5) above change_threshold: that axis's filters restart on
  * the mean of the samples since the alarming statistic last left zero.
  *
- * Cost of a push: O(RR_IGMSRA_MODES * 3) scalar operations plus 3
- * exponentials per mode, and O(reacquire) (at most RR_IGMSRA_MAX_REACQUIRE)
- * for a restart: constant, independent of `memory` (the worst case is a
- * restart push; bench/bench_core.c measures it). No heap, no iteration;
- * sizeof(rr_igmsra) is the whole state.
+ * Cost of a push, worst case: RR_IGMSRA_MODES * 3 (12) scalar 2-state
+ * predictions and updates, RR_IGMSRA_MODES + 12 exponentials and 15 square
+ * roots, or instead of the updates a restart averaging at most
+ * RR_IGMSRA_MAX_REACQUIRE samples: constant, independent of `memory`, no
+ * iteration. Measured (bench/bench_core.c, docs/benchmarks.md): about 0.35 us
+ * per push in double on the x86-64 build machine, below a fifth of IGMSR's
+ * worst case at W = 128, K = 10. No heap; sizeof(rr_igmsra) is the whole state.
  */
 #ifndef RADREG_IGMSRA_H
 #define RADREG_IGMSRA_H
