@@ -142,16 +142,19 @@ typedef enum rr_can_bias_status {
     RR_CAN_BIAS_RESET = 3
 } rr_can_bias_status;
 
-/** Bias `Estimator` value table (6 and 7 are reserved: out of range). */
+/** Bias `Estimator` value table (equal to rr_estimator_kind; all 8 values of
+ *  the 3-bit field are used). */
 typedef enum rr_can_estimator {
     RR_CAN_EST_IGMSR = 0,
     RR_CAN_EST_MSR = 1,
     RR_CAN_EST_LS = 2,      /**< least squares over a window (window mean) */
     RR_CAN_EST_RLS = 3,     /**< recursive least squares with forgetting */
     RR_CAN_EST_KF = 4,      /**< Kalman filter */
-    RR_CAN_EST_IGMSR_T = 5  /**< IGMSR, trend variant */
+    RR_CAN_EST_IGMSR_T = 5, /**< IGMSR, trend variant */
+    RR_CAN_EST_CVKF = 6,    /**< constant-velocity Kalman filter */
+    RR_CAN_EST_IGMSR_A = 7  /**< IGMSR-A, adaptive bank */
 } rr_can_estimator;
-#define RR_CAN_EST_MAX 5u
+#define RR_CAN_EST_MAX 7u
 
 /** Heartbeat `State` value table (4..7 reserved: out of range). */
 typedef enum rr_can_hb_state {

@@ -756,8 +756,13 @@ START_TEST(test_unpack_bias_rejections)
     f.data[0] = (uint8_t)(f.data[0] | 3u); /* page 3 */
     ck_assert_int_eq(rr_can_bias_unpack(&f, &out), RR_CAN_E_MUX);
     f = good;
-    f.data[1] = (uint8_t)((f.data[1] & ~7u) | 6u); /* estimator 6: reserved */
-    ck_assert_int_eq(rr_can_bias_unpack(&f, &out), RR_CAN_E_RANGE);
+    /* every 3-bit estimator value is assigned: 6 and 7 decode as CVKF and IGMSR-A */
+    f.data[1] = (uint8_t)((f.data[1] & ~7u) | 6u);
+    ck_assert_int_eq(rr_can_bias_unpack(&f, &out), 8);
+    ck_assert_uint_eq(out.estimator, RR_CAN_EST_CVKF);
+    f.data[1] = (uint8_t)((f.data[1] & ~7u) | 7u);
+    ck_assert_int_eq(rr_can_bias_unpack(&f, &out), 8);
+    ck_assert_uint_eq(out.estimator, RR_CAN_EST_IGMSR_A);
     f = good;
     /* quality raw 1001 = 0x3E9 in bits 11..20 */
     f.data[1] = (uint8_t)((f.data[1] & 7u) | ((0x3E9u & 0x1Fu) << 3));

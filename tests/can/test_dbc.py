@@ -121,7 +121,8 @@ def test_required_resolutions(db: Any) -> None:
 def test_value_tables(db: Any) -> None:
     bias = db.get_message_by_name("Bias_R0")
     est = {int(k): str(v) for k, v in bias.get_signal_by_name("Estimator").choices.items()}
-    assert est == {0: "IGMSR", 1: "MSR", 2: "LS", 3: "RLS", 4: "KF", 5: "IGMSR_T"}
+    assert est == {0: "IGMSR", 1: "MSR", 2: "LS", 3: "RLS", 4: "KF", 5: "IGMSR_T", 6: "CVKF",
+                   7: "IGMSR_A"}
     st = {int(k): str(v) for k, v in bias.get_signal_by_name("Status").choices.items()}
     assert st == {0: "Converging", 1: "Valid", 2: "Stale", 3: "Reset"}
     hb = db.get_message_by_name("Heartbeat")

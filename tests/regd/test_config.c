@@ -366,7 +366,7 @@ static const bad_case bad_cases[] = {
     {"[estimator]\nkind = ls\nlambda = 0.9\n",
      "20: [estimator] lambda: not a parameter of the ls estimator"},
     {"[estimator]\nkind = foo\n",
-     "19: [estimator] kind: unknown estimator 'foo' (known: igmsr, msr, ls, rls, kf, igmsr-t)"},
+     "19: [estimator] kind: unknown estimator 'foo' (known: igmsr, msr, ls, rls, kf, igmsr-t, cvkf, igmsr-a)"},
     {"[estimator]\ncompare = msr, igmsr\n",
      "19: [estimator] compare: igmsr is the primary estimator ([estimator] kind)"},
     {"[estimator]\ncompare = msr, msr\n", "19: [estimator] compare: msr listed twice"},

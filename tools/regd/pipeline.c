@@ -174,6 +174,9 @@ void regd_daemon_json(regd_daemon *d, const char *event, uint8_t radar, unsigned
     json_num(fp, "std_azimuth_rad", (double)e.std_error.az);
     json_num(fp, "std_elevation_rad", (double)e.std_error.el);
     json_num(fp, "quality", (double)e.quality);
+    if (rr_estimator_mode_name(est) != NULL) { /* adaptive kinds: the dominant mode */
+        (void)fprintf(fp, ",\"mode\":\"%s\"", rr_estimator_mode_name(est));
+    }
     (void)fprintf(fp, ",\"samples\":%lu,\"window\":%lu,\"iterations\":%lu}\n",
                   (unsigned long)e.count, (unsigned long)e.window, (unsigned long)e.iterations);
 }
