@@ -24,7 +24,7 @@ from conftest import ALL_SCENARIOS, DBC, SCENARIOS
 DEG = math.pi / 180
 EPOCH_US = 1_700_000_000 * 1_000_000  # every shipped scenario's bus epoch
 STATUS_VALID, STATUS_CONVERGING = 1, 0
-BUS_ID = {"igmsr": 0, "msr": 1, "ls": 2, "rls": 3, "kf": 4, "igmsr-t": 5}
+BUS_ID = {"igmsr": 0, "msr": 1, "ls": 2, "rls": 3, "kf": 4, "igmsr-t": 5, "cvkf": 6, "igmsr-a": 7}
 
 
 @pytest.fixture(scope="module")
@@ -165,7 +165,8 @@ def test_warmup_convention(inproc: tuple) -> None:
     params = {"igmsr": {"window": 100.0}, "igmsr-t": {"window": 200.0}, "ls": {"window": 50.0},
               "msr": {"window": 300.0}}
     got = {k: ev.warmup_samples(k, params, noise) for k in ev.KINDS}
-    assert got == {"igmsr": 100, "igmsr-t": 200, "ls": 50, "msr": 100, "rls": 100, "kf": 100}
+    assert got == {"igmsr": 100, "igmsr-t": 200, "ls": 50, "msr": 100, "rls": 100, "kf": 100,
+                   "cvkf": 100, "igmsr-a": 100}
     assert ev.capacity("msr", params, noise) == 300
     assert ev.capacity("rls", params, noise) is None and ev.capacity("kf", params, noise) is None
     series = {"ls": inproc[2][1]["ls"]}
