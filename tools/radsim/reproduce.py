@@ -27,7 +27,13 @@ from .report import DEG, figures, tables
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = {"igmsr": (91.2, 92.3, 88.6), "msr": (70.5, 71.3, 64.1)}
-ORDER = ("paper", "constant", "step", "outliers", "platform", "async", "many")
+ORDER = ("paper", "constant", "step", "outliers", "platform", "async", "many", "fastdrift")
+# Issue 12: where IGMSR-A must be at least the best other estimator minus
+# ADAPTIVE_SLACK points, per radar and axis (platform.toml is left out).
+ADAPTIVE_SCENARIOS = ("paper", "constant", "step", "outliers", "async", "many", "fastdrift")
+ADAPTIVE = "igmsr-a"
+ADAPTIVE_SLACK = 0.3
+ADAPTIVE_COST_FACTOR = 3.0
 
 
 def _scenarios(given: Sequence[Path] | None) -> list[Path]:
@@ -135,8 +141,89 @@ def targets_section(res: dict[str, dict[int, dict[str, Any]]]) -> list[str]:
         drop = [x - y for x, y in zip(p, o)]
         out.append(f"| IGMSR drops at most 2 points from paper.toml to outliers.toml | "
                    f"drop {_fmt3(drop, 2)} points | {_ok(max(drop) <= 2.0)} |")
+    out += adaptive_targets(res)
     out.append("")
     return out
+
+
+def adaptive_targets(res: dict[str, dict[int, dict[str, Any]]],
+                     cost: dict[str, float] | None = None) -> list[str]:
+    """The rows of issue 12's targets for IGMSR-A (skipped when it was not run)."""
+    out: list[str] = []
+    lab = ev.LABELS[ADAPTIVE]
+    for name in ADAPTIVE_SCENARIOS:
+        for rid, a in sorted(res.get(name, {}).items()):
+            if ADAPTIVE not in a:
+                continue
+            mine = _acc(a, ADAPTIVE)
+            others = [k for k in a if k != ADAPTIVE]
+            if not others:
+                continue
+            best_k = [max(others, key=lambda k, i=i: a[k]["accuracy"]["mean"][i]) for i in range(3)]
+            best = [a[k]["accuracy"]["mean"][i] for i, k in enumerate(best_k)]
+            ok = all(m >= b - ADAPTIVE_SLACK for m, b in zip(mine, best))
+            out.append(f"| {name}.toml, radar {rid}: {lab} at least the best other estimator "
+                       f"minus {ADAPTIVE_SLACK} points on every axis | {lab} {_fmt3(mine, 2)} %; "
+                       f"best other " + " / ".join(f"{b:.2f} ({ev.LABELS[k]})"
+                                                   for b, k in zip(best, best_k))
+                       + f" % | {_ok(ok)} |")
+    if ADAPTIVE in res.get("constant", {}).get(1, {}):
+        acc = _acc(res["constant"][1], ADAPTIVE)
+        out.append(f"| constant.toml: {lab} at least 98.0 % on every axis | {_fmt3(acc, 2)} % | "
+                   f"{_ok(min(acc) >= 98.0)} |")
+    fd = res.get("fastdrift", {})
+    for rid, a in sorted(fd.items()):
+        if ADAPTIVE in a and "cvkf" in a:
+            mine, cv = _acc(a, ADAPTIVE), _acc(a, "cvkf")
+            out.append(f"| fastdrift.toml, radar {rid}: {lab} at least CVKF on every axis | "
+                       f"{lab} {_fmt3(mine, 2)} %; CVKF {_fmt3(cv, 2)} % | "
+                       f"{_ok(all(m >= c for m, c in zip(mine, cv)))} |")
+    if ADAPTIVE in res.get("paper", {}).get(1, {}) and ADAPTIVE in res.get("outliers", {}).get(1, {}):
+        p, o = _acc(res["paper"][1], ADAPTIVE), _acc(res["outliers"][1], ADAPTIVE)
+        drop = [x - y for x, y in zip(p, o)]
+        out.append(f"| {lab} on outliers.toml within {ADAPTIVE_SLACK} points of its paper.toml "
+                   f"figure | drop {_fmt3(drop, 2)} points | {_ok(max(drop) <= ADAPTIVE_SLACK)} |")
+    if any(ADAPTIVE in a for r in res.values() for a in r.values()):
+        if cost is None:
+            cost = bench_cost()
+        if "error" in cost:
+            out.append(f"| {lab} worst-case update at most {ADAPTIVE_COST_FACTOR:g} x IGMSR's "
+                       f"worst case at W = 128 | not measured: {cost['error']} | **not met** |")
+        else:
+            ratio = cost["adaptive_ns"] / cost["igmsr_ns"]
+            out.append(f"| {lab} worst-case update at most {ADAPTIVE_COST_FACTOR:g} x IGMSR's "
+                       f"worst case at W = 128 (K = 10; bench_core, same run, medians) | "
+                       f"{cost['adaptive_ns']:.0f} ns vs {cost['igmsr_ns']:.0f} ns: "
+                       f"{ratio:.2f} x ({cost['real']}, {cost['binary']}) | "
+                       f"{_ok(ratio <= ADAPTIVE_COST_FACTOR)} |")
+    return out
+
+
+def bench_cost(runs: int = 1001) -> dict[str, Any]:
+    """IGMSR-A's and IGMSR's worst-case push (medians, one bench_core run of the
+    build the library comes from): {"adaptive_ns", "igmsr_ns", "real", "binary"}
+    or {"error": why}."""
+    import json
+
+    from . import core
+
+    binary = Path(core.load().path).resolve().parents[1] / "bench" / "bench_core"
+    if not binary.exists():
+        return {"error": f"{binary} not built"}
+    try:
+        text = subprocess.run([str(binary), "--runs", str(runs)], capture_output=True, text=True,
+                              check=True, timeout=600).stdout
+    except (OSError, subprocess.SubprocessError) as e:
+        return {"error": f"{binary}: {e}"}
+    recs = [json.loads(ln) for ln in text.splitlines() if ln.startswith("{")]
+    ig = [r for r in recs if r.get("bench") == "igmsr_push" and r.get("window") == 128
+          and r.get("iterations") == 10 and r.get("case") == "worst"]
+    ad = [r for r in recs if r.get("bench") == "igmsra_push"]
+    if not ig or not ad:
+        return {"error": f"{binary} printed no igmsr / igmsra rows"}
+    return {"adaptive_ns": max(float(r["median_ns"]) for r in ad),
+            "igmsr_ns": float(ig[0]["median_ns"]), "real": ig[0]["real"],
+            "binary": os.path.relpath(binary, REPO)}
 
 
 def paper_section(res: dict[str, dict[int, dict[str, Any]]], msr_window: int,
@@ -277,7 +364,8 @@ def reproduce(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, out: P
     doc += ["## Timing", "",
             f"Per seed (one process), mean over the seeds, seconds; wall = the whole scenario "
             f"with {jobs} worker process(es).", "",
-            "| scenario | seeds | plots | simulate | pairing | 6 estimators | scoring | total "
+            f"| scenario | seeds | plots | simulate | pairing | {len(ev.KINDS)} estimators | "
+            "scoring | total "
             "| wall |", "|---|---|---|---|---|---|---|---|---|"] + timing + [""]
     if tuning is not None:
         doc += ["## Tuning (training seeds, not the seeds above)", "",
