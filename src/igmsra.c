@@ -6,7 +6,7 @@
 
 #define IGMSRA_MAGIC 0x49474131u /* "IGA1" */
 #define IGMSRA_QUALITY_ALPHA RR_C(0.03125) /* 1/32 */
-#define IGMSRA_CLIP RR_C(3)          /* clip of the normalised innovation in the test */
+#define IGMSRA_CLIP RR_C(3)          /* clip of |innovation| / sqrt(S) in the likelihood */
 #define IGMSRA_MIN_WEIGHT RR_C(1e-6) /* kernel weights below this skip the update */
 
 void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
@@ -25,18 +25,18 @@ void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
     cfg->q_trend.r = SQ(n.r / RR_C(20000));
     cfg->q_trend.az = SQ(n.az / RR_C(20000));
     cfg->q_trend.el = SQ(n.el / RR_C(20000));
-    cfg->q_fast.r = SQ(n.r / RR_C(2000));
-    cfg->q_fast.az = SQ(n.az / RR_C(2000));
-    cfg->q_fast.el = SQ(n.el / RR_C(2000));
+    cfg->q_fast.r = SQ(n.r / RR_C(1000));
+    cfg->q_fast.az = SQ(n.az / RR_C(1000));
+    cfg->q_fast.el = SQ(n.el / RR_C(1000));
 #undef SQ
     cfg->rate_sigma.r = n.r / RR_C(100);
     cfg->rate_sigma.az = n.az / RR_C(100);
     cfg->rate_sigma.el = n.el / RR_C(100);
     cfg->bandwidth_scale = RR_C(4);
-    cfg->test_memory = 32u;
+    cfg->test_memory = 1024u;
     cfg->complexity = RR_C(1);
     cfg->dispersion = RR_C(1);
-    cfg->reseed = RR_C(16);
+    cfg->reseed = RR_C(8);
     cfg->gate = RR_C(16.266236196238129);
     cfg->reacquire = 4u;
     cfg->change_threshold = RR_C(15);
@@ -232,7 +232,7 @@ rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
     pred pr[RR_IGMSRA_MODES][3];
     rr_real w[RR_IGMSRA_MODES];
     rr_real nis_dom = RR_C(0), nis_q = RR_C(0);
-    rr_real dt, alpha, v, h2;
+    rr_real dt, alpha, h2;
     int m, d;
     if (s == NULL || sample == NULL) {
         return RR_E_ARG;
@@ -356,7 +356,6 @@ rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
 
     /* Robust updates (one mean-shift step each) and the innovation tests. */
     alpha = RR_C(1) / (rr_real)s->cfg.test_memory;
-    v = s->cfg.dispersion * alpha / (RR_C(2) - alpha);
     for (m = 0; m < RR_IGMSRA_MODES; ++m) {
         for (d = 0; d < 3; ++d) {
             const rr_real sg = ax(&s->cfg.noise, d);
@@ -364,7 +363,15 @@ rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
             const rr_real nu = ax(sample, d) - q->b;
             const rr_real sv = q->pbb + sg * sg;
             rr_real *p = s->p[m][d];
-            s->u[m][d] += alpha * (clip(nu / RR_SQRT(sv), IGMSRA_CLIP) - s->u[m][d]);
+            {
+                /* discounted robust predictive log-likelihood (relative to
+                 * sigma^2; the squared innovation clipped at 3^2) */
+                const rr_real e2 = nu * nu / sv;
+                const rr_real ll = RR_C(-0.5) * ((e2 < IGMSRA_CLIP * IGMSRA_CLIP)
+                                                     ? e2 : IGMSRA_CLIP * IGMSRA_CLIP) -
+                                   RR_C(0.5) * RR_LOG(sv / (sg * sg));
+                s->u[m][d] = (RR_C(1) - alpha) * s->u[m][d] + ll;
+            }
             if (w[m] > IGMSRA_MIN_WEIGHT) {
                 const rr_real se = q->pbb + sg * sg / w[m];
                 const rr_real kb = q->pbb / se, kc = q->pbc / se;
@@ -387,8 +394,7 @@ rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
         rr_real lp[RR_IGMSRA_MODES], mx = -RR_REAL_MAX, sum = RR_C(0);
         int dom = 0;
         for (m = 0; m < RR_IGMSRA_MODES; ++m) {
-            lp[m] = -s->cfg.complexity * (rr_real)m -
-                    RR_C(0.5) * s->u[m][d] * s->u[m][d] / v;
+            lp[m] = -s->cfg.complexity * (rr_real)m + s->u[m][d] / s->cfg.dispersion;
             if (lp[m] > mx) {
                 mx = lp[m];
                 dom = m;
@@ -406,7 +412,7 @@ rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
          * returns only once its own predictions are right again. */
         if (s->cfg.reseed > RR_C(0)) {
             for (m = 0; m < RR_IGMSRA_MODES; ++m) {
-                if (m != dom && s->u[m][d] * s->u[m][d] / v > s->cfg.reseed) {
+                if (m != dom && (s->u[dom][d] - s->u[m][d]) / s->cfg.dispersion > s->cfg.reseed) {
                     s->b[m][d] = s->b[dom][d];
                     if (s->p[m][d][0] < s->p[dom][d][0]) {
                         s->p[m][d][0] = s->p[dom][d][0];
@@ -501,7 +507,7 @@ rr_status rr_igmsra_check(const rr_igmsra *s)
             if (!RR_FINITE(s->b[m][d]) || !RR_FINITE(s->c[m][d]) || !RR_FINITE(s->u[m][d]) ||
                 !RR_FINITE(p[0]) || !RR_FINITE(p[1]) || !RR_FINITE(p[2]) || !(p[0] > RR_C(0)) ||
                 p[2] < RR_C(0) || !(s->prob[m][d] >= RR_C(0) && s->prob[m][d] <= RR_C(1)) ||
-                RR_FABS(s->u[m][d]) > IGMSRA_CLIP) {
+                s->u[m][d] > RR_C(0)) {
                 return RR_E_STATE;
             }
             sum += s->prob[m][d];

@@ -18,14 +18,17 @@
  * (one mean-shift step from the prediction: a gross outlier gets w ~ 0 and
  * moves nothing).
  *
- * Mixing by predictive likelihood: for every mode and axis an exponential
- * average (memory `test_memory` samples) of the normalised innovations
- * nu / sqrt(S), clipped at +-3, is kept; a model that predicts correctly has
- * it near N(0, v), v = a / (2 - a), a = 1 / test_memory. Its log-likelihood
- * under that prediction, minus `complexity` per mode index (simpler, longer
- * memories first), gives the mode probabilities per axis; the estimate is
- * their mixture. A mode whose statistic exceeds `reseed` (in v) is re-seeded
- * from the dominant mode (the interaction of an IMM), keeping its statistic.
+ * Mixing by predictive likelihood (the model probabilities of an IMM with a
+ * forgetting memory instead of a Markov chain): for every mode m and axis d
+ * a discounted sum of its robust predictive log-likelihoods,
+ *   L_m <- (1 - 1/test_memory) L_m - 1/2 (min(nu^2 / S, 9) + log(S / sigma^2)),
+ * gives the probabilities p_m ~ exp(L_m / dispersion - complexity m) (a
+ * small prior for the simpler, longer memories). The estimate is the
+ * mixture sum_m p_m b_m per axis; the dominant mode is the one with the
+ * largest probability summed over the axes. A mode whose L is more than
+ * `reseed` nats below the dominant one is re-seeded from it (the
+ * interaction of an IMM), keeping its L, so it returns only once its own
+ * predictions are better again.
  *
  * Re-acquisition: when `reacquire` samples in a row fall outside the
  * chi-square(3) `gate` of the dominant mode, every filter restarts on their
@@ -73,13 +76,13 @@ typedef struct rr_igmsra_config {
     rr_sph q_fast;           /**< mode 3 rate noise (m^2/s^3, rad^2/s^3), > 0 */
     rr_sph rate_sigma;       /**< 1-sigma of the initial rate (m/s, rad/s), > 0 */
     rr_real bandwidth_scale; /**< h of the kernel weights, in sigmas, > 0. Default 4 */
-    uint32_t test_memory;    /**< samples of the innovation average, 2 .. 4096. Default 32 */
+    uint32_t test_memory;    /**< memory of the likelihood sums, samples, 2 .. 4096. Default 1024 */
     rr_real complexity;      /**< log-prior penalty per mode index, >= 0. Default 1 */
-    rr_real dispersion;      /**< variance of the innovation average in units of v, > 0:
+    rr_real dispersion;      /**< divisor of the log-likelihood sums (a temperature), > 0:
                                   > 1 where consecutive samples are correlated (they
                                   share main-radar plots). Default 1 */
-    rr_real reseed;          /**< statistic (in v units) above which a mode is re-seeded
-                                  from the dominant one, > 0; 0: never. Default 16 */
+    rr_real reseed;          /**< log-likelihood deficit (nats) beyond which a mode is
+                                  re-seeded from the dominant one, >= 0; 0: never. Default 8 */
     rr_real gate;            /**< chi-square(3) gate of the re-acquisition, > 0. Default 16.27 */
     uint32_t reacquire;      /**< gated samples in a row that restart, 1 ..
                                   RR_IGMSRA_MAX_REACQUIRE; default 4 */
@@ -98,7 +101,7 @@ typedef struct rr_igmsra {
     rr_real b[RR_IGMSRA_MODES][3];   /* level per mode and axis */
     rr_real c[RR_IGMSRA_MODES][3];   /* rate (modes 2, 3; 0 otherwise), per second */
     rr_real p[RR_IGMSRA_MODES][3][3];/* P_bb, P_bc, P_cc */
-    rr_real u[RR_IGMSRA_MODES][3];   /* average normalised innovation */
+    rr_real u[RR_IGMSRA_MODES][3];   /* discounted log-likelihood sums, <= 0 */
     rr_real prob[RR_IGMSRA_MODES][3];/* mode probabilities per axis */
     rr_sph buf[RR_IGMSRA_MAX_REACQUIRE]; /* the gated samples in a row */
     rr_real cusum[3][2];     /* per axis: upward, downward statistic */
@@ -114,9 +117,9 @@ typedef struct rr_igmsra {
 /**
  * Defaults for the sample noise sigma (NULL: 141 m, 0.42 degree): memory
  * 1024, q_level (sigma / 50)^2 per s, q_trend (sigma / 20000)^2 per s^3,
- * q_fast (sigma / 2000)^2 per s^3, rate_sigma sigma / 100 per s,
- * bandwidth_scale 4, test_memory 32, complexity 1, reseed 16, gate 16.27
- * (chi-square(3) 99.9 %), reacquire 4. One configuration for every
+ * q_fast (sigma / 1000)^2 per s^3 (CVKF's), rate_sigma sigma / 100 per s,
+ * bandwidth_scale 4, test_memory 1024, complexity 1, dispersion 1, reseed 8,
+ * gate 16.27 (chi-square(3) 99.9 %), reacquire 4, change_threshold 15. One configuration for every
  * scenario, chosen on training seeds 1000 and up (docs/igmsr-a.md gives the
  * commands). No-op for NULL cfg. O(1).
  */
