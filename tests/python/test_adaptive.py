@@ -44,3 +44,41 @@ def test_igmsra_parameters() -> None:
         assert e.status == -6
     else:
         raise AssertionError("memory=1 accepted")
+
+
+def _agg(acc: dict[str, tuple[float, float, float]]) -> dict[str, dict]:
+    return {k: {"accuracy": {"mean": list(v)}} for k, v in acc.items()}
+
+
+def test_reproduce_adaptive_targets() -> None:
+    """The Targets rows of issue 12: met within 0.3 points of the best other
+    estimator per axis, not met beyond; constant 98 %; fastdrift against CVKF;
+    the outliers drop; the cost row from given bench figures."""
+    from radsim import reproduce as rp
+
+    res = {
+        "paper": {1: _agg({"igmsr-a": (95.0, 95.0, 95.0), "igmsr": (95.3, 94.0, 94.0),
+                           "cvkf": (94.0, 95.31, 94.0)})},
+        "outliers": {1: _agg({"igmsr-a": (94.8, 94.9, 94.75), "igmsr": (94.0, 94.0, 94.0)})},
+        "constant": {1: _agg({"igmsr-a": (98.0, 98.1, 97.99), "msr": (98.2, 98.2, 98.2)})},
+        "fastdrift": {1: _agg({"igmsr-a": (91.0, 92.0, 90.0), "cvkf": (90.9, 92.0, 90.1)})},
+    }
+    rows = rp.adaptive_targets(res, cost={"adaptive_ns": 300.0, "igmsr_ns": 100.0,
+                                          "real": "double", "binary": "b"})
+    text = {r.split("|")[1].strip(): r.split("|")[3].strip() for r in rows}
+    assert text["paper.toml, radar 1: IGMSR-A at least the best other estimator minus 0.3 "
+                "points on every axis"] == "**not met**"  # 95.0 < 95.31 - 0.3 on azimuth
+    assert text["outliers.toml, radar 1: IGMSR-A at least the best other estimator minus 0.3 "
+                "points on every axis"] == "met"
+    assert text["constant.toml: IGMSR-A at least 98.0 % on every axis"] == "**not met**"
+    assert text["fastdrift.toml, radar 1: IGMSR-A at least CVKF on every axis"] == "**not met**"
+    drop = "IGMSR-A on outliers.toml within 0.3 points of its paper.toml figure"
+    assert text[drop] == "met"  # drops 0.2 / 0.1 / 0.25
+    cost = [v for k, v in text.items() if k.startswith("IGMSR-A worst-case update")]
+    assert cost == ["met"]  # 3.0 x is at most 3 x
+    res["outliers"][1]["igmsr-a"]["accuracy"]["mean"][2] = 94.6  # drop 0.4
+    rows = rp.adaptive_targets(res, cost={"adaptive_ns": 301.0, "igmsr_ns": 100.0,
+                                          "real": "double", "binary": "b"})
+    text = {r.split("|")[1].strip(): r.split("|")[3].strip() for r in rows}
+    assert text[drop] == "**not met**"
+    assert [v for k, v in text.items() if k.startswith("IGMSR-A worst-case")] == ["**not met**"]
