@@ -49,6 +49,8 @@ size_t rr_abi_sizeof(const char *type_name)
         {"rr_ls", sizeof(rr_ls)},
         {"rr_rls", sizeof(rr_rls)},
         {"rr_kf", sizeof(rr_kf)},
+        {"rr_cvkf", sizeof(rr_cvkf)},
+        {"rr_igmsra", sizeof(rr_igmsra)},
         {"rr_estimator", sizeof(rr_estimator)},
         {"rr_estimator_config", sizeof(rr_estimator_config)},
         {"rr_pairing", sizeof(rr_pairing)},
