@@ -68,8 +68,9 @@ typedef struct rr_cvkf {
  * Defaults: q = (sigma_d / 1000)^2 per s^3 per axis, rate_sigma = sigma_d /
  * 100 per second, gate RR_CVKF_DEFAULT_GATE, gate_reset
  * RR_CVKF_DEFAULT_GATE_RESET; sigma the sample noise (NULL: 141 m, 0.42
- * degree). q was chosen on training seeds 1000..1019 of scenarios/paper.toml
- * and fastdrift.toml (see docs/results.md for the command). No-op for NULL
+ * degree). q was chosen among sigma/1000, /2000, /4000 on training seeds
+ * 1000..1009 of scenarios/paper.toml
+ * and fastdrift.toml (docs/results.md, tuning section). No-op for NULL
  * cfg. O(1).
  */
 void rr_cvkf_config_default(rr_cvkf_config *cfg, const rr_sph *sample_noise);
