@@ -31,6 +31,12 @@ rr_status rr_estimator_config_default(rr_estimator_config *cfg, rr_estimator_kin
     case RR_EST_KF:
         rr_kf_config_default(&cfg->u.kf, sample_noise);
         break;
+    case RR_EST_CVKF:
+        rr_cvkf_config_default(&cfg->u.cvkf, sample_noise);
+        break;
+    case RR_EST_IGMSRA:
+        rr_igmsra_config_default(&cfg->u.igmsra, sample_noise);
+        break;
     default:
         return RR_E_CONFIG;
     }
@@ -113,9 +119,118 @@ static rr_sph *noise_of(rr_estimator_config *cfg)
         return &cfg->u.rls.noise;
     case RR_EST_KF:
         return &cfg->u.kf.noise;
+    case RR_EST_CVKF:
+        return &cfg->u.cvkf.noise;
+    case RR_EST_IGMSRA:
+        return &cfg->u.igmsra.noise;
     default:
         return NULL;
     }
+}
+
+/* The three axes of one of cvkf's / igmsr-a's per-axis fields named
+ * PREFIX_r, PREFIX_az, PREFIX_el. */
+typedef struct axis_field {
+    const char *prefix;
+    rr_sph *v;
+} axis_field;
+
+/* A real or whole-number field by name. */
+typedef struct named_field {
+    const char *key;
+    rr_real *real; /* or */
+    uint32_t *u32;
+} named_field;
+
+static rr_status set_fields(const axis_field *ax, size_t n_ax, const named_field *nf, size_t n_nf,
+                            const char *key, double value)
+{
+    size_t i;
+    for (i = 0; i < n_ax; ++i) {
+        rr_real *a = axis_of(ax[i].v, key, ax[i].prefix);
+        if (a != NULL) {
+            *a = (rr_real)value;
+            return RR_OK;
+        }
+    }
+    for (i = 0; i < n_nf; ++i) {
+        if (strcmp(key, nf[i].key) == 0) {
+            if (nf[i].u32 != NULL) {
+                return set_u32(nf[i].u32, value);
+            }
+            *nf[i].real = (rr_real)value;
+            return RR_OK;
+        }
+    }
+    return RR_E_CONFIG;
+}
+
+static rr_status get_fields(const axis_field *ax, size_t n_ax, const named_field *nf, size_t n_nf,
+                            const char *key, double *v)
+{
+    size_t i;
+    for (i = 0; i < n_ax; ++i) {
+        const rr_real *a = axis_of(ax[i].v, key, ax[i].prefix);
+        if (a != NULL) {
+            *v = (double)*a;
+            return 1;
+        }
+    }
+    for (i = 0; i < n_nf; ++i) {
+        if (strcmp(key, nf[i].key) == 0) {
+            *v = nf[i].u32 != NULL ? (double)*nf[i].u32 : (double)*nf[i].real;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+#define CVKF_FIELDS(c)                                                                          \
+    const axis_field ax[] = {{"noise", &(c)->noise}, {"q", &(c)->q},                            \
+                             {"rate_sigma", &(c)->rate_sigma}};                                 \
+    const named_field nf[] = {{"gate", &(c)->gate, NULL}, {"gate_reset", NULL, &(c)->gate_reset}}
+#define IGMSRA_FIELDS(c)                                                                        \
+    const axis_field ax[] = {{"noise", &(c)->noise},           {"q_level", &(c)->q_level},      \
+                             {"q_trend", &(c)->q_trend},       {"q_fast", &(c)->q_fast},        \
+                             {"rate_sigma", &(c)->rate_sigma}};                                 \
+    const named_field nf[] = {{"memory", NULL, &(c)->memory},                                   \
+                              {"test_memory", NULL, &(c)->test_memory},                         \
+                              {"reacquire", NULL, &(c)->reacquire},                             \
+                              {"bandwidth_scale", &(c)->bandwidth_scale, NULL},                 \
+                              {"dispersion", &(c)->dispersion, NULL},                           \
+                              {"complexity", &(c)->complexity, NULL},                           \
+                              {"change_threshold", &(c)->change_threshold, NULL},               \
+                              {"reseed", &(c)->reseed, NULL},                                   \
+                              {"gate", &(c)->gate, NULL}}
+
+static rr_status set_cvkf(rr_cvkf_config *c, const char *key, double value)
+{
+    CVKF_FIELDS(c);
+    return set_fields(ax, sizeof ax / sizeof ax[0], nf, sizeof nf / sizeof nf[0], key, value);
+}
+
+static rr_status set_igmsra(rr_igmsra_config *c, const char *key, double value)
+{
+    IGMSRA_FIELDS(c);
+    return set_fields(ax, sizeof ax / sizeof ax[0], nf, sizeof nf / sizeof nf[0], key, value);
+}
+
+/* config_get for the kinds whose fields are listed above (the casts drop a
+ * const that the tables do not use for reading). */
+static int get_listed(const rr_estimator_config *cfg, const char *key, double *v)
+{
+    rr_estimator_config tmp = *cfg;
+    if (cfg->kind == RR_EST_CVKF) {
+        rr_cvkf_config *c = &tmp.u.cvkf;
+        CVKF_FIELDS(c);
+        return get_fields(ax, sizeof ax / sizeof ax[0], nf, sizeof nf / sizeof nf[0], key, v);
+    }
+    if (cfg->kind == RR_EST_IGMSRA) {
+        rr_igmsra_config *c = &tmp.u.igmsra;
+        IGMSRA_FIELDS(c);
+        return get_fields(ax, sizeof ax / sizeof ax[0], nf, sizeof nf / sizeof nf[0], key, v);
+    }
+    return 0;
 }
 
 static rr_status set_kind_param(rr_estimator_config *cfg, const char *key, double value);
@@ -218,6 +333,10 @@ static rr_status set_kind_param(rr_estimator_config *cfg, const char *key, doubl
             return RR_OK;
         }
         return RR_E_CONFIG;
+    case RR_EST_CVKF:
+        return set_cvkf(&cfg->u.cvkf, key, value);
+    case RR_EST_IGMSRA:
+        return set_igmsra(&cfg->u.igmsra, key, value);
     default:
         return RR_E_CONFIG;
     }
@@ -230,6 +349,9 @@ static int config_get(const rr_estimator_config *cfg, const char *key, double *v
     const rr_igmsr_config *ig = NULL;
     const size_t n = strlen(key);
     switch (cfg->kind) {
+    case RR_EST_CVKF:
+    case RR_EST_IGMSRA:
+        return get_listed(cfg, key, v);
     case RR_EST_IGMSR:
     case RR_EST_IGMSRT:
         ig = &cfg->u.igmsr;
@@ -329,6 +451,10 @@ rr_status rr_estimator_config_check(const rr_estimator_config *cfg)
         return rr_rls_config_check(&cfg->u.rls);
     case RR_EST_KF:
         return rr_kf_config_check(&cfg->u.kf);
+    case RR_EST_CVKF:
+        return rr_cvkf_config_check(&cfg->u.cvkf);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_config_check(&cfg->u.igmsra);
     default:
         return RR_E_CONFIG;
     }
@@ -363,6 +489,12 @@ rr_status rr_estimator_init(rr_estimator *e, const rr_estimator_config *cfg)
     case RR_EST_KF:
         st = rr_kf_init(&e->u.kf, &cfg->u.kf);
         break;
+    case RR_EST_CVKF:
+        st = rr_cvkf_init(&e->u.cvkf, &cfg->u.cvkf);
+        break;
+    case RR_EST_IGMSRA:
+        st = rr_igmsra_init(&e->u.igmsra, &cfg->u.igmsra);
+        break;
     default:
         return RR_E_CONFIG;
     }
@@ -390,6 +522,10 @@ rr_status rr_estimator_push(rr_estimator *e, const rr_sph *sample, rr_time_us t)
         return rr_rls_push(&e->u.rls, sample, t);
     case RR_EST_KF:
         return rr_kf_push(&e->u.kf, sample, t);
+    case RR_EST_CVKF:
+        return rr_cvkf_push(&e->u.cvkf, sample, t);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_push(&e->u.igmsra, sample, t);
     default:
         return RR_E_STATE;
     }
@@ -413,6 +549,10 @@ rr_status rr_estimator_get(const rr_estimator *e, rr_estimate *out)
         return rr_rls_get(&e->u.rls, out);
     case RR_EST_KF:
         return rr_kf_get(&e->u.kf, out);
+    case RR_EST_CVKF:
+        return rr_cvkf_get(&e->u.cvkf, out);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_get(&e->u.igmsra, out);
     default:
         return RR_E_STATE;
     }
@@ -442,6 +582,12 @@ void rr_estimator_reset(rr_estimator *e)
     case RR_EST_KF:
         rr_kf_reset(&e->u.kf);
         break;
+    case RR_EST_CVKF:
+        rr_cvkf_reset(&e->u.cvkf);
+        break;
+    case RR_EST_IGMSRA:
+        rr_igmsra_reset(&e->u.igmsra);
+        break;
     default:
         break;
     }
@@ -465,6 +611,10 @@ rr_status rr_estimator_shift_time(rr_estimator *e, rr_time_us delta_us)
         return rr_rls_shift_time(&e->u.rls, delta_us);
     case RR_EST_KF:
         return rr_kf_shift_time(&e->u.kf, delta_us);
+    case RR_EST_CVKF:
+        return rr_cvkf_shift_time(&e->u.cvkf, delta_us);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_shift_time(&e->u.igmsra, delta_us);
     default:
         return RR_E_STATE;
     }
@@ -495,6 +645,12 @@ rr_status rr_estimator_config_of(const rr_estimator *e, rr_estimator_config *out
     case RR_EST_KF:
         out->u.kf = e->u.kf.cfg;
         break;
+    case RR_EST_CVKF:
+        out->u.cvkf = e->u.cvkf.cfg;
+        break;
+    case RR_EST_IGMSRA:
+        out->u.igmsra = e->u.igmsra.cfg;
+        break;
     default:
         return RR_E_STATE;
     }
@@ -520,14 +676,28 @@ rr_status rr_estimator_check(const rr_estimator *e)
         return rr_rls_check(&e->u.rls);
     case RR_EST_KF:
         return rr_kf_check(&e->u.kf);
+    case RR_EST_CVKF:
+        return rr_cvkf_check(&e->u.cvkf);
+    case RR_EST_IGMSRA:
+        return rr_igmsra_check(&e->u.igmsra);
     default:
         return RR_E_STATE;
     }
 }
 
 static const char *const kind_names[RR_EST_KIND_COUNT] = {
-    "igmsr", "msr", "ls", "rls", "kf", "igmsr-t",
+    "igmsr", "msr", "ls", "rls", "kf", "igmsr-t", "cvkf", "igmsr-a",
 };
+
+const char *rr_estimator_mode_name(const rr_estimator *e)
+{
+    uint32_t mode;
+    if (e == NULL || e->kind != RR_EST_IGMSRA ||
+        rr_igmsra_mode(&e->u.igmsra, &mode, NULL) != RR_OK) {
+        return NULL;
+    }
+    return rr_igmsra_mode_name(mode);
+}
 
 const char *rr_estimator_name(rr_estimator_kind kind)
 {

@@ -27,6 +27,10 @@ static uint32_t resets_of(const rr_estimator *e)
         return e->u.rls.nonfinite_resets;
     case RR_EST_KF:
         return e->u.kf.nonfinite_resets;
+    case RR_EST_CVKF:
+        return e->u.cvkf.nonfinite_resets;
+    case RR_EST_IGMSRA:
+        return e->u.igmsra.nonfinite_resets;
     default:
         return 0;
     }
@@ -107,7 +111,11 @@ START_TEST(every_kind_extreme_inputs)
     ck_assert_int_eq(rr_estimator_config_default(&c, kind, NULL), RR_OK);
     ck_assert_int_eq(rr_estimator_init(&est, &c), RR_OK);
     seen = feed(s, 40);
-    ck_assert_msg(seen > 0, "%s: no reset on samples of %g", rr_estimator_name(kind), huge);
+    /* CVKF's innovation gate skips such samples (an infinite innovation is
+     * beyond any gate) and restarts on a finite one, so its estimate never
+     * overflows: for it the contract checked in feed() is the whole test. */
+    ck_assert_msg(seen > 0 || kind == RR_EST_CVKF, "%s: no reset on samples of %g",
+                  rr_estimator_name(kind), huge);
     if (kind == RR_EST_IGMSR || kind == RR_EST_IGMSRT || kind == RR_EST_MSR) {
         /* refused by the domain of bandwidth_scale (1e-2 .. 1e2) */
         ck_assert_int_eq(rr_estimator_config_set(&c, "bandwidth_scale", 1e-30), RR_E_CONFIG);

@@ -197,6 +197,7 @@ class _Lib:
             "rr_estimator_push": ([vp, P(Sph), ctypes.c_int64], ctypes.c_int),
             "rr_estimator_get": ([vp, P(Estimate)], ctypes.c_int),
             "rr_estimator_reset": ([vp], None),
+            "rr_estimator_mode_name": ([vp], ctypes.c_char_p),
             "rr_pairing_config_default": ([vp, ctypes.c_uint32, ctypes.c_uint8, P(Vec3), P(Sph),
                                            ctypes.c_int], ctypes.c_int),
             "rr_pairing_config_set": ([vp, ctypes.c_char_p, ctypes.c_double], ctypes.c_int),
@@ -309,6 +310,12 @@ class Estimator:
 
     def reset(self) -> None:
         self.lib.lib.rr_estimator_reset(self.state)
+
+    def mode(self) -> str | None:
+        """The dominant mode of an adaptive estimator (igmsr-a: still, level,
+        trend, fast); None for the other kinds and before the first sample."""
+        m = self.lib.lib.rr_estimator_mode_name(self.state)
+        return None if m is None else m.decode()
 
 
 @dataclass(frozen=True)

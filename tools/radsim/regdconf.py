@@ -34,8 +34,9 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from radsim import core
+from radsim.protocol import KINDS
 
-ESTIMATORS = ("igmsr", "msr", "ls", "rls", "kf", "igmsr-t")
+ESTIMATORS = KINDS  # the DBC's Estimator value table (radsim.protocol)
 FRAMES = ("same", "classic", "fd")
 
 Overrides = Mapping[str, Mapping[str, Any]]

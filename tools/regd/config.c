@@ -25,7 +25,7 @@
 #include "radreg/can_codec.h"
 
 #define DEG (M_PI / 180.0)
-#define KIND_NAMES "igmsr, msr, ls, rls, kf, igmsr-t"
+#define KIND_NAMES "igmsr, msr, ls, rls, kf, igmsr-t, cvkf, igmsr-a"
 
 static loader g_ld;
 

@@ -79,12 +79,29 @@ typedef struct mirror_rls {
 typedef struct mirror_kf {
     rr_sph q, noise;
 } mirror_kf;
+typedef struct mirror_cvkf {
+    rr_sph q, noise, rate_sigma;
+    rr_real gate;
+    uint32_t gate_reset;
+} mirror_cvkf;
+typedef struct mirror_igmsra {
+    rr_sph noise;
+    uint32_t memory;
+    rr_sph q_level, q_trend, q_fast, rate_sigma;
+    rr_real bandwidth_scale;
+    uint32_t test_memory;
+    rr_real complexity, dispersion, reseed, gate;
+    uint32_t reacquire;
+    rr_real change_threshold;
+} mirror_igmsra;
 #define HASH_COVERS(a, b) RR_STATIC_ASSERT(sizeof(a) == sizeof(b), hash_covers_##a)
 HASH_COVERS(rr_igmsr_config, mirror_igmsr);
 HASH_COVERS(rr_msr_config, mirror_msr);
 HASH_COVERS(rr_ls_config, mirror_ls);
 HASH_COVERS(rr_rls_config, mirror_rls);
 HASH_COVERS(rr_kf_config, mirror_kf);
+HASH_COVERS(rr_cvkf_config, mirror_cvkf);
+HASH_COVERS(rr_igmsra_config, mirror_igmsra);
 
 uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
 {
@@ -114,6 +131,27 @@ uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
         h = fnv_sph(h, &ec->u.kf.q);
         h = fnv_sph(h, &ec->u.kf.noise);
         break;
+    case RR_EST_CVKF:
+        h = fnv_sph(h, &ec->u.cvkf.q);
+        h = fnv_sph(h, &ec->u.cvkf.noise);
+        h = fnv_sph(h, &ec->u.cvkf.rate_sigma);
+        h = fnv_real(h, ec->u.cvkf.gate);
+        h = fnv_u64(h, ec->u.cvkf.gate_reset);
+        break;
+    case RR_EST_IGMSRA: {
+        const rr_igmsra_config *a = &ec->u.igmsra;
+        h = fnv_sph(h, &a->noise);
+        h = fnv_u64(h, a->memory);
+        h = fnv_sph(fnv_sph(fnv_sph(fnv_sph(h, &a->q_level), &a->q_trend), &a->q_fast),
+                    &a->rate_sigma);
+        h = fnv_real(h, a->bandwidth_scale);
+        h = fnv_u64(h, a->test_memory);
+        h = fnv_real(fnv_real(fnv_real(h, a->complexity), a->dispersion), a->reseed);
+        h = fnv_real(h, a->gate);
+        h = fnv_u64(h, a->reacquire);
+        h = fnv_real(h, a->change_threshold);
+        break;
+    }
     default:
         h = fnv_u64(h, 0xFFFFu);
         break;

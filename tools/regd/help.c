@@ -221,7 +221,7 @@ void regd_print_help_config(FILE *fp)
     size_t i;
     char domain[128];
     print_keys(fp, "[pairing]", RR_PARAM_PAIRING);
-    (void)fputs("    [estimator]   kind (igmsr|msr|ls|rls|kf|igmsr-t), compare = KIND[, KIND...],\n"
+    (void)fputs("    [estimator]   kind (igmsr|msr|ls|rls|kf|igmsr-t|cvkf|igmsr-a), compare = KIND[, KIND...],\n"
                 "                  and the primary's parameters (as its kind allows):\n", fp);
     print_keys(fp, "", ALL_KINDS);
     (void)fputs("    [estimator.KIND]      parameters of comparison estimator KIND\n"
