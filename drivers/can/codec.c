@@ -864,12 +864,12 @@ int rr_can_plot_unpack_classified(const rr_can_frame *f, int kind, uint8_t radar
 }
 
 /* One physical value as the bus carries it: quantised and scaled back. */
-static int phys_on_bus(const rr_sig *s, double v, double *out)
+static int phys_on_bus(const rr_sig *s, rr_can_real v, rr_can_real *out)
 {
     int64_t raw = 0;
     int st = quantise(v / s->scale, s->raw_min, s->raw_max, &raw);
     if (st == RR_CAN_OK) {
-        *out = (double)raw * s->scale;
+        *out = (rr_can_real)raw * s->scale;
     }
     return st;
 }
