@@ -25,15 +25,10 @@ typedef uint64_t rr_bits;
 #define EXP2_MANT 52
 #endif
 
-static inline rr_real exp2_neg(rr_real y)
+/* 2^f for f in [-1/2, 1/2]. */
+static inline rr_real exp2_poly(rr_real f)
 {
-    rr_real kd, f, p, scale;
-    rr_bits u;
-    y = (y > EXP2_LO) ? y : EXP2_LO;
-    kd = y + EXP2_SHIFT;
-    memcpy(&u, &kd, sizeof u);
-    kd -= EXP2_SHIFT;
-    f = y - kd;
+    rr_real p;
 #if RR_REAL_IS_FLOAT
     p = RR_C(0.001327747209473649);
     p = p * f + RR_C(0.009675550395607897);
@@ -51,6 +46,19 @@ static inline rr_real exp2_neg(rr_real y)
     p = p * f + RR_C(0.6931471807273096);
     p = p * f + RR_C(1.0);
 #endif
+    return p;
+}
+
+static inline rr_real exp2_neg(rr_real y)
+{
+    rr_real kd, f, p, scale;
+    rr_bits u;
+    y = (y > EXP2_LO) ? y : EXP2_LO;
+    kd = y + EXP2_SHIFT;
+    memcpy(&u, &kd, sizeof u);
+    kd -= EXP2_SHIFT;
+    f = y - kd;
+    p = exp2_poly(f);
     /* The low bits of u hold k (two's complement within the mantissa);
      * shifting (u + bias) into the exponent field discards the rest. */
     u = (rr_bits)((u + EXP2_BIAS) << EXP2_MANT);
@@ -114,6 +122,143 @@ static inline rr_real lane_sum(const lane_acc *a)
         s00.v[j] += e_ * e_;                                                     \
     } while (0)
 
+/* Lane-major order, for cores without vector units (Cortex-M): the same
+ * operations on the same values as the block order below, lane by lane, so
+ * each lane's partial sums stay in registers instead of 5 x RR_LANES
+ * accumulators in memory. A lane's terms are added in the same order
+ * (lane j: samples j, j + RR_LANES, ..., and lane 0 then the tail), the
+ * lanes are combined in the same order (a running sum over j is lane_sum),
+ * and each term is computed alike: the results are bit for bit those of
+ * the block order. */
+#ifndef RR_MS_LANE_MAJOR
+#if defined(__ARM_ARCH_PROFILE) && (__ARM_ARCH_PROFILE == 'M')
+#define RR_MS_LANE_MAJOR 1
+#else
+#define RR_MS_LANE_MAJOR 0
+#endif
+#endif
+
+#if RR_MS_LANE_MAJOR
+/* GCC threads the exp's underflow clamp into a path where the term is a
+ * constant and then computes that path's products on every sample; an
+ * empty asm makes the clamped value opaque (no instruction, no change of
+ * value). */
+#if defined(__GNUC__)
+#if RR_REAL_IS_FLOAT
+#define RR_OPAQUE(v) __asm__("" : "+t"(v))
+#else
+#define RR_OPAQUE(v) __asm__("" : "+w"(v))
+#endif
+#define RR_UNLIKELY(c) __builtin_expect((c), 0)
+#else
+#define RR_OPAQUE(v) ((void)0)
+#define RR_UNLIKELY(c) (c)
+#endif
+
+/* exp2_neg for y <= 0 (the kernel's exponents: lw2 <= 0 minus a square),
+ * with 2^k applied by adding k to the exponent field of p: p is in
+ * [0.7, 1.42] and k in [EXP2_LO, 0], so p * 2^k is normal and the product
+ * exact; adding k to the exponent field is that product. */
+static inline rr_real exp2_neg_lm(rr_real y)
+{
+    rr_real kd, f, p;
+    rr_bits u, pb;
+    if (RR_UNLIKELY(!(y > EXP2_LO))) {
+        y = EXP2_LO;
+        RR_OPAQUE(y); /* keeps this a branch, not a predicated move */
+    }
+    RR_OPAQUE(y);
+    kd = y + EXP2_SHIFT;
+    memcpy(&u, &kd, sizeof u);
+    kd -= EXP2_SHIFT;
+    f = y - kd;
+    p = exp2_poly(f);
+    memcpy(&pb, &p, sizeof pb);
+    pb += (rr_bits)(u << EXP2_MANT);
+    memcpy(&p, &pb, sizeof p);
+    return p;
+}
+
+/* One term of a lane: k is the sample's offset from the lane's pointers. */
+#define LANE_TERM(k, LW2)                                                          \
+    do {                                                                           \
+        const rr_real d0_ = pr[k] - x0, d1_ = pa[k] - x1, d2_ = pe[k] - x2;       \
+        const rr_real e_ = exp2_neg_lm((LW2) - (d0_ * d0_ + d1_ * d1_ + d2_ * d2_)); \
+        a0 += e_;                                                                  \
+        a1 += e_ * d0_;                                                            \
+        a2 += e_ * d1_;                                                            \
+        a3 += e_ * d2_;                                                            \
+        a4 += e_ * e_;                                                             \
+    } while (0)
+
+/* Samples first, first + step, ... (< count of them), four at a time. */
+#define LANE_RUN(count, step, LW2)                                                 \
+    do {                                                                           \
+        size_t k_ = (count);                                                       \
+        for (; k_ >= 4u; k_ -= 4u) {                                               \
+            LANE_TERM(0, LW2(0));                                                  \
+            LANE_TERM(step, LW2(step));                                            \
+            LANE_TERM(2 * (step), LW2(2 * (step)));                                \
+            LANE_TERM(3 * (step), LW2(3 * (step)));                                \
+            pr += 4 * (step);                                                      \
+            pa += 4 * (step);                                                      \
+            pe += 4 * (step);                                                      \
+            pl += 4 * (step);                                                      \
+        }                                                                          \
+        for (; k_ > 0u; --k_) {                                                    \
+            LANE_TERM(0, LW2(0));                                                  \
+            pr += (step);                                                          \
+            pa += (step);                                                          \
+            pe += (step);                                                          \
+            pl += (step);                                                          \
+        }                                                                          \
+    } while (0)
+#define LW2_ARRAY(k) pl[k]
+#define LW2_ZERO(k) RR_C(0)
+
+void rr_ms_level_sums(const rr_real *zr, const rr_real *zaz, const rr_real *zel,
+                      const rr_real *lw2, uint32_t n, const rr_real zx[3],
+                      rr_ms_sums *out)
+{
+    const rr_real x0 = zx[0], x1 = zx[1], x2 = zx[2];
+    rr_real t0 = RR_C(0), t1 = RR_C(0), t2 = RR_C(0), t3 = RR_C(0), t4 = RR_C(0);
+    size_t j;
+    const size_t blocks = (size_t)(n / RR_LANES), nb = blocks * RR_LANES;
+    for (j = 0; j < RR_LANES; ++j) {
+        rr_real a0 = RR_C(0), a1 = RR_C(0), a2 = RR_C(0), a3 = RR_C(0), a4 = RR_C(0);
+        const rr_real *pr = zr + j, *pa = zaz + j, *pe = zel + j;
+        const rr_real *pl = (lw2 != NULL) ? lw2 + j : NULL;
+        if (pl != NULL) {
+            LANE_RUN(blocks, RR_LANES, LW2_ARRAY);
+            if (j == 0u) { /* the tail goes to lane 0, after its blocks */
+                pr = zr + nb;
+                pa = zaz + nb;
+                pe = zel + nb;
+                pl = lw2 + nb;
+                LANE_RUN((size_t)n - nb, 1, LW2_ARRAY);
+            }
+        } else {
+            LANE_RUN(blocks, RR_LANES, LW2_ZERO);
+            if (j == 0u) {
+                pr = zr + nb;
+                pa = zaz + nb;
+                pe = zel + nb;
+                LANE_RUN((size_t)n - nb, 1, LW2_ZERO);
+            }
+        }
+        t0 += a0; /* lane_sum's order: lane 0 first */
+        t1 += a1;
+        t2 += a2;
+        t3 += a3;
+        t4 += a4;
+    }
+    out->s0 = t0;
+    out->s1[0] = t1;
+    out->s1[1] = t2;
+    out->s1[2] = t3;
+    out->s00 = t4;
+}
+#else
 RR_KERNEL
 void rr_ms_level_sums(const rr_real *zr, const rr_real *zaz, const rr_real *zel,
                       const rr_real *lw2, uint32_t n, const rr_real zx[3],
@@ -153,6 +298,7 @@ void rr_ms_level_sums(const rr_real *zr, const rr_real *zaz, const rr_real *zel,
     out->s1[2] = lane_sum(&sc);
     out->s00 = lane_sum(&s00);
 }
+#endif
 
 /* Sums of the trend model x(tau) = a + c tau, in scaled coordinates. */
 typedef struct trend_sums {
@@ -332,6 +478,57 @@ static inline rr_real us_to_s_vec(rr_time_us dt)
  * log2(lambda) (t_k - t_i) for the kernel's exponent, w_i = 2^lw2_i for
  * the rest; tau_i = t_i - t_k (seconds) for the trend model. Returns
  * sum w_i. */
+#if RR_MS_LANE_MAJOR
+/* Microseconds to seconds as us_to_s_vec: in float, a difference that fits
+ * 32 bits is converted by one instruction instead of libgcc's int64 one
+ * (both round the same integer to nearest: the same value). */
+static inline rr_real us_to_s_lm(rr_time_us dt)
+{
+#if RR_REAL_IS_FLOAT
+    const uint64_t u = (uint64_t)dt;
+    if ((((uint32_t)(u >> 32)) | ((uint32_t)u >> 31)) == 0u) { /* 0 <= dt < 2^31 */
+        return (rr_real)(int32_t)(uint32_t)u * RR_C(1e-6);
+    }
+    return rr_us_to_s(dt);
+#else
+    return us_to_s_vec(dt);
+#endif
+}
+
+/* weights_run in lane-major order (see rr_ms_level_sums): the same values
+ * and the same sum. */
+static rr_real weights_run(const rr_time_us *t, uint32_t n, rr_time_us now, rr_real decay2,
+                           rr_real *lw2, rr_real *w, rr_real *tau)
+{
+    size_t i, j;
+    const size_t nb = (size_t)(n - n % RR_LANES);
+    rr_real total = RR_C(0);
+    if (tau != NULL) {
+        for (i = 0; i < (size_t)n; ++i) {
+            tau[i] = us_to_s_vec(t[i] - now);
+        }
+    }
+    for (j = 0; j < RR_LANES; ++j) {
+        rr_real acc = RR_C(0);
+        for (i = j; i < nb; i += RR_LANES) {
+            const rr_real l = decay2 * us_to_s_lm(now - t[i]);
+            const rr_real v = exp2_neg_lm(l); /* l <= 0: decay2 <= 0, t[i] <= now */
+            lw2[i] = l;
+            w[i] = v;
+            acc += v;
+        }
+        if (j == 0u) {
+            for (i = nb; i < (size_t)n; ++i) {
+                lw2[i] = decay2 * us_to_s_lm(now - t[i]);
+                w[i] = exp2_neg_lm(lw2[i]);
+                acc += w[i];
+            }
+        }
+        total += acc;
+    }
+    return total;
+}
+#else
 RR_KERNEL
 static rr_real weights_run(const rr_time_us *t, uint32_t n, rr_time_us now, rr_real decay2,
                            rr_real *lw2, rr_real *w, rr_real *tau)
@@ -361,6 +558,7 @@ static rr_real weights_run(const rr_time_us *t, uint32_t n, rr_time_us now, rr_r
     }
     return lane_sum(&acc);
 }
+#endif
 
 /* Silverman's rule for d = 3 with the weighted spread and effective count:
  * h = scale * sigma_hat * (4 / (5 n_eff))^(1/7), floored at 5 % of the noise
@@ -418,6 +616,108 @@ static void scale_all(const rr_ms_arrays *a, uint32_t n, const rr_real g[3])
         in.v[j] += (u0_ * u0_ + u1_ * u1_ + u2_ * u2_ <= gate) ? w_ : RR_C(0);   \
     } while (0)
 
+#if RR_MS_LANE_MAJOR
+/* quality_run in lane-major order (see rr_ms_level_sums). total is
+ * weights_run's sum: the same weights added in the same lanes and order,
+ * so it equals quality_run's own sum of them (n without weights). A sample
+ * outside the gate adds nothing: in + 0 = in, in >= 0. */
+static rr_real quality_run(const rr_real *r, const rr_real *az, const rr_real *el,
+                           const rr_real *tau, const rr_real *wt, uint32_t n,
+                           const rr_real x[3], const rr_real c[3], const rr_real isig[3],
+                           rr_real total)
+{
+    const rr_real x0 = x[0], x1 = x[1], x2 = x[2], c0 = c[0], c1 = c[1], c2 = c[2];
+    const rr_real i0 = isig[0], i1 = isig[1], i2 = isig[2];
+    /* the level model's centre, x + c * 0, as the per-sample form computes it */
+    const rr_real l0 = x0 + c0 * RR_C(0), l1 = x1 + c1 * RR_C(0), l2 = x2 + c2 * RR_C(0);
+    const rr_real gate = RR_C(RR_QUALITY_GATE_CHI2);
+    rr_real sum_in = RR_C(0);
+    size_t i, j;
+    const size_t nb = (size_t)(n - n % RR_LANES);
+    const rr_real *pr = r, *pa = az, *pe = el; /* QUALITY_LANES indexes from 0 */
+#define QUALITY_LM(i, C0, C1, C2, W)                                             \
+    do {                                                                         \
+        const rr_real u0_ = (pr[i] - (C0)) * i0;                                 \
+        const rr_real u1_ = (pa[i] - (C1)) * i1;                                 \
+        const rr_real u2_ = (pe[i] - (C2)) * i2;                                 \
+        if (u0_ * u0_ + u1_ * u1_ + u2_ * u2_ <= gate) {                         \
+            in += (W);                                                           \
+        }                                                                        \
+    } while (0)
+#define QUALITY_LANES(C0, C1, C2, W)                                             \
+    for (j = 0; j < RR_LANES; ++j) {                                             \
+        rr_real in = RR_C(0);                                                    \
+        for (i = j; i < nb; i += RR_LANES) {                                     \
+            QUALITY_LM(i, C0, C1, C2, W);                                        \
+        }                                                                        \
+        if (j == 0u) {                                                           \
+            for (i = nb; i < (size_t)n; ++i) {                                   \
+                QUALITY_LM(i, C0, C1, C2, W);                                    \
+            }                                                                    \
+        }                                                                        \
+        sum_in += in;                                                            \
+    }
+    if (tau != NULL) {
+        if (wt != NULL) {
+            QUALITY_LANES(x0 + c0 * tau[i], x1 + c1 * tau[i], x2 + c2 * tau[i], wt[i])
+        } else {
+            QUALITY_LANES(x0 + c0 * tau[i], x1 + c1 * tau[i], x2 + c2 * tau[i], RR_C(1))
+        }
+    } else if (wt != NULL) {
+        /* the common case, four samples of a lane at a time */
+        for (j = 0; j < RR_LANES; ++j) {
+            rr_real in = RR_C(0);
+            const rr_real *pw = wt + j;
+            size_t k = nb / RR_LANES;
+            pr = r + j;
+            pa = az + j;
+            pe = el + j;
+            for (; k >= 4u; k -= 4u) {
+                QUALITY_LM(0, l0, l1, l2, pw[0]);
+                QUALITY_LM(RR_LANES, l0, l1, l2, pw[RR_LANES]);
+                QUALITY_LM(2u * RR_LANES, l0, l1, l2, pw[2u * RR_LANES]);
+                QUALITY_LM(3u * RR_LANES, l0, l1, l2, pw[3u * RR_LANES]);
+                pr += 4u * RR_LANES;
+                pa += 4u * RR_LANES;
+                pe += 4u * RR_LANES;
+                pw += 4u * RR_LANES;
+            }
+            for (; k > 0u; --k) {
+                QUALITY_LM(0, l0, l1, l2, pw[0]);
+                pr += RR_LANES;
+                pa += RR_LANES;
+                pe += RR_LANES;
+                pw += RR_LANES;
+            }
+            if (j == 0u) {
+                for (i = nb; i < (size_t)n; ++i) {
+                    const rr_real u0 = (r[i] - l0) * i0, u1 = (az[i] - l1) * i1,
+                                  u2 = (el[i] - l2) * i2;
+                    if (u0 * u0 + u1 * u1 + u2 * u2 <= gate) {
+                        in += wt[i];
+                    }
+                }
+            }
+            sum_in += in;
+        }
+    } else {
+        QUALITY_LANES(l0, l1, l2, RR_C(1))
+    }
+#undef QUALITY_LANES
+#undef QUALITY_LM
+    return (total > RR_C(0)) ? sum_in / total : RR_C(0);
+}
+
+static rr_real quality(const rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
+                       rr_real wsum)
+{
+    const rr_real x[3] = {c->x.r, c->x.az, c->x.el};
+    const rr_real sl[3] = {c->slope.r, c->slope.az, c->slope.el};
+    const rr_real isig[3] = {RR_C(1) / p->noise.r, RR_C(1) / p->noise.az,
+                             RR_C(1) / p->noise.el};
+    return quality_run(a->r, a->az, a->el, a->tau, a->w, c->n, x, sl, isig, wsum);
+}
+#else
 RR_KERNEL
 static rr_real quality_run(const rr_real *r, const rr_real *az, const rr_real *el,
                            const rr_real *tau, const rr_real *wt, uint32_t n,
@@ -455,14 +755,17 @@ static rr_real quality_run(const rr_real *r, const rr_real *az, const rr_real *e
     return (total > RR_C(0)) ? lane_sum(&in) / total : RR_C(0);
 }
 
-static rr_real quality(const rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p)
+static rr_real quality(const rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
+                       rr_real wsum)
 {
     const rr_real x[3] = {c->x.r, c->x.az, c->x.el};
     const rr_real sl[3] = {c->slope.r, c->slope.az, c->slope.el};
     const rr_real isig[3] = {RR_C(1) / p->noise.r, RR_C(1) / p->noise.az,
                              RR_C(1) / p->noise.el};
+    (void)wsum; /* the lane-major build uses it */
     return quality_run(a->r, a->az, a->el, a->tau, a->w, c->n, x, sl, isig);
 }
+#endif
 
 /* Level model: at most K steps zx <- m(zx) in scaled coordinates. */
 static uint32_t iterate_level(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p,
@@ -807,7 +1110,7 @@ rr_status rr_ms_push(rr_ms_core *c, const rr_ms_arrays *a, const rr_ms_params *p
         c->std_error.az = p->noise.az * se;
         c->std_error.el = p->noise.el * se;
     }
-    c->quality = quality(c, a, p);
+    c->quality = quality(c, a, p, wsum);
     if (!rr_sph_finite(&c->value) || !rr_sph_finite(&c->std_error) || !RR_FINITE(c->quality) ||
         !rr_sph_finite(&c->x) || !rr_sph_finite(&c->slope) || !rr_sph_positive(&c->h)) {
         /* Never RR_OK with an estimate that overflowed (a bandwidth far
