@@ -179,10 +179,10 @@ static inline rr_real exp2_neg_lm(rr_real y)
     return p;
 }
 
-/* One term of a lane: k is the sample's offset from the lane's pointers. */
-#define LANE_TERM(k, LW2)                                                          \
+/* One term of a lane: sample k of the arrays R, A, E (LW2: its lw2). */
+#define LANE_TERM(R, A, E, k, LW2)                                                 \
     do {                                                                           \
-        const rr_real d0_ = pr[k] - x0, d1_ = pa[k] - x1, d2_ = pe[k] - x2;       \
+        const rr_real d0_ = (R)[k] - x0, d1_ = (A)[k] - x1, d2_ = (E)[k] - x2;    \
         const rr_real e_ = exp2_neg_lm((LW2) - (d0_ * d0_ + d1_ * d1_ + d2_ * d2_)); \
         a0 += e_;                                                                  \
         a1 += e_ * d0_;                                                            \
@@ -191,30 +191,82 @@ static inline rr_real exp2_neg_lm(rr_real y)
         a4 += e_ * e_;                                                             \
     } while (0)
 
-/* Samples first, first + step, ... (< count of them), four at a time. */
-#define LANE_RUN(count, step, LW2)                                                 \
+/* One lane's blocks (blocks >= 1): the samples pr[0], pr[RR_LANES], ...,
+ * four at a time. The pointers end at the start of the last group of four,
+ * (blocks - 1) / 4 groups on: never past the arrays. */
+#define LANE_BLOCKS(LW2, MOVE_PL)                                                  \
     do {                                                                           \
-        size_t k_ = (count);                                                       \
-        for (; k_ >= 4u; k_ -= 4u) {                                               \
-            LANE_TERM(0, LW2(0));                                                  \
-            LANE_TERM(step, LW2(step));                                            \
-            LANE_TERM(2 * (step), LW2(2 * (step)));                                \
-            LANE_TERM(3 * (step), LW2(3 * (step)));                                \
-            pr += 4 * (step);                                                      \
-            pa += 4 * (step);                                                      \
-            pe += 4 * (step);                                                      \
-            pl += 4 * (step);                                                      \
+        size_t k_ = blocks;                                                        \
+        for (; k_ > 4u; k_ -= 4u) {                                                \
+            LANE_TERM(pr, pa, pe, 0, LW2(0));                                      \
+            LANE_TERM(pr, pa, pe, RR_LANES, LW2(RR_LANES));                        \
+            LANE_TERM(pr, pa, pe, 2u * RR_LANES, LW2(2u * RR_LANES));              \
+            LANE_TERM(pr, pa, pe, 3u * RR_LANES, LW2(3u * RR_LANES));              \
+            pr += 4u * RR_LANES;                                                   \
+            pa += 4u * RR_LANES;                                                   \
+            pe += 4u * RR_LANES;                                                   \
+            MOVE_PL(4 * (ptrdiff_t)RR_LANES);                                      \
         }                                                                          \
-        for (; k_ > 0u; --k_) {                                                    \
-            LANE_TERM(0, LW2(0));                                                  \
-            pr += (step);                                                          \
-            pa += (step);                                                          \
-            pe += (step);                                                          \
-            pl += (step);                                                          \
+        LANE_TERM(pr, pa, pe, 0, LW2(0));                                          \
+        if (k_ > 1u) {                                                             \
+            LANE_TERM(pr, pa, pe, RR_LANES, LW2(RR_LANES));                        \
+            if (k_ > 2u) {                                                         \
+                LANE_TERM(pr, pa, pe, 2u * RR_LANES, LW2(2u * RR_LANES));          \
+                if (k_ > 3u) {                                                     \
+                    LANE_TERM(pr, pa, pe, 3u * RR_LANES, LW2(3u * RR_LANES));      \
+                }                                                                  \
+            }                                                                      \
         }                                                                          \
     } while (0)
-#define LW2_ARRAY(k) pl[k]
+#define LW2_LANE(k) pl[k]
+#define LW2_TAIL(k) lw2[k]
 #define LW2_ZERO(k) RR_C(0)
+#define PL_MOVE(d) (pl += (d))
+#define PL_STAY(d) ((void)0)
+
+/* Lane 0 (its blocks, then the tail), then lanes 1 .. RR_LANES - 1; the
+ * pointers step from a lane's last group to the next lane's first sample.
+ * Without blocks, lanes 1 .. RR_LANES - 1 are empty and add +0 to sums
+ * that are never -0: skipped. */
+#define LEVEL_LANES(LW2, LW2T, MOVE_PL)                                            \
+    do {                                                                           \
+        if (blocks > 0u) {                                                         \
+            const ptrdiff_t next_ =                                                \
+                1 - (ptrdiff_t)(4u * RR_LANES * ((blocks - 1u) / 4u));             \
+            for (j = 0; j < RR_LANES; ++j) {                                       \
+                rr_real a0 = RR_C(0), a1 = RR_C(0), a2 = RR_C(0), a3 = RR_C(0),    \
+                        a4 = RR_C(0);                                              \
+                LANE_BLOCKS(LW2, MOVE_PL);                                         \
+                if (j == 0u) {                                                     \
+                    for (i = nb; i < (size_t)n; ++i) {                             \
+                        LANE_TERM(zr, zaz, zel, i, LW2T(i));                       \
+                    }                                                              \
+                }                                                                  \
+                t0 += a0; /* lane_sum's order */                                   \
+                t1 += a1;                                                          \
+                t2 += a2;                                                          \
+                t3 += a3;                                                          \
+                t4 += a4;                                                          \
+                if (j + 1u < RR_LANES) {                                           \
+                    pr += next_;                                                   \
+                    pa += next_;                                                   \
+                    pe += next_;                                                   \
+                    MOVE_PL(next_);                                                \
+                }                                                                  \
+            }                                                                      \
+        } else {                                                                   \
+            rr_real a0 = RR_C(0), a1 = RR_C(0), a2 = RR_C(0), a3 = RR_C(0),        \
+                    a4 = RR_C(0);                                                  \
+            for (i = 0; i < (size_t)n; ++i) {                                      \
+                LANE_TERM(zr, zaz, zel, i, LW2T(i));                               \
+            }                                                                      \
+            t0 += a0;                                                              \
+            t1 += a1;                                                              \
+            t2 += a2;                                                              \
+            t3 += a3;                                                              \
+            t4 += a4;                                                              \
+        }                                                                          \
+    } while (0)
 
 void rr_ms_level_sums(const rr_real *zr, const rr_real *zaz, const rr_real *zel,
                       const rr_real *lw2, uint32_t n, const rr_real zx[3],
@@ -222,35 +274,13 @@ void rr_ms_level_sums(const rr_real *zr, const rr_real *zaz, const rr_real *zel,
 {
     const rr_real x0 = zx[0], x1 = zx[1], x2 = zx[2];
     rr_real t0 = RR_C(0), t1 = RR_C(0), t2 = RR_C(0), t3 = RR_C(0), t4 = RR_C(0);
-    size_t j;
+    size_t i, j;
     const size_t blocks = (size_t)(n / RR_LANES), nb = blocks * RR_LANES;
-    for (j = 0; j < RR_LANES; ++j) {
-        rr_real a0 = RR_C(0), a1 = RR_C(0), a2 = RR_C(0), a3 = RR_C(0), a4 = RR_C(0);
-        const rr_real *pr = zr + j, *pa = zaz + j, *pe = zel + j;
-        const rr_real *pl = (lw2 != NULL) ? lw2 + j : NULL;
-        if (pl != NULL) {
-            LANE_RUN(blocks, RR_LANES, LW2_ARRAY);
-            if (j == 0u) { /* the tail goes to lane 0, after its blocks */
-                pr = zr + nb;
-                pa = zaz + nb;
-                pe = zel + nb;
-                pl = lw2 + nb;
-                LANE_RUN((size_t)n - nb, 1, LW2_ARRAY);
-            }
-        } else {
-            LANE_RUN(blocks, RR_LANES, LW2_ZERO);
-            if (j == 0u) {
-                pr = zr + nb;
-                pa = zaz + nb;
-                pe = zel + nb;
-                LANE_RUN((size_t)n - nb, 1, LW2_ZERO);
-            }
-        }
-        t0 += a0; /* lane_sum's order: lane 0 first */
-        t1 += a1;
-        t2 += a2;
-        t3 += a3;
-        t4 += a4;
+    const rr_real *pr = zr, *pa = zaz, *pe = zel, *pl = lw2;
+    if (lw2 != NULL) {
+        LEVEL_LANES(LW2_LANE, LW2_TAIL, PL_MOVE);
+    } else {
+        LEVEL_LANES(LW2_ZERO, LW2_ZERO, PL_STAY);
     }
     out->s0 = t0;
     out->s1[0] = t1;
