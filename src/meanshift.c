@@ -155,10 +155,12 @@ static inline rr_real lane_sum(const lane_acc *a)
 #define RR_UNLIKELY(c) (c)
 #endif
 
-/* exp2_neg for y <= 0 (the kernel's exponents: lw2 <= 0 minus a square),
- * with 2^k applied by adding k to the exponent field of p: p is in
- * [0.7, 1.42] and k in [EXP2_LO, 0], so p * 2^k is normal and the product
- * exact; adding k to the exponent field is that product. */
+/* exp2_neg for y <= 0 (the kernel's exponents: lw2 <= 0 minus a square;
+ * the weights' decay2 * age <= 0). In float, 2^k is applied by adding k to
+ * the exponent field of p: p is in [0.7, 1.42] and k in [EXP2_LO, 0], so
+ * p * 2^k is normal and the product exact, and adding k to the exponent
+ * field is that product (one integer add instead of building 2^k and
+ * multiplying). */
 static inline rr_real exp2_neg_lm(rr_real y)
 {
     rr_real kd, f, p;
@@ -173,10 +175,17 @@ static inline rr_real exp2_neg_lm(rr_real y)
     kd -= EXP2_SHIFT;
     f = y - kd;
     p = exp2_poly(f);
+#if RR_REAL_IS_FLOAT
     memcpy(&pb, &p, sizeof pb);
     pb += (rr_bits)(u << EXP2_MANT);
     memcpy(&p, &pb, sizeof p);
     return p;
+#else
+    /* in double the 64-bit integer add costs more than the multiply */
+    pb = (rr_bits)((u + EXP2_BIAS) << EXP2_MANT);
+    memcpy(&kd, &pb, sizeof kd);
+    return p * kd;
+#endif
 }
 
 /* One term of a lane: sample k of the arrays R, A, E (LW2: its lw2). */
