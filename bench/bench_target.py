@@ -89,12 +89,17 @@ def section(data: dict[str, tuple[list[dict], dict[str, int], str]]) -> str:
                 f"the library {verdict} it (at 168 MHz and one instruction per cycle, "
                 f"{m4f['instructions'] / 168e6 * 1e3:.2f} ms at the least), "
                 f"{m4f['instructions'] / 1280:.0f} instructions per window sample and iteration. "
-                "Part of it is the 16 partial-sum lanes (src/meanshift.c, RR_LANES, chosen for the "
-                "host's vector units), which do not fit the M4's 32 single-precision registers: "
-                "one lane (`-DRR_LANES=1u` added to the preset's C flags, measured once by hand) "
-                "gave 75157, still above the target, and changes the summation order, hence the "
-                "bit-for-bit agreement with the host. Reaching 60,000 needs a cheaper kernel "
-                "term (the polynomial exp2 and five accumulations per sample)."]
+                "On Cortex-M the kernels run lane-major (src/meanshift.c, RR_MS_LANE_MAJOR): the "
+                "same operations in the same summation order as the host's 16-lane block order, "
+                "one lane at a time so that its partial sums stay in registers; the estimates are "
+                "bit for bit those of the host (`ctest --preset m4f -R target_host_agreement`). "
+                "What remains is the kernel term itself, about 43 instructions per sample and iteration in the "
+                "disassembly (`arm-none-eabi-objdump -d` of build-m4f's meanshift.c.obj: four "
+                "loads, the squared distance, the exp2's underflow clamp, range reduction and "
+                "degree-5 polynomial, five accumulations), 55,000 at W = 128, K = 10 on its own, "
+                "plus the time weights (one exp2 per sample) and the quality gate once per "
+                "update. Reaching 60,000 needs a cheaper term, which changes the results (a "
+                "shorter polynomial, fused multiply-adds)."]
     out += ["", "### Worst-case stack of every public function on the ARM builds (bytes)", "",
             "Own frame plus the deepest callee chain inside the library, from GCC's "
             "`-fcallgraph-info=su` of the same sources and flags (`ctest --preset m4f -R "
