@@ -94,12 +94,12 @@ def section(data: dict[str, tuple[list[dict], dict[str, int], str]]) -> str:
                 "one lane at a time so that its partial sums stay in registers; the estimates are "
                 "bit for bit those of the host (`ctest --preset m4f -R target_host_agreement`). "
                 "What remains is the kernel term itself, about 43 instructions per sample and "
-                "iteration in the disassembly (`arm-none-eabi-objdump -d` of build-m4f's meanshift.c.obj: four "
-                "loads, the squared distance, the exp2's underflow clamp, range reduction and "
-                "degree-5 polynomial, five accumulations), 55,000 at W = 128, K = 10 on its own, "
-                "plus the time weights (one exp2 per sample) and the quality gate once per "
-                "update. Reaching 60,000 needs a cheaper term, which changes the results (a "
-                "shorter polynomial, fused multiply-adds)."]
+                "iteration in the disassembly (`arm-none-eabi-objdump -d` of build-m4f's "
+                "meanshift.c.obj: four loads, the squared distance, the exp2's underflow clamp, "
+                "range reduction and degree-5 polynomial, five accumulations), 55,000 at "
+                "W = 128, K = 10 on its own, plus the time weights (one exp2 per sample) and the "
+                "quality gate once per update. Reaching 60,000 needs a cheaper term, which "
+                "changes the results (a shorter polynomial, fused multiply-adds)."]
     out += ["", "### Worst-case stack of every public function on the ARM builds (bytes)", "",
             "Own frame plus the deepest callee chain inside the library, from GCC's "
             "`-fcallgraph-info=su` of the same sources and flags (`ctest --preset m4f -R "

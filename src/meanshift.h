@@ -9,7 +9,9 @@
  * with lw2_i = log2(w_i). That saves the per-element scaling multiplies and
  * turns exp into exp2, whose range reduction is exact. The loops keep
  * explicit partial-sum lanes and use a branch-free polynomial exp2, so the
- * compiler vectorises them without -ffast-math. */
+ * compiler vectorises them without -ffast-math. On Cortex-M (no vector
+ * unit) the same lanes run one after another (RR_MS_LANE_MAJOR in
+ * meanshift.c), which keeps the results bit for bit. */
 #ifndef RADREG_MEANSHIFT_H
 #define RADREG_MEANSHIFT_H
 
