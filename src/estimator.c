@@ -165,20 +165,20 @@ static rr_status set_fields(const axis_field *ax, size_t n_ax, const named_field
     return RR_E_CONFIG;
 }
 
-static rr_status get_fields(const axis_field *ax, size_t n_ax, const named_field *nf, size_t n_nf,
-                            const char *key, double *v)
+static int get_fields(const axis_field *ax, size_t n_ax, const named_field *nf, size_t n_nf,
+                      const char *key, rr_real *v)
 {
     size_t i;
     for (i = 0; i < n_ax; ++i) {
         const rr_real *a = axis_of(ax[i].v, key, ax[i].prefix);
         if (a != NULL) {
-            *v = (double)*a;
+            *v = *a;
             return 1;
         }
     }
     for (i = 0; i < n_nf; ++i) {
         if (strcmp(key, nf[i].key) == 0) {
-            *v = nf[i].u32 != NULL ? (double)*nf[i].u32 : (double)*nf[i].real;
+            *v = nf[i].u32 != NULL ? (rr_real)*nf[i].u32 : *nf[i].real;
             return 1;
         }
     }
@@ -217,7 +217,7 @@ static rr_status set_igmsra(rr_igmsra_config *c, const char *key, double value)
 
 /* config_get for the kinds whose fields are listed above (the casts drop a
  * const that the tables do not use for reading). */
-static int get_listed(const rr_estimator_config *cfg, const char *key, double *v)
+static int get_listed(const rr_estimator_config *cfg, const char *key, rr_real *v)
 {
     rr_estimator_config tmp = *cfg;
     if (cfg->kind == RR_EST_CVKF) {
@@ -343,7 +343,7 @@ static rr_status set_kind_param(rr_estimator_config *cfg, const char *key, doubl
 }
 
 /* The field of parameter `key` of cfg's kind, as a double; 0 if none. */
-static int config_get(const rr_estimator_config *cfg, const char *key, double *v)
+static int config_get(const rr_estimator_config *cfg, const char *key, rr_real *v)
 {
     const rr_sph *noise = NULL, *bw = NULL;
     const rr_igmsr_config *ig = NULL;
@@ -382,35 +382,35 @@ static int config_get(const rr_estimator_config *cfg, const char *key, double *v
         if (v3 == NULL || (ig != NULL && ig->adaptive && key[0] == 'b')) {
             return 0; /* an adaptive bandwidth is computed, not configured */
         }
-        *v = (double)(strcmp(axis, "r") == 0 ? v3->r : strcmp(axis, "az") == 0 ? v3->az : v3->el);
+        *v = (rr_real)(strcmp(axis, "r") == 0 ? v3->r : strcmp(axis, "az") == 0 ? v3->az : v3->el);
         return 1;
     }
     if (strcmp(key, "window") == 0) {
-        *v = (double)(ig ? ig->window : cfg->kind == RR_EST_MSR ? cfg->u.msr.window
+        *v = (rr_real)(ig ? ig->window : cfg->kind == RR_EST_MSR ? cfg->u.msr.window
                                                                 : cfg->u.ls.window);
         return 1;
     }
     if (cfg->kind == RR_EST_MSR) {
         const rr_msr_config *m = &cfg->u.msr;
-        *v = strcmp(key, "iterations") == 0 ? (double)m->max_iterations : (double)m->tolerance;
+        *v = strcmp(key, "iterations") == 0 ? (rr_real)m->max_iterations : (rr_real)m->tolerance;
         return strcmp(key, "iterations") == 0 || strcmp(key, "tolerance") == 0;
     }
     if (cfg->kind == RR_EST_RLS && strcmp(key, "forgetting") == 0) {
-        *v = (double)cfg->u.rls.forgetting;
+        *v = (rr_real)cfg->u.rls.forgetting;
         return 1;
     }
     if (ig == NULL) {
         return 0;
     }
-    *v = strcmp(key, "iterations") == 0         ? (double)ig->max_iterations
-       : strcmp(key, "tolerance") == 0          ? (double)ig->tolerance
-       : strcmp(key, "lambda") == 0             ? (double)ig->lambda
-       : strcmp(key, "kappa") == 0              ? (double)ig->kappa
-       : strcmp(key, "adaptive") == 0           ? (double)ig->adaptive
-       : strcmp(key, "adaptive_scale") == 0     ? (double)ig->adaptive_scale
-       : strcmp(key, "slope_shrink") == 0       ? (double)ig->slope_shrink
-       : strcmp(key, "change_threshold") == 0   ? (double)ig->change_threshold
-                                                : 0.0;
+    *v = strcmp(key, "iterations") == 0         ? (rr_real)ig->max_iterations
+       : strcmp(key, "tolerance") == 0          ? (rr_real)ig->tolerance
+       : strcmp(key, "lambda") == 0             ? (rr_real)ig->lambda
+       : strcmp(key, "kappa") == 0              ? (rr_real)ig->kappa
+       : strcmp(key, "adaptive") == 0           ? (rr_real)ig->adaptive
+       : strcmp(key, "adaptive_scale") == 0     ? (rr_real)ig->adaptive_scale
+       : strcmp(key, "slope_shrink") == 0       ? (rr_real)ig->slope_shrink
+       : strcmp(key, "change_threshold") == 0   ? (rr_real)ig->change_threshold
+                                                : RR_C(0);
     return 1;
 }
 
@@ -420,11 +420,11 @@ static rr_status check_domains(const rr_estimator_config *cfg)
     size_t i;
     for (i = 0; i < rr_param_count(); ++i) {
         const rr_param *p = rr_param_at(i);
-        double v = 0.0;
+        rr_real v = RR_C(0);
         if ((p->scope & RR_PARAM_KIND(cfg->kind)) == 0u || (p->bounds & RR_PARAM_SET_ONLY) != 0u) {
             continue;
         }
-        if (config_get(cfg, p->name, &v) && !rr_param_in_domain(p, v)) {
+        if (config_get(cfg, p->name, &v) && !rr_param_in_domain_real(p, v)) {
             return RR_E_CONFIG;
         }
     }

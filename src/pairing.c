@@ -86,28 +86,28 @@ rr_status rr_pairing_config_default(rr_pairing_config *cfg, uint32_t radar_mask,
 }
 
 /* The value of engine parameter `key` (a RR_PARAM_PAIRING row) of cfg. */
-static double pairing_param(const rr_pairing_config *cfg, const char *key)
+static rr_real pairing_param(const rr_pairing_config *cfg, const char *key)
 {
     static const char *const names[] = {"max_gap_s",      "track_timeout_s", "gate_chi2",
                                         "bias_prior_r",   "bias_prior_az",   "bias_prior_el",
                                         "min_count_for_gate", "reacquire_after", "sample_method",
                                         "min_cos_el",     "max_abs_r",       "max_abs_az",
                                         "max_abs_el", "jump_plots", "clock_reset_plots"};
-    const double v[] = {(double)cfg->max_gap_us / 1e6,
-                        (double)cfg->track_timeout_us / 1e6,
-                        (double)cfg->gate_chi2,
-                        (double)cfg->bias_prior.r,
-                        (double)cfg->bias_prior.az,
-                        (double)cfg->bias_prior.el,
-                        (double)cfg->min_count_for_gate,
-                        (double)cfg->reacquire_after,
-                        cfg->sample.method == RR_SAMPLE_EXACT ? 1.0 : 0.0,
-                        (double)cfg->sample.min_cos_el,
-                        (double)cfg->sample.max_abs.r,
-                        (double)cfg->sample.max_abs.az,
-                        (double)cfg->sample.max_abs.el,
-                        (double)cfg->jump_plots,
-                        (double)cfg->clock_reset_plots};
+    const rr_real v[] = {(rr_real)cfg->max_gap_us / RR_C(1e6),
+                        (rr_real)cfg->track_timeout_us / RR_C(1e6),
+                        (rr_real)cfg->gate_chi2,
+                        (rr_real)cfg->bias_prior.r,
+                        (rr_real)cfg->bias_prior.az,
+                        (rr_real)cfg->bias_prior.el,
+                        (rr_real)cfg->min_count_for_gate,
+                        (rr_real)cfg->reacquire_after,
+                        cfg->sample.method == RR_SAMPLE_EXACT ? RR_C(1) : RR_C(0),
+                        (rr_real)cfg->sample.min_cos_el,
+                        (rr_real)cfg->sample.max_abs.r,
+                        (rr_real)cfg->sample.max_abs.az,
+                        (rr_real)cfg->sample.max_abs.el,
+                        (rr_real)cfg->jump_plots,
+                        (rr_real)cfg->clock_reset_plots};
     size_t i;
     if (strncmp(key, "platform_", 9) == 0) {
         return rr_pp_config_param(cfg, key + 9);
@@ -117,7 +117,7 @@ static double pairing_param(const rr_pairing_config *cfg, const char *key)
             return v[i];
         }
     }
-    return (double)NAN; /* a table row without a field here: fails the check */
+    return (rr_real)NAN; /* a table row without a field here: fails the check */
 }
 
 /* The engine's parameters and every configured radar's site and noise
@@ -132,7 +132,7 @@ static rr_status check_domains(const rr_pairing_config *cfg)
     uint8_t i;
     for (k = 0; k < rr_param_count(); ++k) {
         const rr_param *p = rr_param_at(k);
-        if ((p->scope & RR_PARAM_PAIRING) != 0u && !rr_param_in_domain(p, pairing_param(cfg, p->name))) {
+        if ((p->scope & RR_PARAM_PAIRING) != 0u && !rr_param_in_domain_real(p, pairing_param(cfg, p->name))) {
             return RR_E_CONFIG;
         }
     }
@@ -142,9 +142,9 @@ static rr_status check_domains(const rr_pairing_config *cfg)
         if (!configured(cfg, i)) {
             continue;
         }
-        if (!rr_param_in_domain(site, (double)s->x) || !rr_param_in_domain(site, (double)s->y) ||
-            !rr_param_in_domain(site, (double)s->z) || !rr_param_in_domain(nr, (double)n->r) ||
-            !rr_param_in_domain(naz, (double)n->az) || !rr_param_in_domain(nel, (double)n->el)) {
+        if (!rr_param_in_domain_real(site, s->x) || !rr_param_in_domain_real(site, s->y) ||
+            !rr_param_in_domain_real(site, s->z) || !rr_param_in_domain_real(nr, n->r) ||
+            !rr_param_in_domain_real(naz, n->az) || !rr_param_in_domain_real(nel, n->el)) {
             return RR_E_CONFIG;
         }
     }

@@ -57,7 +57,7 @@ rr_status rr_pp_config_set(rr_pairing_config *cfg, const char *key, double value
     return RR_OK;
 }
 
-double rr_pp_config_param(const rr_pairing_config *cfg, const char *key)
+rr_real rr_pp_config_param(const rr_pairing_config *cfg, const char *key)
 {
     static const struct {
         const char *key;
@@ -79,27 +79,27 @@ double rr_pp_config_param(const rr_pairing_config *cfg, const char *key)
     }
     for (k = 0; k < sizeof groups / sizeof groups[0]; ++k) {
         if (strcmp(key, groups[k].key) == 0) {
-            return (pc->groups & groups[k].bit) != 0u ? 1.0 : 0.0;
+            return (pc->groups & groups[k].bit) != 0u ? RR_C(1) : RR_C(0);
         }
     }
     if (strcmp(key, "min_samples") == 0) {
-        return (double)pc->min_samples;
+        return (rr_real)pc->min_samples;
     } else if (strcmp(key, "prior_site_m") == 0) {
-        return (double)pc->prior_site_m;
+        return (rr_real)pc->prior_site_m;
     } else if (strcmp(key, "prior_tilt_rad") == 0) {
-        return (double)pc->prior_tilt_rad;
+        return (rr_real)pc->prior_tilt_rad;
     } else if (strcmp(key, "prior_clock_s") == 0) {
-        return (double)pc->prior_clock_s;
+        return (rr_real)pc->prior_clock_s;
     } else if (strcmp(key, "min_significance") == 0) {
-        return (double)pc->min_significance;
+        return (rr_real)pc->min_significance;
     } else if (strcmp(key, "max_se_ratio") == 0) {
-        return (double)pc->max_se_ratio;
+        return (rr_real)pc->max_se_ratio;
     } else if (strcmp(key, "gate_chi2") == 0) {
-        return (double)pc->gate_chi2;
+        return pc->gate_chi2;
     } else if (strcmp(key, "kernel_scale") == 0) {
-        return (double)pc->kernel_scale;
+        return (rr_real)pc->kernel_scale;
     }
-    return (double)NAN;
+    return (rr_real)NAN;
 }
 
 void rr_pp_init(rr_pairing *e)

@@ -14,7 +14,7 @@ rr_status rr_pp_config_set(rr_pairing_config *cfg, const char *key, double value
 /* The value of platform key `key` (without "platform_"), as the first
  * registered radar's model holds it (rr_pp_config_set sets them alike), or
  * the default's; NaN for an unknown key. */
-double rr_pp_config_param(const rr_pairing_config *cfg, const char *key);
+rr_real rr_pp_config_param(const rr_pairing_config *cfg, const char *key);
 /* Initialise every registered radar's platform state (cfg checked). */
 void rr_pp_init(rr_pairing *e);
 /* A candidate sample d of pending plot p against main track tr at point q

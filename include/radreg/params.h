@@ -58,6 +58,9 @@ typedef struct rr_param {
     const char *unit;  /**< "m", "rad", "s", "m^2/s", ... or "" */
     const char *note;  /**< remark on the domain ("" if none), e.g. "0: off" */
     const char *doc;   /**< one line: what it does */
+    rr_real min_real;  /**< min and max as rr_real: the core's own checks compare in rr_real, so
+                            that a float build (Cortex-M4F) needs no double arithmetic */
+    rr_real max_real;
 } rr_param;
 
 /** Number of rows. O(1). */
@@ -73,6 +76,10 @@ const rr_param *rr_param_find(const char *name, uint32_t scope);
 /** 1 if v is in p's domain (finite, of its type, within its bounds), else 0
  *  (also for NULL p). O(1). */
 int rr_param_in_domain(const rr_param *p, double v);
+
+/** rr_param_in_domain for a value the core already holds as rr_real, with no
+ *  double arithmetic (the config checks use it). O(1). */
+int rr_param_in_domain_real(const rr_param *p, rr_real v);
 
 #ifdef __cplusplus
 }
