@@ -24,7 +24,6 @@ add_library(regd_lib STATIC
     sig.c
     state.c
     stats.c
-    timerule.c
     timers.c
 )
 target_include_directories(regd_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -156,7 +156,8 @@ unsigned regd_bank_check_future(regd_bank *b, const regd_config *cfg, uint8_t ra
     if (radar >= RR_MAX_RADARS) {
         return 0u;
     }
-    for (s = 0; s < b->n_est[radar]; ++s) {
+    /* from slot 1: the primary's check is the engine's (pairing.h 5d) */
+    for (s = 1; s < b->n_est[radar]; ++s) {
         regd_est_meta *m = &b->meta[radar][s];
         rr_estimate e;
         if (!m->check_future) {
@@ -186,17 +187,18 @@ void regd_bank_restored(regd_bank *b, const regd_config *cfg, uint8_t radar, uns
     rr_status st;
     memset(&e, 0, sizeof e);
     st = rr_estimator_get(regd_bank_estimator(b, radar, slot), &e);
-    m->check_future = 1u;
+    /* the engine checks the primary itself (rr_pairing_restore_estimator
+     * marked it); regd checks the comparisons */
+    m->check_future = slot > 0u ? 1u : 0u;
     m->have_rx = 1u;
     m->last_sample_rx_us = now_us;
     m->latched = 0u;
     regd_bank_latch(cfg, m, &e, st);
 }
 
-void regd_bank_shift_time(regd_bank *b, int64_t delta_us)
+void regd_bank_shift_compare(regd_bank *b, int64_t delta_us)
 {
     unsigned r, s;
-    (void)rr_pairing_shift_time(&b->pairing, delta_us);
     for (r = 0; r < RR_MAX_RADARS; ++r) {
         for (s = 1; s < b->n_est[r]; ++s) {
             (void)rr_estimator_shift_time(&b->compare[r][s - 1u], delta_us);

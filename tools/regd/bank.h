@@ -28,7 +28,7 @@ typedef struct regd_est_meta {
     uint64_t hash;             /**< regd_config_reg_hash of its configuration */
     uint8_t latched;           /**< Valid reached and quality not yet below invalid_quality */
     uint8_t have_rx;           /**< last_sample_rx_us is set */
-    uint8_t check_future;      /**< warm-started: compare with the first plot's time */
+    uint8_t check_future;      /**< warm-started comparison: compare with the first plot's time */
     uint8_t updated;           /**< scratch: took a sample in the current step */
     int64_t last_sample_rx_us; /**< daemon clock of its newest sample (for Stale) */
 } regd_est_meta;
@@ -73,9 +73,11 @@ unsigned regd_bank_feed(regd_bank *b, const regd_config *cfg, const rr_pair_even
 int regd_bank_next_updated(regd_bank *b, const regd_config *cfg, int64_t now_us, uint8_t *radar,
                            unsigned *slot);
 
-/** A warm-started estimator of `radar` newer than a plot at t_us (beyond
- *  max_gap_us) would refuse every sample: start it cold. Looks once per
- *  estimator after a restore. Returns a bit mask of the slots reset. */
+/** A warm-started comparison estimator of `radar` newer than a plot at t_us
+ *  (beyond max_gap_us) would refuse every sample: start it cold. Looks once
+ *  per estimator after a restore. The primary (slot 0) is the engine's to
+ *  check (pairing.h 5d, rr_pairing_time_info.cold_started). Returns a bit
+ *  mask of the slots reset. */
 unsigned regd_bank_check_future(regd_bank *b, const regd_config *cfg, uint8_t radar, int64_t t_us);
 
 /** Mark a restored estimator: latched by the rule, fresh at now_us, checked
@@ -83,8 +85,10 @@ unsigned regd_bank_check_future(regd_bank *b, const regd_config *cfg, uint8_t ra
 void regd_bank_restored(regd_bank *b, const regd_config *cfg, uint8_t radar, unsigned slot,
                         int64_t now_us);
 
-/** Shift every stored time (engine and comparisons) by delta_us. */
-void regd_bank_shift_time(regd_bank *b, int64_t delta_us);
+/** Shift the comparison estimators' stored times by delta_us: the engine
+ *  shifted its own (and the primaries') on a reset of the shared clock
+ *  (RR_TIME_RESET, rr_pairing_time_info.shift_us). */
+void regd_bank_shift_compare(regd_bank *b, int64_t delta_us);
 
 #define REGD_BANK_COLD 0xFFu /**< regd_bank_adopt: the slot started cold */
 

@@ -1,7 +1,7 @@
 /*
  * regd pipeline (pipeline.h): the frame path, stop and reload. Publishing is
  * publish.c, the timers timers.c, JSON and the status line report.c, the
- * estimators bank.c, the time rules timerule.c.
+ * estimators bank.c; time order is the pairing engine's (follow_time).
  */
 #define _DEFAULT_SOURCE 1
 
@@ -119,67 +119,142 @@ static void handle_events(regd_daemon *d, const rr_pair_event *ev, size_t n)
     }
 }
 
-/* Warm-started estimators newer than the data start cold (bank.h). */
+/* Warm-started comparison estimators newer than the data start cold
+ * (bank.h); the primary's check is the engine's (pairing.h 5d). */
 static void check_future(regd_daemon *d, const rr_plot *p)
 {
     const unsigned reset = regd_bank_check_future(&d->core->bank, d->cfg, p->radar, p->t);
     unsigned s;
-    for (s = 0; s < REGD_MAX_EST; ++s) {
-        if ((reset & (1u << s)) == 0u) {
-            continue;
+    for (s = 1; s < REGD_MAX_EST; ++s) {
+        if ((reset & (1u << s)) != 0u) {
+            regd_daemon_json(d, "reset", p->radar, s);
         }
-        if (s == 0u) {
-            d->core->applied_ok[p->radar] = 0u;
-        }
-        regd_daemon_json(d, "reset", p->radar, s);
     }
 }
 
-/* ---- the time rules (timerule.h: to be moved into rr_pairing) ------------------------ */
+/* ---- time order: the engine decides (pairing.h 5.), regd follows ----------------- */
 
-/* 0 to go on with the plot, -1 if regd's time rule rejects it. */
-static int frame_time_rule(regd_daemon *d, const rr_plot *p)
+/* What regd knew of the plot's radar and of the main radar before the push:
+ * for the log lines only (the engine's verdict decides). */
+typedef struct time_before {
+    int64_t radar_latest;
+    int64_t main_latest;
+    uint8_t radar_any;
+    uint8_t main_any;
+} time_before;
+
+static void time_before_get(const regd_daemon *d, uint8_t r, time_before *tb)
 {
-    int64_t shift = 0;
-    const int64_t last = d->time.last_plot_t[p->radar];
-    switch (regd_timerule_check(&d->time, p->radar, p->radar == d->cfg->main_radar, p->t,
-                                d->cfg->pairing.track_timeout_us, &shift)) {
-    case REGD_TIME_BACKWARDS:
-        d->n.hb[RR_CAN_HB_TIME_BACKWARDS]++;
-        if (regd_first_time(d, LOG_TIME_BACK)) {
-            regd_warn("radar %u: plot time %lld us not after the previous plot's %lld us: "
-                      "rejected (further ones are only counted: TimeBackwards)",
-                      (unsigned)p->radar, (long long)p->t, (long long)last);
+    const rr_pairing *pe = &d->core->bank.pairing;
+    const uint8_t m = d->cfg->main_radar;
+    tb->radar_latest = pe->latest[r];
+    tb->radar_any = pe->any_latest[r];
+    tb->main_latest = pe->latest[m];
+    tb->main_any = pe->any_latest[m];
+}
+
+/* The engine started radar r's restored primary cold (5d): its latch, its
+ * correction and its comparison estimators go with it. */
+static void follow_cold_start(regd_daemon *d, const rr_plot *p)
+{
+    regd_bank *b = &d->core->bank;
+    const uint8_t r = p->radar;
+    unsigned s;
+    if (!regd_registered(d->cfg, r) || b->n_est[r] == 0u) {
+        return;
+    }
+    b->meta[r][0].latched = 0u;
+    b->meta[r][0].have_rx = 0u;
+    b->meta[r][0].check_future = 0u;
+    d->core->applied_ok[r] = 0u;
+    regd_warn("radar %u %s: the restored estimate is newer than the data (t=%lld us): cold "
+              "start",
+              (unsigned)r, rr_estimator_name(b->meta[r][0].kind), (long long)p->t);
+    regd_daemon_json(d, "reset", r, 0u);
+    for (s = 1; s < b->n_est[r]; ++s) {
+        if (regd_bank_reset(b, d->cfg, r, s) == 0) {
+            b->meta[r][s].check_future = 0u;
+            regd_daemon_json(d, "reset", r, s);
         }
-        return -1;
-    case REGD_TIME_CLOCK_RESET:
-        /* The shared mission clock went back: every stored time moves back
-         * so that this plot is the first after them; estimates are kept. */
-        regd_bank_shift_time(&d->core->bank, shift);
+    }
+}
+
+/* Follow the verdict of the latest push (rr_pairing_time_info). */
+static void follow_time(regd_daemon *d, const rr_plot *p, const time_before *tb)
+{
+    rr_pairing_time ti;
+    if (rr_pairing_time_info(&d->core->bank.pairing, &ti) != RR_OK) {
+        return;
+    }
+    switch (ti.verdict) {
+    case RR_TIME_RESET:
+        /* The engine shifted its own times; the comparisons follow. */
+        regd_bank_shift_compare(&d->core->bank, ti.shift_us);
         d->n.clock_resets++;
         regd_warn("the mission clock went back %.6f s (the main radar's last %u plots): every "
-                  "stored time shifted, estimates kept",
-                  (double)(-shift - 1) / 1e6, REGD_CLOCK_RESET_PLOTS);
-        return 0;
-    case REGD_TIME_OK:
+                  "stored time shifted by %.6f s, estimates kept",
+                  tb->main_any ? (double)(tb->main_latest - p->t) / 1e6 : 0.0,
+                  (unsigned)d->cfg->pairing.clock_reset_plots, (double)ti.shift_us / 1e6);
+        break;
+    case RR_TIME_JUMP:
+        /* One verdict per episode: the run that makes a jump is taken once. */
+        d->n.clock_jumps++;
+        regd_warn("radar %u: its clock jumped ahead to %lld us (%u consecutive plots agree): "
+                  "taken as its new time",
+                  (unsigned)p->radar, (long long)p->t, (unsigned)d->cfg->pairing.jump_plots);
+        break;
+    case RR_TIME_RETURN:
+        d->n.clock_returns++;
+        regd_warn("radar %u: its clock came back to the other radars' (%lld us, %.6f s before "
+                  "its newest plot): taken again",
+                  (unsigned)p->radar, (long long)p->t,
+                  tb->radar_any ? (double)(tb->radar_latest - p->t) / 1e6 : 0.0);
+        break;
+    case RR_TIME_IN_ORDER:
+    case RR_TIME_OUT_OF_DOMAIN: /* refused: plot_rejected */
+    case RR_TIME_BACKWARDS:
+    case RR_TIME_AHEAD:
     default:
-        return 0;
+        break;
+    }
+    if (ti.cold_started) {
+        follow_cold_start(d, p);
     }
 }
 
 /* ---- frames ---------------------------------------------------------------------------- */
 
-static void plot_rejected(regd_daemon *d, const rr_plot *p, double range_m, rr_status st)
+static void plot_rejected(regd_daemon *d, const rr_plot *p, double range_m, rr_status st,
+                          const time_before *tb)
 {
+    rr_pairing_time ti;
+    ti.verdict = RR_TIME_IN_ORDER;
+    (void)rr_pairing_time_info(&d->core->bank.pairing, &ti);
     if (st == RR_E_TIME) {
+        /* not after the radar's newest plot (5b), or held back as ahead (5c) */
         d->n.hb[RR_CAN_HB_TIME_BACKWARDS]++;
-    } else {
-        d->n.hb[RR_CAN_HB_OUT_OF_RANGE]++;
+        if (regd_first_time(d, LOG_TIME_BACK)) {
+            if (ti.verdict == RR_TIME_AHEAD) {
+                regd_warn("radar %u: plot time %lld us far ahead of the other radars': held "
+                          "back (further ones are only counted: TimeBackwards)",
+                          (unsigned)p->radar, (long long)p->t);
+            } else {
+                regd_warn("radar %u: plot time %lld us not after the previous plot's %lld us: "
+                          "rejected (further ones are only counted: TimeBackwards)",
+                          (unsigned)p->radar, (long long)p->t, (long long)tb->radar_latest);
+            }
+        }
+        return;
     }
+    /* RR_E_ARG with RR_TIME_OUT_OF_DOMAIN (|t| beyond the core's time
+     * domain), and every other refusal of a plot's values: OutOfRange */
+    d->n.hb[RR_CAN_HB_OUT_OF_RANGE]++;
     if (regd_first_time(d, LOG_PLOT_REJECT)) {
-        regd_warn("radar %u: plot (t=%lld us, %.1f m) rejected by the pairing engine: %s "
+        regd_warn("radar %u: plot (t=%lld us, %.1f m) rejected by the pairing engine: %s%s "
                   "(further ones are only counted)",
-                  (unsigned)p->radar, (long long)p->t, range_m, rr_status_str(st));
+                  (unsigned)p->radar, (long long)p->t, range_m, rr_status_str(st),
+                  ti.verdict == RR_TIME_OUT_OF_DOMAIN ? " (time outside the core's domain)"
+                                                      : "");
     }
 }
 
@@ -189,6 +264,7 @@ static void handle_plot(regd_daemon *d, const rr_can_plot *cp, int was_fd)
     rr_plot p;
     size_t n = 0;
     rr_status st;
+    time_before tb;
     d->n.plots++;
     p.t = cp->timestamp_us;
     p.m.r = (rr_real)cp->range_m;
@@ -197,16 +273,15 @@ static void handle_plot(regd_daemon *d, const rr_can_plot *cp, int was_fd)
     p.track = cp->track;
     p.radar = r;
     p.quality = cp->quality;
-    if (frame_time_rule(d, &p) != 0) {
+    time_before_get(d, r, &tb);
+    st = rr_pairing_push(&d->core->bank.pairing, &p, g_events, RR_PAIRING_MAX_EVENTS, &n);
+    follow_time(d, &p, &tb);
+    if (st != RR_OK) {
+        plot_rejected(d, &p, cp->range_m, st, &tb);
+        handle_events(d, g_events, n);
         return;
     }
     check_future(d, &p);
-    st = rr_pairing_push(&d->core->bank.pairing, &p, g_events, RR_PAIRING_MAX_EVENTS, &n);
-    if (st != RR_OK) {
-        plot_rejected(d, &p, cp->range_m, st);
-        return;
-    }
-    regd_timerule_accepted(&d->time, r, p.t);
     d->n.plots_accepted++;
     if (r == d->cfg->main_radar) {
         d->any_main_plot = 1u;
@@ -414,7 +489,6 @@ int regd_daemon_reload(regd_daemon *d, const regd_config *cfg, const char *state
     d->as.max_gap_us = cfg->part_gap_us;
     (void)snprintf(d->state_path, sizeof d->state_path, "%s", state_path ? state_path : "");
     retime(d);
-    regd_timerule_forget(&d->time, cfg->radar_mask);
     for (r = 0; r < RR_MAX_RADARS; ++r) {
         for (s = 0; s < nc->bank.n_est[r]; ++s) {
             regd_daemon_json(d, "reload", (uint8_t)r, s);

@@ -5,8 +5,9 @@
  * in replay). live.c and replay.c feed it; it never blocks.
  *
  * Per frame (regd_daemon_frame, pipeline.c): count it, classify it once,
- * join plot parts (rr_can_asm_push_classified), apply the time rules
- * (timerule.c), pair it (rr_pairing, inside the estimator bank, bank.c),
+ * join plot parts (rr_can_asm_push_classified), pair it (rr_pairing, inside
+ * the estimator bank, bank.c; the engine alone decides time order, pairing.h
+ * 5., and regd follows its verdict: rr_pairing_time_info),
  * feed the samples to every estimator of the bank, write the estimate
  * updates as JSON lines (report.c), and publish the corrected plot
  * (publish.c, corrected through rr_pairing_correct_by). On timers
@@ -27,7 +28,6 @@
 #include "config.h"
 #include "radreg/can_codec.h"
 #include "stats.h"
-#include "timerule.h"
 
 /** Where published frames go. send() returns 0, or -1 if the frame could
  *  not be sent (counted in the heartbeat's TxDrops). t_us is the daemon's
@@ -74,7 +74,9 @@ typedef struct regd_counters {
     uint64_t bias_published;       /**< Bias estimates sent (two frames each) */
     uint64_t heartbeats;           /**< heartbeat bursts sent */
     uint64_t saves;                /**< state files written */
-    uint64_t clock_resets;         /**< mission clock resets followed (REGD_CLOCK_RESET_PLOTS) */
+    uint64_t clock_resets;         /**< mission clock resets followed (RR_TIME_RESET verdicts) */
+    uint64_t clock_jumps;          /**< radar clock jumps taken (RR_TIME_JUMP verdicts) */
+    uint64_t clock_returns;        /**< radar clocks taken back (RR_TIME_RETURN verdicts) */
 } regd_counters;
 
 enum { REGD_T_HEARTBEAT, REGD_T_BIAS, REGD_T_SAVE, REGD_T_EXPIRE, REGD_T_COUNT };
@@ -96,7 +98,6 @@ typedef struct regd_daemon {
     char state_path[REGD_PATH_SIZE]; /**< "" = no state file */
     regd_save_hook save;           /**< {NULL, NULL}: nothing is saved */
     /* kept across reloads */
-    regd_timerule time;            /**< regd's time rules (timerule.h; move to rr_pairing) */
     uint8_t bias_counter[RR_MAX_RADARS];
     uint8_t corr_counter[RR_MAX_RADARS];
     uint32_t hb_sequence;
