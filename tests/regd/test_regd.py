@@ -801,3 +801,160 @@ def test_regdconf_follows_the_param_table(paper: Path, tmp_path: Path) -> None:
         regdconf.regd_ini(paper / "scenario.json", overrides={"pairing": {"no_such_key": 1}})
     with pytest.raises(ValueError, match="not a parameter"):
         regdconf.regd_ini(paper / "scenario.json", overrides={"estimator": {"forgetting": 0.9}})
+
+
+# ---- time order: one owner (the pairing engine), regd equals in-process ----------------
+
+TS_MASK = (1 << 48) - 1
+
+
+def _ts(f: Frame) -> int:
+    return int.from_bytes(f.data[2:8], "little")
+
+
+def _with_ts(f: Frame, ts: int) -> Frame:
+    return replace(f, data=f.data[:2] + (ts & TS_MASK).to_bytes(6, "little"))
+
+
+def hostile_time_log(run: Path) -> list[Frame]:
+    """The run's log with plots the time rules refuse: per radar, plots behind
+    their radar's newest (radar 1 and the main radar); a stuck timestamp bit
+    (bit 40, +12.7 days) on two consecutive PlotA frames of radar 1, the
+    non-main radar; and the shared mission clock going back 1200 s at three
+    quarters of the run (every plot of every radar from there on)."""
+    frames = read_log(run / "plots.log")
+    main = scenario(run)["main_radar"]
+    a1, am = 0x100 | 1, 0x100 | main
+    out = list(frames)
+    r1 = [i for i, f in enumerate(frames) if f.can_id == a1]
+    rm = [i for i, f in enumerate(frames) if f.can_id == am]
+    n = len(frames)
+    # behind: a plot stamped 2 ms before its radar's previous plot
+    for idx in (r1[len(r1) // 8], r1[len(r1) // 5], rm[len(rm) // 6]):
+        prev = max(k for k in (r1 if frames[idx].can_id == a1 else rm) if k < idx)
+        out[idx] = _with_ts(frames[idx], _ts(frames[prev]) - 2000)
+    # a stuck high bit on two consecutive radar-1 PlotA frames
+    k = r1[len(r1) // 3]
+    for idx in (k, r1[r1.index(k) + 1]):
+        out[idx] = _with_ts(frames[idx], _ts(frames[idx]) | 1 << 40)
+    # the mission clock goes back 1200 s at 3/4
+    jump = 1200 * 1_000_000
+    cut = next(i for i in range(3 * n // 4, n) if frames[i].can_id == am)
+    for i in range(cut, n):
+        if out[i].can_id in (a1, am):
+            out[i] = _with_ts(out[i], _ts(out[i]) - jump)
+    return out
+
+
+def in_process(run: Path, frames: list[Frame]) -> tuple[list[tuple[int, tuple[float, ...]]],
+                                                        dict[int, int]]:
+    """The frames' plots, in the order regd completes them (at the PlotB), with
+    the values of plots.csv (those carried on the bus), through one libradreg
+    pairing engine (radsim.core over ctypes): the primary estimate of radar 1
+    after each push that changed it (samples, value), and the push statuses."""
+    from radsim import core
+    from radsim import evaluate as ev
+
+    rd = ev.load_run(run)
+    radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]), tuple(rd.sigma(int(r["id"]))))
+              for r in rd.scenario["radars"]}
+    eng = core.PairingEngine(radars, rd.main, "igmsr")
+    index = plot_index(run)
+    pending_a: dict[int, tuple[Frame, Frame]] = {}  # radar: (as sent, as simulated)
+    series: list[tuple[int, tuple[float, ...]]] = []
+    statuses: dict[int, int] = {}
+    last = 0
+
+    def note() -> None:
+        nonlocal last
+        e = eng.estimate(1)
+        if e is not None and e.count != last:
+            last = e.count
+            series.append((e.count, tuple(e.value)))
+
+    originals = read_log(run / "plots.log")
+    for f, f0 in zip(frames, originals):
+        if f.can_id & 0x7F8 == 0x100:      # PlotA: radar in the low bits
+            pending_a[f.can_id & 7] = (f, f0)
+        elif f.can_id & 0x7F8 == 0x108:    # PlotB
+            r = f.can_id & 7
+            a, a0 = pending_a.pop(r)
+            track = (int.from_bytes(a0.data[0:2], "little") >> 4) & 0xFFF
+            p = index[(r, track, _ts(a0))]
+            st, _evs = eng.push(r, track, _ts(a), (float(p["range_m"]), float(p["azimuth_rad"]),
+                                                   float(p["elevation_rad"])), int(p["quality"]))
+            statuses[st] = statuses.get(st, 0) + 1
+            note()
+    eng.flush()
+    note()
+    return series, statuses
+
+
+def test_refused_plots_regd_equals_in_process(paper: Path, decoder: Decoder) -> None:
+    """issue 8 item 4: a log with plots the time rules refuse (behind per
+    radar, a stuck timestamp bit on a non-main radar, a mission clock reset),
+    replayed through regd and pushed in-process through libradreg: the same
+    plots refused (TimeBackwards = the engine's RR_E_TIME), the same primary
+    estimates after the same samples, exactly; and radar 1 is not locked out
+    by the stuck bit (issue 9)."""
+    frames = hostile_time_log(paper)
+    log = write_log(paper / "time-hostile-in.log", frames)
+    res, est, err = replay(paper, make_ini(paper), log, "time-hostile")
+    series, statuses = in_process(paper, frames)
+    rr_e_time = -8  # RR_E_TIME
+    got = outputs(decoder, res)
+    last = counters([b for kind, b in got if kind == "heartbeat"][-1])
+    refused = sum(v for s, v in statuses.items() if s != 0)
+    assert statuses.get(rr_e_time, 0) >= 5 + 2, statuses  # 3 behind, 2 stuck, the reset run
+    assert last["TimeBackwards"] == statuses.get(rr_e_time, 0)
+    assert last["OutOfRange"] == refused - statuses.get(rr_e_time, 0)
+    assert "clock_resets=1" in err
+    rows = [r for r in read_jsonl(est) if r["event"] == "update" and r["radar"] == 1
+            and r["estimator"] == "igmsr"]
+    mine = [(r["samples"], (r["bias_range_m"], r["bias_azimuth_rad"], r["bias_elevation_rad"]))
+            for r in rows]
+    assert [c for c, _ in mine] == [c for c, _ in series]
+    np.testing.assert_allclose([v for _, v in mine], [v for _, v in series], rtol=1e-12,
+                               atol=1e-12)
+    # not locked out: radar 1 keeps producing samples to the end of the log
+    n_r1 = sum(1 for k in plot_index(paper) if k[0] == 1)
+    corr = [c for kind, c in got if kind == "corr"]
+    assert len(corr) >= n_r1 - 60, (len(corr), n_r1)
+    assert rows[-1]["rx_us"] > frames[-1].t_us - 30_000_000
+
+
+# ---- time: bounded timers (issue 9) --------------------------------------------------------
+
+def test_one_frame_23h_ahead_neither_floods_nor_freezes_the_timers(paper: Path,
+                                                                   decoder: Decoder) -> None:
+    """An unknown id stamped 23 h ahead, a third into the log: at most one
+    burst of each timer fires for it (re-anchored, counted), and the
+    heartbeats and Bias publications go on, once a second, for the rest of
+    the log (before: 23 h of timers at once, 51 MB, then none at all)."""
+    frames = read_log(paper / "plots.log")
+    k = len(frames) // 3
+    ahead = Frame(frames[k].t_us + 23 * 3600 * 1_000_000, frames[k].ifname, 0x123, bytes(8))
+    log = write_log(paper / "ahead-in.log", frames[:k] + [ahead] + frames[k:])
+    res, _, err = replay(paper, make_ini(paper), log, "ahead")
+    bursts = [b for kind, b in outputs(decoder, res) if kind == "heartbeat"]
+    span_s = (frames[-1].t_us - frames[0].t_us) / 1e6
+    assert len(bursts) <= span_s + 1 + 3, len(bursts)
+    late = [b.t_us for b in bursts if frames[k].t_us < b.t_us <= frames[-1].t_us]
+    assert len(late) >= (frames[-1].t_us - frames[k].t_us) / 1e6 - 2, "timers froze"
+    assert all(b - a == 1_000_000 for a, b in zip(late, late[1:-1]))
+    assert "clock_backs=1" in err and "timer_reanchors=" in err
+    assert counters(bursts[-1])["UnknownId"] == 1
+
+
+def test_timestamp_near_the_int64_limit_neither_hangs_nor_overflows(paper: Path) -> None:
+    """A candump line stamped (9223372036853.999999) (issue 9: accepted, then
+    the timer arithmetic overflowed and regd spun for good, deaf to
+    SIGTERM): a bad line, counted and skipped; the run goes on and ends."""
+    frames = read_log(paper / "plots.log")[:2000]
+    lines = [f.line() for f in frames]
+    lines.insert(1000, f"(9223372036853.999999) {frames[0].ifname} 123#0000000000000000")
+    log = paper / "int64-in.log"
+    log.write_text("\n".join(lines) + "\n")
+    p = regd("--config", make_ini(paper), "--replay", log, "--replay-out", paper / "int64.log",
+             "--no-state")
+    assert "1 lines were not candump frames" in p.stderr

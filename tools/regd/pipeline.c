@@ -397,13 +397,24 @@ int regd_daemon_frame(regd_daemon *d, const rr_can_frame *f, int64_t now_us, int
     int result = 0;
     const unsigned li = link < REGD_MAX_LINKS ? link : REGD_MAX_LINKS - 1u;
     if (now_us < d->now_us) {
+        const uint64_t back = (uint64_t)d->now_us - (uint64_t)now_us;
         d->n.rx_time_backwards++;
-        if (regd_first_time(d, LOG_RX_BACK)) {
-            regd_warn("receive time went back %.6f s (log out of order?): frames are handled at "
-                      "the latest time seen",
-                      (double)(d->now_us - now_us) / 1e6);
+        if (back > (uint64_t)REGD_CLOCK_BACK_US) {
+            d->n.clock_backs++;
+            if (regd_first_time(d, LOG_CLOCK_BACK)) {
+                regd_warn("receive time went back %.6f s: the daemon clock follows it, timers "
+                          "re-anchored (further ones are only counted: clock_backs)",
+                          (double)back / 1e6);
+            }
+            regd_daemon_clock_back(d, now_us);
+        } else {
+            if (regd_first_time(d, LOG_RX_BACK)) {
+                regd_warn("receive time went back %.6f s (log out of order?): frames are handled "
+                          "at the latest time seen",
+                          (double)back / 1e6);
+            }
+            now_us = d->now_us;
         }
-        now_us = d->now_us;
     }
     /* Timers due up to now first: a burst at t counts the frames before t. */
     regd_daemon_advance(d, now_us);
@@ -455,7 +466,7 @@ static void retime(regd_daemon *d)
     regd_timers_set_periods(d);
     for (i = 0; i < REGD_T_COUNT; ++i) {
         if (d->timers[i].period_us != before[i].period_us) {
-            d->timers[i].next_us = d->now_us + d->timers[i].period_us;
+            d->timers[i].next_us = regd_time_after(d->now_us, d->timers[i].period_us);
         }
     }
 }

@@ -75,11 +75,22 @@ typedef struct regd_counters {
     uint64_t heartbeats;           /**< heartbeat bursts sent */
     uint64_t saves;                /**< state files written */
     uint64_t clock_resets;         /**< mission clock resets followed (RR_TIME_RESET verdicts) */
+    uint64_t timer_reanchors;      /**< timers re-anchored instead of catching up */
+    uint64_t clock_backs;          /**< receive clock went back > REGD_CLOCK_BACK_US: followed */
     uint64_t clock_jumps;          /**< radar clock jumps taken (RR_TIME_JUMP verdicts) */
     uint64_t clock_returns;        /**< radar clocks taken back (RR_TIME_RETURN verdicts) */
 } regd_counters;
 
 enum { REGD_T_HEARTBEAT, REGD_T_BIAS, REGD_T_SAVE, REGD_T_EXPIRE, REGD_T_COUNT };
+
+/** A timer this many periods behind the clock fires once now and is
+ *  re-anchored there (counted in timer_reanchors) instead of catching up. */
+#define REGD_CATCH_UP_PERIODS 3
+/** A receive time this far behind the daemon clock moves the clock back to
+ *  it (counted in clock_backs): one frame stamped far ahead must not freeze
+ *  every timer for the rest of a log. Less is reordering: handled at the
+ *  latest time seen (rx_time_backwards). */
+#define REGD_CLOCK_BACK_US (10ll * 1000000ll)
 
 typedef struct regd_timer {
     int64_t period_us; /**< 0: off */

@@ -22,7 +22,11 @@ enum {
     LOG_TX_DROP,
     LOG_CORR_RANGE,
     LOG_BIAS_RANGE,
-    LOG_PLOT_REJECT
+    LOG_PLOT_REJECT,
+    LOG_TIMER_REANCHOR,
+    LOG_CLOCK_BACK,
+    LOG_CAPACITY,
+    LOG_NO_SAMPLE
 };
 
 /** 1 the first time `bit` is asked for (then log), 0 after. */
@@ -40,6 +44,14 @@ void regd_publish_corrected(regd_daemon *d, const rr_can_plot *in, int was_fd);
 
 /** Save through the hook; counts saves. */
 void regd_daemon_save(regd_daemon *d);
+
+/** t_us + period_us, saturating at INT64_MAX (period_us <= 0: t_us). */
+int64_t regd_time_after(int64_t t_us, int64_t period_us);
+
+/** The receive clock went back far (REGD_CLOCK_BACK_US): the daemon clock
+ *  follows it to now_us, each timer keeps its remaining time (at most one
+ *  period), Stale timers restart at now_us (timers.c). */
+void regd_daemon_clock_back(regd_daemon *d, int64_t now_us);
 
 /** Timer periods from the configuration (timers.c). */
 void regd_timers_set_periods(regd_daemon *d);

@@ -4,7 +4,17 @@
 #include "log.h"
 #include "pipeline_internal.h"
 
-#define CATCH_UP_LIMIT_US (24ll * 3600ll * 1000000ll)
+/* a + b for b >= 0, saturating at INT64_MAX: no signed overflow whatever
+ * time a frame carries (issue 9). */
+static int64_t add_sat(int64_t a, int64_t b)
+{
+    return (a > INT64_MAX - b) ? INT64_MAX : a + b;
+}
+
+int64_t regd_time_after(int64_t t_us, int64_t period_us)
+{
+    return period_us > 0 ? add_sat(t_us, period_us) : t_us;
+}
 
 void regd_timers_set_periods(regd_daemon *d)
 {
@@ -23,7 +33,7 @@ void regd_daemon_start(regd_daemon *d, int64_t now_us, int64_t wall_us)
     d->now_us = now_us;
     d->wall_us = wall_us;
     for (i = 0; i < REGD_T_COUNT; ++i) {
-        d->timers[i].next_us = now_us + d->timers[i].period_us;
+        d->timers[i].next_us = regd_time_after(now_us, d->timers[i].period_us);
     }
     d->timers[REGD_T_HEARTBEAT].next_us = now_us;
     d->timers[REGD_T_BIAS].next_us = now_us;
@@ -87,6 +97,28 @@ static void fire(regd_daemon *d, unsigned which, int64_t t)
     }
 }
 
+/* A timer more than REGD_CATCH_UP_PERIODS periods behind (a hole in a log,
+ * a machine that slept, one frame stamped far ahead) fires once, now, and
+ * runs on from there: re-anchored and counted (timer_reanchors), never a
+ * day of heartbeats at once. So one advance fires at most
+ * REGD_CATCH_UP_PERIODS + 1 times per timer: bounded, and the loops see
+ * their signals promptly. Differences are taken unsigned (now >= due). */
+static int64_t due_or_reanchor(regd_daemon *d, unsigned which, int64_t due, int64_t now_us)
+{
+    const uint64_t behind = (uint64_t)now_us - (uint64_t)due;
+    const uint64_t period = (uint64_t)d->timers[which].period_us;
+    if (behind / period < (uint64_t)REGD_CATCH_UP_PERIODS) {
+        return due;
+    }
+    d->n.timer_reanchors++;
+    if (regd_first_time(d, LOG_TIMER_REANCHOR)) {
+        regd_warn("clock %.6f s ahead of a timer's due time (more than %u periods): timers "
+                  "re-anchored to now (further ones are only counted: timer_reanchors)",
+                  (double)behind / 1e6, (unsigned)REGD_CATCH_UP_PERIODS);
+    }
+    return now_us;
+}
+
 void regd_daemon_advance(regd_daemon *d, int64_t now_us)
 {
     if (!d->started) {
@@ -107,18 +139,36 @@ void regd_daemon_advance(regd_daemon *d, int64_t now_us)
         if (which == REGD_T_COUNT || due > now_us) {
             break;
         }
-        if (now_us - due > CATCH_UP_LIMIT_US) {
-            /* The clock leapt by more than a day (a log with a hole, a machine
-             * that slept): do not replay a day of timers, restart them now. */
-            regd_warn("clock jumped %.0f s ahead: timers restarted", (double)(now_us - due) / 1e6);
-            for (i = 0; i < REGD_T_COUNT; ++i) {
-                d->timers[i].next_us = now_us;
-            }
-            continue;
-        }
+        due = due_or_reanchor(d, which, due, now_us);
         d->now_us = due;
         fire(d, which, due);
-        d->timers[which].next_us = due + d->timers[which].period_us;
+        /* saturates: a timer due at INT64_MAX never fires again, no wrap */
+        d->timers[which].next_us = regd_time_after(due, d->timers[which].period_us);
+        if (d->timers[which].next_us == due) {
+            d->timers[which].period_us = 0; /* at the end of time: off, not a spin */
+        }
+    }
+    d->now_us = now_us;
+}
+
+void regd_daemon_clock_back(regd_daemon *d, int64_t now_us)
+{
+    unsigned i, r, s;
+    const int64_t old = d->now_us;
+    for (i = 0; i < REGD_T_COUNT; ++i) {
+        regd_timer *t = &d->timers[i];
+        /* keep each timer's remaining time, at most one period */
+        const uint64_t left = t->next_us > old ? (uint64_t)t->next_us - (uint64_t)old : 0u;
+        const int64_t rem = left < (uint64_t)t->period_us ? (int64_t)left : t->period_us;
+        t->next_us = regd_time_after(now_us, rem);
+    }
+    for (r = 0; r < RR_MAX_RADARS; ++r) {
+        for (s = 0; s < d->core->bank.n_est[r]; ++s) {
+            regd_est_meta *m = &d->core->bank.meta[r][s];
+            if (m->have_rx && m->last_sample_rx_us > now_us) {
+                m->last_sample_rx_us = now_us; /* the Stale timer restarts, never freezes */
+            }
+        }
     }
     d->now_us = now_us;
 }
