@@ -1,4 +1,5 @@
 # tests/regd: the registration daemon.
+#   regd_timers  Check: timers bounded at any time (int64 limit, a day ahead, clock back)
 #   regd_config  Check: the config loader (good files; bad files, exact messages)
 #   regd_state   Check: the state file (round trip; truncated, corrupted, wrong
 #                version / ABI / build, changed configuration -> cold start)
@@ -19,6 +20,7 @@ endif()
 radreg_check_test(regd_config SOURCES test_config.c LIBS regd_lib)
 target_compile_definitions(regd_config PRIVATE REGD_SOURCE_DIR="${PROJECT_SOURCE_DIR}/tools/regd")
 radreg_check_test(regd_state SOURCES test_state.c LIBS regd_lib)
+radreg_check_test(regd_timers SOURCES test_timers.c LIBS regd_lib)
 
 # The same Python convention as tests/can: RADREG_PYTHON (default .venv/bin/python,
 # made by tools/bootstrap.sh) with radsim, cantools and pytest installed.
