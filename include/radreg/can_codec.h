@@ -191,9 +191,14 @@ typedef enum rr_can_hb_page {
     RR_CAN_HB_TIME_BACKWARDS = 7, /**< plots with a timestamp not after the previous one */
     RR_CAN_HB_ERROR_FRAMES = 8,   /**< CAN error frames */
     RR_CAN_HB_KERNEL_DROPS = 9,   /**< frames dropped by the kernel */
-    RR_CAN_HB_TX_DROPS = 10       /**< frames regd failed to send */
+    RR_CAN_HB_TX_DROPS = 10,      /**< frames regd failed to send */
+    /* added within protocol 1 (a receiver ignores pages it does not know) */
+    RR_CAN_HB_PARSE_ERRORS = 11,  /**< input records that were not frames (replay log lines) */
+    RR_CAN_HB_TRACKS_DROPPED = 12,/**< main tracks evicted or not kept: capacity */
+    RR_CAN_HB_FORCED = 13,        /**< pending plots decided early (list full): capacity */
+    RR_CAN_HB_CAPACITY_EPISODES = 14 /**< capacity episodes started */
 } rr_can_hb_page;
-#define RR_CAN_HB_PAGE_COUNT 11
+#define RR_CAN_HB_PAGE_COUNT 15
 
 /** PlotA_R<n> / CorrPlotA_R<n>: the first part of a plot over classic CAN. */
 typedef struct rr_can_plot_a {
@@ -248,7 +253,7 @@ typedef struct rr_can_bias {
 typedef struct rr_can_heartbeat {
     uint32_t sequence;        /**< burst number 0 .. 2^24-1, same in all pages of a burst */
     uint32_t count;           /**< pages 1..10: the page's counter (wraps at 2^32) */
-    uint8_t page;             /**< rr_can_hb_page, 0 .. 10 */
+    uint8_t page;             /**< rr_can_hb_page, 0 .. 14 */
     uint8_t state;            /**< rr_can_hb_state, 0..3 */
     uint8_t protocol_version; /**< page 0 */
     uint8_t main_radar;       /**< page 0: 0..7 */

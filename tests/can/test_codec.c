@@ -814,7 +814,7 @@ START_TEST(test_unpack_heartbeat_rejections)
     rr_can_frame good, f;
     ck_assert_int_eq(rr_can_heartbeat_pack(&h, &good), 8);
     f = good;
-    f.data[0] = (uint8_t)((f.data[0] & 0xF0u) | 11u);
+    f.data[0] = (uint8_t)((f.data[0] & 0xF0u) | (unsigned)RR_CAN_HB_PAGE_COUNT); /* the first reserved page */
     ck_assert_int_eq(rr_can_heartbeat_unpack(&f, &out), RR_CAN_E_MUX);
     f.data[0] = (uint8_t)((f.data[0] & 0xF0u) | 15u);
     ck_assert_int_eq(rr_can_heartbeat_unpack(&f, &out), RR_CAN_E_MUX);

@@ -128,7 +128,7 @@ def test_value_tables(db: Any) -> None:
     state = {int(k): str(v) for k, v in hb.get_signal_by_name("State").choices.items()}
     assert state == {0: "Starting", 1: "Running", 2: "Degraded", 3: "Stopping"}
     assert hb.get_signal_by_name("Page").is_multiplexer
-    assert len(pages(hb)) == 11
+    assert len(pages(hb)) == 15  # 0..10, and 11..14 added within protocol 1
 
 
 def test_protocol_md_figures_are_current() -> None:

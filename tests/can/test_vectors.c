@@ -116,7 +116,8 @@ static int is_angle(const char *name)
 static const char *const HB_COUNTERS[] = {"RxFrames",      "UnknownId", "WrongDlc",
                                           "OutOfRange",    "UnmatchedPart", "Duplicate",
                                           "TimeBackwards", "ErrorFrames", "KernelDrops",
-                                          "TxDrops"};
+                                          "TxDrops",       "ParseErrors", "TracksDropped",
+                                          "Forced",        "CapacityEpisodes"};
 
 static int is_hb_counter(const char *name)
 {

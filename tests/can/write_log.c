@@ -122,7 +122,8 @@ static void heartbeat(unsigned seq)
 {
     static const char *const names[RR_CAN_HB_PAGE_COUNT] = {
         "", "RxFrames", "UnknownId", "WrongDlc", "OutOfRange", "UnmatchedPart", "Duplicate",
-        "TimeBackwards", "ErrorFrames", "KernelDrops", "TxDrops"};
+        "TimeBackwards", "ErrorFrames", "KernelDrops", "TxDrops", "ParseErrors",
+        "TracksDropped", "Forced", "CapacityEpisodes"};
     unsigned page;
     for (page = 0; page < RR_CAN_HB_PAGE_COUNT; page++) {
         rr_can_heartbeat h;

@@ -198,8 +198,15 @@ class Decoder:
 
 
 _HB_PAGES = ["Info", "RxFrames", "UnknownId", "WrongDlc", "OutOfRange", "UnmatchedPart",
-             "Duplicate", "TimeBackwards", "ErrorFrames", "KernelDrops", "TxDrops"]
-HB_COUNTERS = _HB_PAGES[1:]
+             "Duplicate", "TimeBackwards", "ErrorFrames", "KernelDrops", "TxDrops",
+             "ParseErrors", "TracksDropped", "Forced", "CapacityEpisodes"]
+HB_COUNTERS = _HB_PAGES[1:11]   # pages 1..10, as in protocol 1 from the start
+HB_ADDED = _HB_PAGES[11:]       # pages 11..14, added within protocol 1
+
+
+def added_counters(burst: Burst) -> dict[str, int]:
+    """The counters of pages 11..14 (parse errors, capacity)."""
+    return {name: int(burst.pages[11 + i][name]) for i, name in enumerate(HB_ADDED)}
 
 
 def counters(burst: Burst) -> dict[str, int]:

@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from regdlog import (Decoder, Frame, check_corrections, counters, plot_index, read_jsonl,
+from regdlog import (Decoder, Frame, added_counters, check_corrections, counters, plot_index,
+                     read_jsonl,
                      read_log, write_log)
 
 SRC = Path(os.environ.get("RADREG_SOURCE_DIR", Path(__file__).resolve().parents[2]))
@@ -950,11 +951,174 @@ def test_timestamp_near_the_int64_limit_neither_hangs_nor_overflows(paper: Path)
     """A candump line stamped (9223372036853.999999) (issue 9: accepted, then
     the timer arithmetic overflowed and regd spun for good, deaf to
     SIGTERM): a bad line, counted and skipped; the run goes on and ends."""
-    frames = read_log(paper / "plots.log")[:2000]
+    frames = read_log(paper / "plots.log")
     lines = [f.line() for f in frames]
-    lines.insert(1000, f"(9223372036853.999999) {frames[0].ifname} 123#0000000000000000")
+    lines.insert(len(lines) // 2, f"(9223372036853.999999) {frames[0].ifname} 123#0000000000000000")
     log = paper / "int64-in.log"
     log.write_text("\n".join(lines) + "\n")
     p = regd("--config", make_ini(paper), "--replay", log, "--replay-out", paper / "int64.log",
              "--no-state")
     assert "1 lines were not candump frames" in p.stderr
+
+
+# ---- counting (issue 9) ----------------------------------------------------------------------
+
+def _last_burst(decoder: Decoder, out: Path) -> Any:
+    return [b for kind, b in outputs(decoder, out) if kind == "heartbeat"][-1]
+
+
+def test_plot_a_waiting_at_stop_is_counted(paper: Path, decoder: Decoder) -> None:
+    """A log that ends on a PlotA whose PlotB never came: that part is
+    counted (UnmatchedPart 1), not lost (before: in no counter)."""
+    frames = read_log(paper / "plots.log")
+    end = max(i for i, f in enumerate(frames[:len(frames) // 2]) if f.can_id == 0x101)
+    log = write_log(paper / "enda-in.log", frames[:end + 1])
+    res, _, err = replay(paper, make_ini(paper), log, "enda")
+    c = counters(_last_burst(decoder, res))
+    assert c["UnmatchedPart"] == 1 and c["RxFrames"] == end + 1
+    assert "still waiting for their other part" in err
+
+
+def test_a_log_without_a_frame_exits_65(tmp_path: Path, paper: Path) -> None:
+    """Every line invalid: not a success (EX_DATAERR, documented in --help)."""
+    log = tmp_path / "garbage.log"
+    log.write_text("".join(f"garbage line {i}\n" for i in range(50)))
+    p = regd("--config", make_ini(paper), "--replay", log, "--no-state", check=False)
+    assert p.returncode == 65, p.stderr
+    assert "none of its 50 lines is a candump frame: nothing replayed" in p.stderr
+    assert "65  no line of the replay log is a candump frame" in regd("--help").stdout
+
+
+def test_a_10mb_line_is_one_bad_line(paper: Path, decoder: Decoder) -> None:
+    """One 10 MB line between frames: one bad line, one warning, ParseErrors
+    1 (before: 10 bad lines, 10 warnings); the frames around it count."""
+    frames = read_log(paper / "plots.log")
+    half = len(frames) // 2
+    log = paper / "long-in.log"
+    with log.open("w") as fp:
+        fp.write("".join(f.line() + "\n" for f in frames[:half]))
+        fp.write("x" * (10 << 20) + "\n")
+        fp.write("".join(f.line() + "\n" for f in frames[half:]))
+    res, _, err = replay(paper, make_ini(paper), log, "long")
+    assert err.count("longer than") == 1, err
+    assert "1 lines were not candump frames" in err
+    last = _last_burst(decoder, res)
+    assert added_counters(last)["ParseErrors"] == 1 and counters(last)["RxFrames"] == len(frames)
+
+
+def test_parse_errors_reach_the_heartbeat_at_once(paper: Path, decoder: Decoder) -> None:
+    """Bad lines early in the log show in the next heartbeat's ParseErrors, not
+    only in the end-of-replay summary."""
+    frames = read_log(paper / "plots.log")
+    lines = [f.line() for f in frames]
+    k = next(i for i, f in enumerate(frames) if f.t_us > frames[0].t_us + 5_000_000)
+    lines[k:k] = ["(1700000000.5) vcan0 12#", "not a frame", "(x) y z"]
+    log = paper / "parse-in.log"
+    log.write_text("\n".join(lines) + "\n")
+    res, _, err = replay(paper, make_ini(paper), log, "parse")
+    bursts = [b for kind, b in outputs(decoder, res) if kind == "heartbeat"]
+    after = [b for b in bursts if b.t_us > frames[k].t_us]
+    before = [b for b in bursts if b.t_us < frames[k - 1].t_us]
+    assert all(added_counters(b)["ParseErrors"] == 0 for b in before)
+    assert added_counters(after[0])["ParseErrors"] == 3
+    assert added_counters(bursts[-1])["ParseErrors"] == 3 and "parse_errors=3" in err
+
+
+# ---- capacity (issue 9) ----------------------------------------------------------------------
+
+def test_capacity_is_warned_once_per_episode_and_counted(paper: Path, decoder: Decoder) -> None:
+    """120 extra main-radar tracks, every second for 15 s (beyond RR_MAX_TRACKS,
+    64): the engine keeps the established tracks and counts what it drops;
+    regd warns once for the episode, and the counters reach the heartbeat
+    (TracksDropped, CapacityEpisodes) and the status line; registration goes
+    on."""
+    frames = read_log(paper / "plots.log")
+    main = scenario(paper)["main_radar"]
+    ifn = frames[0].ifname
+    b_main = [i for i, f in enumerate(frames) if f.can_id == 0x108 | main]
+    a_main = {i: max(k for k in range(i) if frames[k].can_id == 0x100 | main) for i in b_main}
+    start = frames[len(frames) // 3].t_us
+    picks, t_next = [], start
+    for i in b_main:
+        if frames[i].t_us >= t_next and len(picks) < 15:
+            picks.append(i)
+            t_next = frames[i].t_us + 1_000_000
+    extra: dict[int, list[Frame]] = {}
+    for i in picks:
+        ts = _ts(frames[a_main[i]])
+        fs = []
+        for k in range(120):
+            c = k % 16
+            fs += [Frame(frames[i].t_us, ifn, 0x100 | main, _plot_a(3000 + k, ts + 1 + k, c)),
+                   Frame(frames[i].t_us, ifn, 0x108 | main, _plot_b(20000.0 + 100 * k, c))]
+        extra[i] = fs
+    out = []
+    for i, f in enumerate(frames):
+        out.append(f)
+        out += extra.get(i, [])
+    res, est, err = replay(paper, make_ini(paper), write_log(paper / "cap-in.log", out), "cap")
+    last = _last_burst(decoder, res)
+    added = added_counters(last)
+    assert counters(last)["TimeBackwards"] == 0 and counters(last)["UnmatchedPart"] == 0
+    assert added["TracksDropped"] > 0 and added["CapacityEpisodes"] >= 1
+    assert err.count("capacity exceeded (episode") == added["CapacityEpisodes"]
+    assert f"capacity_episodes={added['CapacityEpisodes']}" in err
+    rows = [r for r in read_jsonl(est) if r["event"] == "update" and r["primary"]]
+    assert rows[-1]["rx_us"] > frames[picks[-1]].t_us + 60_000_000, "registration went on"
+
+
+# ---- signals (issue 9) -----------------------------------------------------------------------
+
+def test_sighup_pending_at_start_is_a_reload_not_a_death(paper: Path, tmp_path: Path) -> None:
+    """A SIGHUP sent before regd has its handlers (here: pending and blocked
+    from the parent, so the test does not depend on timing) is handled as a
+    reload once they are in, never the default action (before: exit 129, or
+    never seen)."""
+    ini = make_ini(paper)
+
+    def hup_pending() -> None:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGHUP})
+        os.kill(os.getpid(), signal.SIGHUP)
+
+    frames = read_log(paper / "plots.log")[:20000]
+    log = write_log(tmp_path / "hup-in.log", frames)
+    p = subprocess.run([REGD, "--config", str(ini), "--replay", str(log), "--no-state"],
+                       capture_output=True, text=True, timeout=120, preexec_fn=hup_pending)
+    assert p.returncode == 0, p.stderr
+    assert "SIGHUP: " in p.stderr
+
+
+def test_unchanged_reload_rebuilds_nothing_and_counters_run_on(paper: Path, tmp_path: Path,
+                                                              decoder: Decoder) -> None:
+    """SIGHUP 30 times on an unchanged file: nothing rebuilt (the estimate
+    keeps every sample, as without reloads), and after a real change the
+    status line's per-radar counters run on from where they were (before:
+    each reload rebuilt the engine and restarted them)."""
+    frames = read_log(paper / "plots.log")
+    ini = tmp_path / "same.ini"
+    ini.write_text(regdconf.regd_ini(paper / "scenario.json", state_file=""))
+    d = Daemon(paper, ini, "same")
+    n = 30
+    step = len(frames) // (n + 1)
+    for k in range(n):
+        d.send(frames[k * step:(k + 1) * step])
+        d.wait_read()
+        d.p.send_signal(signal.SIGHUP)
+    d.send(frames[n * step:])
+    d.wait_read()
+    err = d.stderr()
+    assert err.count("unchanged (content hash") == n and "reload done" not in err
+    before = int(err.rsplit(" r1=plots:", 1)[1].split(",", 1)[0])
+    ini.write_text(ini.read_text().replace("[estimator]", "[estimator]\n# a change\n", 1)
+                   if "[estimator]" in ini.read_text() else ini.read_text() + "\n# a change\n")
+    d.p.send_signal(signal.SIGHUP)
+    d.wait_for("reload done")
+    d.p.send_signal(signal.SIGUSR1)
+    assert d.stop(None) == 0
+    err = d.stderr()
+    after = int(err.rsplit(" r1=plots:", 1)[1].split(",", 1)[0])
+    assert after >= before == sum(1 for k in plot_index(paper) if k[0] == 1)
+    clean_rows = [r for r in read_jsonl(replay(paper, ini, None, "same-clean")[1])
+                  if r["event"] == "update" and r["primary"]]
+    rows = [r for r in read_jsonl(d.est) if r["event"] == "update" and r["primary"]]
+    assert rows[-1]["samples"] == clean_rows[-1]["samples"]

@@ -28,6 +28,7 @@ typedef struct regd_app {
     regd_options opt;
     regd_config cfg[2];
     unsigned cur;              /**< index of the configuration in use */
+    uint64_t cfg_file_hash;    /**< regd_app_file_hash of the file in use; 0: unknown */
     regd_daemon d;
     FILE *estimates;
     int64_t run_start_ns;      /**< first frame read (for --stats) */
@@ -49,6 +50,10 @@ int regd_app_poll_signals(regd_app *app);
 
 /** Reload the configuration file: an invalid file is logged and ignored. */
 void regd_app_reload(regd_app *app);
+
+/** FNV-1a 64 of a file's bytes (0 if it cannot be read): a reload of a file
+ *  whose content is unchanged rebuilds nothing. */
+uint64_t regd_app_file_hash(const char *path);
 
 /** Print the --stats JSON line. */
 void regd_app_print_stats(const regd_app *app, const char *mode);

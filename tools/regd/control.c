@@ -37,12 +37,40 @@ void regd_app_state_path(const regd_app *app, const regd_config *cfg, char *out,
     }
 }
 
+uint64_t regd_app_file_hash(const char *path)
+{
+    static unsigned char buf[65536];
+    uint64_t h = 0xcbf29ce484222325ull;
+    size_t n, i;
+    int bad;
+    FILE *fp = fopen(path, "rb");
+    if (fp == NULL) {
+        return 0u;
+    }
+    while ((n = fread(buf, 1, sizeof buf, fp)) > 0u) {
+        for (i = 0; i < n; ++i) {
+            h = (h ^ buf[i]) * 0x100000001b3ull;
+        }
+    }
+    bad = ferror(fp);
+    (void)fclose(fp);
+    return (bad || h == 0u) ? 0u : h;
+}
+
 void regd_app_reload(regd_app *app)
 {
     static char err[REGD_ERR_SIZE];
     char path[REGD_PATH_SIZE];
     const unsigned next = app->cur ^ 1u;
     char *line, *save = NULL;
+    const uint64_t hash = regd_app_file_hash(app->opt.config_path);
+    if (hash != 0u && hash == app->cfg_file_hash) {
+        /* Rebuilding the engine would drop its tracks and pending plots for
+         * nothing (issue 9: 181 such reloads left 18 samples). */
+        regd_info("SIGHUP: %s unchanged (content hash %016llx): nothing reloaded", app->opt.config_path,
+                  (unsigned long long)hash);
+        return;
+    }
     regd_info("SIGHUP: reloading %s", app->opt.config_path);
     if (regd_config_load(&app->cfg[next], app->opt.config_path, err, sizeof err) != 0) {
         for (line = strtok_r(err, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
@@ -64,6 +92,8 @@ void regd_app_reload(regd_app *app)
         return;
     }
     app->cur = next;
+    /* the hash of what was loaded, if the file did not change meanwhile */
+    app->cfg_file_hash = hash == regd_app_file_hash(app->opt.config_path) ? hash : 0u;
     regd_app_apply_log_level(app);
     regd_info("reload done");
 }

@@ -130,6 +130,7 @@ static int parse_options(int argc, char **argv, regd_options *o)
 static int load_config(regd_app *app)
 {
     char *line, *save = NULL;
+    const uint64_t hash = regd_app_file_hash(app->opt.config_path);
     if (regd_config_load(&app->cfg[0], app->opt.config_path, g_err, sizeof g_err) != 0) {
         for (line = strtok_r(g_err, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
             regd_error("%s", line);
@@ -137,6 +138,7 @@ static int load_config(regd_app *app)
         regd_error("invalid configuration: not started");
         return EX_CONFIG;
     }
+    app->cfg_file_hash = hash == regd_app_file_hash(app->opt.config_path) ? hash : 0u;
     return 0;
 }
 
@@ -193,11 +195,19 @@ int main(int argc, char **argv)
     regd_sink sink = {NULL, NULL};
     char state_path[REGD_PATH_SIZE];
     char *line, *save = NULL;
+    /* The handlers first (they only set flags): a SIGHUP or SIGUSR1 that
+     * arrives during start-up must not kill regd (sig.h). */
+    const int sig_rc = regd_signals_install();
+    const int sig_errno = errno;
     int status, rc = parse_options(argc, argv, &app->opt);
     if (rc != 0) {
         return rc < 0 ? EX_OK : rc;
     }
     regd_log_open(app->opt.use_syslog, REGD_LOG_INFO);
+    if (sig_rc != 0) {
+        regd_error("cannot install signal handlers: %s", strerror(sig_errno));
+        return EX_OSERR;
+    }
     rc = load_config(app);
     if (rc != 0) {
         return rc;
@@ -212,10 +222,6 @@ int main(int argc, char **argv)
     (void)regd_config_summary(cfg, g_text, sizeof g_text);
     for (line = strtok_r(g_text, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
         regd_info("%s", line);
-    }
-    if (regd_signals_install() != 0) {
-        regd_error("cannot install signal handlers: %s", strerror(errno));
-        return EX_OSERR;
     }
     rc = open_outputs(app, &replay_out);
     if (rc != 0) {

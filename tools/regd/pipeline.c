@@ -100,6 +100,74 @@ void regd_daemon_set_save_hook(regd_daemon *d, regd_save_hook hook)
     d->save = hook;
 }
 
+/* ---- the engine's counters across reloads ------------------------------------------ */
+
+static uint32_t add_sat32(uint32_t a, uint32_t b)
+{
+    return (a > UINT32_MAX - b) ? UINT32_MAX : a + b;
+}
+
+static void stats_add(rr_pairing_stats *acc, const rr_pairing_stats *s)
+{
+    unsigned i;
+    for (i = 0; i < RR_MAX_RADARS; ++i) {
+        acc->plots[i] = add_sat32(acc->plots[i], s->plots[i]);
+        acc->samples[i] = add_sat32(acc->samples[i], s->samples[i]);
+        acc->unpaired[i] = add_sat32(acc->unpaired[i], s->unpaired[i]);
+        acc->time_backwards[i] = add_sat32(acc->time_backwards[i], s->time_backwards[i]);
+        acc->time_ahead[i] = add_sat32(acc->time_ahead[i], s->time_ahead[i]);
+    }
+    for (i = 0; i < RR_STATUS_COUNT; ++i) {
+        acc->rejected[i] = add_sat32(acc->rejected[i], s->rejected[i]);
+    }
+    acc->estimator_rejects = add_sat32(acc->estimator_rejects, s->estimator_rejects);
+    acc->forced = add_sat32(acc->forced, s->forced);
+    acc->reacquisitions = add_sat32(acc->reacquisitions, s->reacquisitions);
+    acc->track_evictions = add_sat32(acc->track_evictions, s->track_evictions);
+    acc->clock_jumps = add_sat32(acc->clock_jumps, s->clock_jumps);
+    acc->clock_returns = add_sat32(acc->clock_returns, s->clock_returns);
+    acc->clock_resets = add_sat32(acc->clock_resets, s->clock_resets);
+    acc->cold_starts = add_sat32(acc->cold_starts, s->cold_starts);
+    acc->estimator_resets = add_sat32(acc->estimator_resets, s->estimator_resets);
+    acc->tracks_refused = add_sat32(acc->tracks_refused, s->tracks_refused);
+    acc->capacity_episodes = add_sat32(acc->capacity_episodes, s->capacity_episodes);
+    if (s->pending_high_water > acc->pending_high_water) {
+        acc->pending_high_water = s->pending_high_water;
+    }
+    acc->capacity_exceeded = s->capacity_exceeded;
+    acc->last_time = s->last_time;
+}
+
+void regd_daemon_pair_totals(const regd_daemon *d, rr_pairing_stats *out)
+{
+    *out = d->pair_base;
+    stats_add(out, rr_pairing_get_stats(&d->core->bank.pairing));
+}
+
+void regd_daemon_parse_error(regd_daemon *d)
+{
+    d->n.hb[RR_CAN_HB_PARSE_ERRORS]++;
+}
+
+/* Beyond capacity the engine keeps registering with the tracks most useful
+ * for it (pairing.h 6.) and counts what it dropped; regd warns once per
+ * capacity episode. */
+static void check_capacity(regd_daemon *d)
+{
+    rr_pairing_stats t;
+    const rr_pairing_stats *cur = rr_pairing_get_stats(&d->core->bank.pairing);
+    if (add_sat32(d->pair_base.capacity_episodes, cur->capacity_episodes) <= d->capacity_warned) {
+        return;
+    }
+    regd_daemon_pair_totals(d, &t);
+    d->capacity_warned = t.capacity_episodes;
+    regd_warn("capacity exceeded (episode %lu): %lu main tracks evicted, %lu not kept, %lu plots "
+              "decided early so far; registration goes on with the tracks kept (the established "
+              "ones), further drops of this episode are only counted (TracksDropped, Forced)",
+              (unsigned long)t.capacity_episodes, (unsigned long)t.track_evictions,
+              (unsigned long)t.tracks_refused, (unsigned long)t.forced);
+}
+
 /* ---- samples and estimate updates --------------------------------------------------- */
 
 /* The events of one pairing step: every estimator of the bank takes the
@@ -276,6 +344,7 @@ static void handle_plot(regd_daemon *d, const rr_can_plot *cp, int was_fd)
     time_before_get(d, r, &tb);
     st = rr_pairing_push(&d->core->bank.pairing, &p, g_events, RR_PAIRING_MAX_EVENTS, &n);
     follow_time(d, &p, &tb);
+    check_capacity(d);
     if (st != RR_OK) {
         plot_rejected(d, &p, cp->range_m, st, &tb);
         handle_events(d, g_events, n);
@@ -442,10 +511,34 @@ static void flush_pairing(regd_daemon *d)
     if (rr_pairing_flush(&d->core->bank.pairing, g_events, RR_PAIRING_MAX_EVENTS, &n) == RR_OK) {
         handle_events(d, g_events, n);
     }
+    check_capacity(d);
+}
+
+/* At stop, a plot part still waiting for its other part (a PlotA without
+ * its PlotB) is counted as UnmatchedPart: nothing received goes uncounted. */
+static void count_waiting_parts(regd_daemon *d)
+{
+    unsigned st, r, n = 0;
+    for (st = 0; st < RR_CAN_STREAM_COUNT; ++st) {
+        for (r = 0; r < RR_CAN_RADARS; ++r) {
+            if (d->as.slot[st][r].has_a) {
+                d->as.slot[st][r].has_a = 0;
+                d->as.stats.incomplete++;
+                ++n;
+            }
+        }
+    }
+    if (n > 0u) {
+        d->n.hb[RR_CAN_HB_UNMATCHED_PART] += n;
+        regd_info("stop: %u plot part(s) still waiting for their other part: counted as "
+                  "UnmatchedPart",
+                  n);
+    }
 }
 
 void regd_daemon_stop(regd_daemon *d)
 {
+    count_waiting_parts(d);
     flush_pairing(d);
     d->stopping = 1u;
     if (d->started) {
@@ -482,6 +575,7 @@ int regd_daemon_reload(regd_daemon *d, const regd_config *cfg, const char *state
     }
     flush_pairing(d);
     kept = regd_bank_adopt(&nc->bank, &old->bank, from);
+    stats_add(&d->pair_base, rr_pairing_get_stats(&old->bank.pairing));
     for (r = 0; r < RR_MAX_RADARS; ++r) {
         if (nc->bank.n_est[r] > 0u && from[r][0] == 0u) {
             nc->applied[r] = old->applied[r]; /* the primary carried over */

@@ -109,6 +109,9 @@ typedef struct regd_daemon {
     char state_path[REGD_PATH_SIZE]; /**< "" = no state file */
     regd_save_hook save;           /**< {NULL, NULL}: nothing is saved */
     /* kept across reloads */
+    rr_pairing_stats pair_base;    /**< the engines' counters before the current one (a reload
+                                        that rebuilds the engine adds its counters here) */
+    uint32_t capacity_warned;      /**< capacity episodes already warned about */
     uint8_t bias_counter[RR_MAX_RADARS];
     uint8_t corr_counter[RR_MAX_RADARS];
     uint32_t hb_sequence;
@@ -190,6 +193,14 @@ const char *regd_daemon_status_line(const regd_daemon *d, char *buf, size_t size
  *  the slot's kind and pass rr_estimator_check. 0 on success, -1 if not. */
 int regd_daemon_set_estimator(regd_daemon *d, uint8_t radar, unsigned slot,
                               const rr_estimator *state);
+
+/** The pairing engine's counters since regd started: those of the engines
+ *  a reload replaced plus the current one's (each saturating at
+ *  UINT32_MAX; pending_high_water the highest; last_time the current). */
+void regd_daemon_pair_totals(const regd_daemon *d, rr_pairing_stats *out);
+
+/** A replay log line that is not a frame (counted in ParseErrors). */
+void regd_daemon_parse_error(regd_daemon *d);
 
 /** Name of a bias status ("converging", ...). */
 const char *regd_bias_status_name(int status);

@@ -47,7 +47,13 @@ void regd_daemon_heartbeat(regd_daemon *d, int64_t t_us)
     /* Snapshot the counters first: the burst carries one consistent set even
      * if one of its own frames fails to send. */
     uint32_t counts[RR_CAN_HB_PAGE_COUNT];
+    rr_pairing_stats ps;
     memcpy(counts, d->n.hb, sizeof counts);
+    regd_daemon_pair_totals(d, &ps);
+    /* the capacity pages: the engine's counters since start (wrap at 2^32) */
+    counts[RR_CAN_HB_TRACKS_DROPPED] = ps.track_evictions + ps.tracks_refused;
+    counts[RR_CAN_HB_FORCED] = ps.forced;
+    counts[RR_CAN_HB_CAPACITY_EPISODES] = ps.capacity_episodes;
     for (page = 0; page < RR_CAN_HB_PAGE_COUNT; ++page) {
         memset(&hb, 0, sizeof hb);
         hb.sequence = d->hb_sequence;

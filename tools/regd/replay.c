@@ -69,6 +69,7 @@ static void replay_line(regd_app *app, const char *line, size_t len, unsigned lo
         return;
     }
     if (rc != RR_CANDUMP_FRAME) {
+        regd_daemon_parse_error(d); /* ParseErrors in the heartbeat, at once */
         if (++*bad <= MAX_BAD_LINE_LOGS) {
             regd_warn("%s:%lu: %s: line skipped%s", app->opt.replay_path, line_no,
                       rr_can_status_str(rc), *bad == MAX_BAD_LINE_LOGS ? " (no more such lines logged)" : "");
@@ -123,8 +124,12 @@ int regd_run_replay(regd_app *app)
             start = 0;
         }
         if (have == sizeof g_buf) { /* a line longer than the buffer */
-            ++bad;
-            regd_warn("%s:%lu: line longer than %u bytes: skipped", path, line_no + 1u, READ_BUF);
+            if (!skipping) { /* one bad line, one warning, however long it is */
+                ++bad;
+                regd_daemon_parse_error(d);
+                regd_warn("%s:%lu: line longer than %u bytes: skipped", path, line_no + 1u,
+                          READ_BUF);
+            }
             have = 0;
             skipping = 1;
         }
@@ -153,6 +158,11 @@ int regd_run_replay(regd_app *app)
     regd_daemon_stop(d);
     if (bad > 0u) {
         regd_warn("%s: %lu lines were not candump frames and were skipped", path, bad);
+    }
+    if (status == EX_OK && bad > 0u && d->n.frames_read == 0u) {
+        /* nothing to register on: not a success (regd --help, EXIT STATUS) */
+        regd_error("%s: none of its %lu lines is a candump frame: nothing replayed", path, bad);
+        status = EX_DATAERR;
     }
     return status;
 }

@@ -164,8 +164,10 @@ static void status_counters(const regd_daemon *d, char *buf, size_t size, size_t
 
 static void status_radars(const regd_daemon *d, char *buf, size_t size, size_t *len)
 {
-    const rr_pairing_stats *ps = rr_pairing_get_stats(&d->core->bank.pairing);
+    rr_pairing_stats totals;
+    const rr_pairing_stats *ps = &totals;
     unsigned r, s;
+    regd_daemon_pair_totals(d, &totals); /* since start: reloads do not restart them */
     for (r = 0; r < RR_MAX_RADARS; ++r) {
         if (!regd_configured(d->cfg, r)) {
             continue;
@@ -175,8 +177,9 @@ static void status_radars(const regd_daemon *d, char *buf, size_t size, size_t *
             append(buf, size, len, ",main");
             continue;
         }
-        append(buf, size, len, ",samples:%lu,unpaired:%lu", (unsigned long)ps->samples[r],
-               (unsigned long)ps->unpaired[r]);
+        append(buf, size, len, ",samples:%lu,unpaired:%lu,behind:%lu,ahead:%lu",
+               (unsigned long)ps->samples[r], (unsigned long)ps->unpaired[r],
+               (unsigned long)ps->time_backwards[r], (unsigned long)ps->time_ahead[r]);
         for (s = 0; s < d->core->bank.n_est[r]; ++s) {
             rr_estimate e;
             const rr_estimator *est = regd_bank_estimator(&d->core->bank, (uint8_t)r, s);
@@ -187,8 +190,14 @@ static void status_radars(const regd_daemon *d, char *buf, size_t size, size_t *
                    (unsigned long)e.count);
         }
     }
-    append(buf, size, len, " forced=%lu evictions=%lu", (unsigned long)ps->forced,
-           (unsigned long)ps->track_evictions);
+    append(buf, size, len,
+           " forced=%lu evictions=%lu tracks_refused=%lu capacity_episodes=%lu "
+           "capacity_exceeded=%u pending_high_water=%lu parse_errors=%lu",
+           (unsigned long)ps->forced, (unsigned long)ps->track_evictions,
+           (unsigned long)ps->tracks_refused, (unsigned long)ps->capacity_episodes,
+           (unsigned)rr_pairing_get_stats(&d->core->bank.pairing)->capacity_exceeded,
+           (unsigned long)ps->pending_high_water,
+           (unsigned long)d->n.hb[RR_CAN_HB_PARSE_ERRORS]);
 }
 
 const char *regd_daemon_status_line(const regd_daemon *d, char *buf, size_t size)

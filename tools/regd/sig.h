@@ -5,7 +5,9 @@
  *   SIGUSR1          log one status line (counters, estimators)
  *   SIGPIPE          ignored (a closed output pipe is a write error instead)
  * Installed without SA_RESTART, so a blocking read or epoll_wait returns
- * EINTR and the loop sees the flag at once.
+ * EINTR and the loop sees the flag at once. Installed first thing in main,
+ * with the four blocked meanwhile and unblocked after, so a signal sent
+ * during start-up (or pending from the parent) reaches its handler.
  */
 #ifndef REGD_SIG_H
 #define REGD_SIG_H
