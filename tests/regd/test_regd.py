@@ -974,6 +974,7 @@ def test_plot_a_waiting_at_stop_is_counted(paper: Path, decoder: Decoder) -> Non
     end = max(i for i, f in enumerate(frames[:len(frames) // 2]) if f.can_id == 0x101)
     log = write_log(paper / "enda-in.log", frames[:end + 1])
     res, _, err = replay(paper, make_ini(paper), log, "enda")
+    assert " unmatched_part=1 " in err  # the status line at stop
     c = counters(_last_burst(decoder, res))
     assert c["UnmatchedPart"] == 1 and c["RxFrames"] == end + 1
     assert "still waiting for their other part" in err
@@ -1057,6 +1058,7 @@ def test_capacity_is_warned_once_per_episode_and_counted(paper: Path, decoder: D
         out.append(f)
         out += extra.get(i, [])
     res, est, err = replay(paper, make_ini(paper), write_log(paper / "cap-in.log", out), "cap")
+    assert "capacity exceeded (episode 1)" in err and " tracks_refused=" in err
     last = _last_burst(decoder, res)
     added = added_counters(last)
     assert counters(last)["TimeBackwards"] == 0 and counters(last)["UnmatchedPart"] == 0
