@@ -1124,3 +1124,22 @@ def test_unchanged_reload_rebuilds_nothing_and_counters_run_on(paper: Path, tmp_
                   if r["event"] == "update" and r["primary"]]
     rows = [r for r in read_jsonl(d.est) if r["event"] == "update" and r["primary"]]
     assert rows[-1]["samples"] == clean_rows[-1]["samples"]
+
+
+def test_plots_without_samples_are_warned(paper: Path, tmp_path: Path) -> None:
+    """From half-way, radar 1's plots keep coming but at 100 m, far from every
+    main track: none pairs. With [status] no_sample_warn_s = 20 regd warns once
+    (issue 9: before, nothing was logged); with 0 it does not."""
+    frames = read_log(paper / "plots.log")
+    half = len(frames) // 2
+    out = [replace(f, data=_plot_b(100.0, f.data[0] & 0xF)) if i >= half and f.can_id == 0x109
+           else f for i, f in enumerate(frames)]
+    log = write_log(paper / "nosample-in.log", out)
+    base = regdconf.regd_ini(paper / "scenario.json", state_file="")
+    for value, warned in (("20", 1), ("0", 0)):
+        ini = tmp_path / f"ns{value}.ini"
+        ini.write_text(base.replace("[status]", f"[status]\nno_sample_warn_s = {value}", 1)
+                       if "[status]" in base else base + f"\n[status]\nno_sample_warn_s = {value}\n")
+        _, _, err = replay(paper, ini, log, f"ns{value}")
+        assert err.count("radar 1: ") and err.count("none gave a sample") == warned, err[-2000:]
+        assert f"no_sample_warnings={warned}" in err

@@ -577,6 +577,10 @@ static void load_status(loader *ld, regd_config *cfg)
             if (cfg_parse_range(ld, e, 0.0, 86400.0, 1, "s", &v) == 0) {
                 cfg->stale_after_us = (int64_t)(v * 1e6 + 0.5);
             }
+        } else if (strcmp(e->key, "no_sample_warn_s") == 0) { /* regd's own: 0 turns it off */
+            if (cfg_parse_range(ld, e, 0.0, 86400.0, 0, "s", &v) == 0) {
+                cfg->no_sample_warn_us = (int64_t)(v * 1e6 + 0.5);
+            }
         } else {
             unknown_key(ld, e);
         }
@@ -608,6 +612,7 @@ static void set_defaults(regd_config *cfg)
     cfg->valid_min_quality = 0.5;
     cfg->invalid_quality = 0.3;
     cfg->stale_after_us = 30 * 1000000ll;
+    cfg->no_sample_warn_us = 60 * 1000000ll;
 }
 
 int regd_config_load(regd_config *cfg, const char *path, char *err, size_t err_size)

@@ -67,6 +67,8 @@ typedef struct regd_config {
     double valid_min_quality;
     double invalid_quality;
     int64_t stale_after_us;
+    int64_t no_sample_warn_us;            /**< warn when a radar's plots give no sample this long;
+                                               0: off. [status] no_sample_warn_s, default 60 s */
     /* estimation: [pairing], [estimator], [estimator.<kind>], [radar.N.estimator] */
     rr_pairing_config pairing;            /**< sites, noise, engine, primary estimator per radar */
     rr_estimator_kind primary;

@@ -104,7 +104,8 @@ static const char *const help_head[] = {
     "                  (same|classic|fd), correct_when (valid|always), forward_main,\n",
     "                  heartbeat\n",
     "    [status]      valid_min_samples, valid_min_quality, invalid_quality,\n",
-    "                  stale_after_s\n",
+    "                  stale_after_s, no_sample_warn_s (default 60; 0: off: warn\n",
+    "                  when a radar's plots give no sample this long)\n",
 };
 
 static const char *const help_tail[] = {

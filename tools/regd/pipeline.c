@@ -168,6 +168,41 @@ static void check_capacity(regd_daemon *d)
               (unsigned long)t.tracks_refused, (unsigned long)t.forced);
 }
 
+/* A registered radar whose plots keep arriving but give no sample for
+ * no_sample_warn_us: warned once, until samples come again. */
+static void check_no_sample(regd_daemon *d, uint8_t r)
+{
+    const int64_t limit = d->cfg->no_sample_warn_us;
+    const uint32_t samples = add_sat32(d->pair_base.samples[r],
+                                       rr_pairing_get_stats(&d->core->bank.pairing)->samples[r]);
+    if (limit <= 0 || !regd_registered(d->cfg, r)) {
+        return;
+    }
+    if (!d->no_sample[r].armed || samples != d->no_sample[r].samples) {
+        if (d->no_sample[r].warned) {
+            regd_info("radar %u: samples again", (unsigned)r);
+        }
+        d->no_sample[r].armed = 1u;
+        d->no_sample[r].warned = 0u;
+        d->no_sample[r].since_us = d->now_us;
+        d->no_sample[r].samples = samples;
+        d->no_sample[r].plots = 0u;
+        return;
+    }
+    d->no_sample[r].plots++;
+    if (!d->no_sample[r].warned &&
+        (uint64_t)d->now_us - (uint64_t)d->no_sample[r].since_us >= (uint64_t)limit &&
+        d->now_us >= d->no_sample[r].since_us) {
+        d->no_sample[r].warned = 1u;
+        d->n.no_sample_warnings++;
+        regd_warn("radar %u: %lu plots in %.0f s, none gave a sample (no main-radar partner "
+                  "within the gate: check its site, noise, [pairing] gates, the main radar): "
+                  "[status] no_sample_warn_s",
+                  (unsigned)r, (unsigned long)d->no_sample[r].plots,
+                  (double)(d->now_us - d->no_sample[r].since_us) / 1e6);
+    }
+}
+
 /* ---- samples and estimate updates --------------------------------------------------- */
 
 /* The events of one pairing step: every estimator of the bank takes the
@@ -345,6 +380,7 @@ static void handle_plot(regd_daemon *d, const rr_can_plot *cp, int was_fd)
     st = rr_pairing_push(&d->core->bank.pairing, &p, g_events, RR_PAIRING_MAX_EVENTS, &n);
     follow_time(d, &p, &tb);
     check_capacity(d);
+    check_no_sample(d, r);
     if (st != RR_OK) {
         plot_rejected(d, &p, cp->range_m, st, &tb);
         handle_events(d, g_events, n);

@@ -75,6 +75,7 @@ typedef struct regd_counters {
     uint64_t heartbeats;           /**< heartbeat bursts sent */
     uint64_t saves;                /**< state files written */
     uint64_t clock_resets;         /**< mission clock resets followed (RR_TIME_RESET verdicts) */
+    uint64_t no_sample_warnings;   /**< radars whose plots gave no sample for no_sample_warn_s */
     uint64_t timer_reanchors;      /**< timers re-anchored instead of catching up */
     uint64_t clock_backs;          /**< receive clock went back > REGD_CLOCK_BACK_US: followed */
     uint64_t clock_jumps;          /**< radar clock jumps taken (RR_TIME_JUMP verdicts) */
@@ -112,6 +113,12 @@ typedef struct regd_daemon {
     rr_pairing_stats pair_base;    /**< the engines' counters before the current one (a reload
                                         that rebuilds the engine adds its counters here) */
     uint32_t capacity_warned;      /**< capacity episodes already warned about */
+    struct {                       /**< per radar: plots without a sample ([status] no_sample_warn_s) */
+        int64_t since_us;          /**< daemon clock of the first plot since the last sample */
+        uint32_t samples;          /**< the radar's sample count then */
+        uint32_t plots;            /**< plots since */
+        uint8_t armed, warned;
+    } no_sample[RR_MAX_RADARS];
     uint8_t bias_counter[RR_MAX_RADARS];
     uint8_t corr_counter[RR_MAX_RADARS];
     uint32_t hb_sequence;

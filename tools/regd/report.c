@@ -157,6 +157,7 @@ static void status_counters(const regd_daemon *d, char *buf, size_t size, size_t
            (unsigned long long)d->n.bias_unrepresentable,
            (unsigned long long)d->n.estimate_updates, (unsigned long long)d->n.heartbeats,
            (unsigned long long)d->n.saves, (unsigned long long)d->n.clock_resets);
+    append(buf, size, len, " no_sample_warnings=%llu", (unsigned long long)d->n.no_sample_warnings);
     append(buf, size, len, " clock_jumps=%llu clock_returns=%llu clock_backs=%llu timer_reanchors=%llu",
            (unsigned long long)d->n.clock_jumps, (unsigned long long)d->n.clock_returns,
            (unsigned long long)d->n.clock_backs, (unsigned long long)d->n.timer_reanchors);
