@@ -1143,3 +1143,25 @@ def test_plots_without_samples_are_warned(paper: Path, tmp_path: Path) -> None:
         _, _, err = replay(paper, ini, log, f"ns{value}")
         assert err.count("radar 1: ") and err.count("none gave a sample") == warned, err[-2000:]
         assert f"no_sample_warnings={warned}" in err
+
+
+def test_two_stuck_bit_frames_do_not_lock_a_radar_out(paper: Path, decoder: Decoder) -> None:
+    """Two consecutive PlotA frames of radar 1 (not the main radar) with
+    Timestamp bit 40 set (a stuck bit, 12.7 days ahead): those two plots are
+    held back (TimeBackwards 2) and every other plot of radar 1 is still
+    taken and corrected (issue 9: they became radar 1's clock, corrected plots
+    fell from 548 to 101 and the estimate went Stale)."""
+    frames = read_log(paper / "plots.log")
+    r1 = [i for i, f in enumerate(frames) if f.can_id == 0x101]
+    k = r1[len(r1) // 3]
+    out = list(frames)
+    for idx in (k, r1[r1.index(k) + 1]):
+        out[idx] = _with_ts(frames[idx], _ts(frames[idx]) | 1 << 40)
+    res, est, err = replay(paper, make_ini(paper), write_log(paper / "stuck-in.log", out), "stuck")
+    n_r1 = sum(1 for key in plot_index(paper) if key[0] == 1)
+    assert f" corrected={n_r1 - 2} " in err  # the status line at stop
+    got = outputs(decoder, res)
+    assert counters([b for kind, b in got if kind == "heartbeat"][-1])["TimeBackwards"] == 2
+    assert len([c for kind, c in got if kind == "corr"]) == n_r1 - 2
+    last = [r for r in read_jsonl(est) if r["event"] == "update" and r["primary"]][-1]
+    assert last["status"] == "valid" and last["rx_us"] > frames[-1].t_us - 10_000_000

@@ -110,6 +110,9 @@ static int64_t due_or_reanchor(regd_daemon *d, unsigned which, int64_t due, int6
     if (behind / period < (uint64_t)REGD_CATCH_UP_PERIODS) {
         return due;
     }
+    if (which == REGD_T_EXPIRE) {
+        return now_us; /* one expiry at now does what the missed ones would: not an event */
+    }
     d->n.timer_reanchors++;
     if (regd_first_time(d, LOG_TIMER_REANCHOR)) {
         regd_warn("clock %.6f s ahead of a timer's due time (more than %u periods): timers "
