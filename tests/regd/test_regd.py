@@ -954,11 +954,14 @@ def test_timestamp_near_the_int64_limit_neither_hangs_nor_overflows(paper: Path)
     frames = read_log(paper / "plots.log")
     lines = [f.line() for f in frames]
     lines.insert(len(lines) // 2, f"(9223372036853.999999) {frames[0].ifname} 123#0000000000000000")
+    # the largest time the parser takes (RR_CANDUMP_MAX_T_US): a frame, timers bounded
+    lines.insert(len(lines) // 3, f"(999999999999.999999) {frames[0].ifname} 123#0000000000000000")
     log = paper / "int64-in.log"
     log.write_text("\n".join(lines) + "\n")
     p = regd("--config", make_ini(paper), "--replay", log, "--replay-out", paper / "int64.log",
              "--no-state")
     assert "1 lines were not candump frames" in p.stderr
+    assert "clock_backs=1" in p.stderr and f"frames_read={len(frames) + 1} " in p.stderr
 
 
 # ---- counting (issue 9) ----------------------------------------------------------------------
