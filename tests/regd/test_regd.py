@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from regdlog import (Decoder, Frame, check_corrections, counters, plot_index, read_jsonl,
+from regdlog import (Decoder, Frame, added_counters, check_corrections, counters, plot_index,
+                     read_jsonl,
                      read_log, write_log)
 
 SRC = Path(os.environ.get("RADREG_SOURCE_DIR", Path(__file__).resolve().parents[2]))
@@ -801,3 +802,369 @@ def test_regdconf_follows_the_param_table(paper: Path, tmp_path: Path) -> None:
         regdconf.regd_ini(paper / "scenario.json", overrides={"pairing": {"no_such_key": 1}})
     with pytest.raises(ValueError, match="not a parameter"):
         regdconf.regd_ini(paper / "scenario.json", overrides={"estimator": {"forgetting": 0.9}})
+
+
+# ---- time order: one owner (the pairing engine), regd equals in-process ----------------
+
+TS_MASK = (1 << 48) - 1
+
+
+def _ts(f: Frame) -> int:
+    return int.from_bytes(f.data[2:8], "little")
+
+
+def _with_ts(f: Frame, ts: int) -> Frame:
+    return replace(f, data=f.data[:2] + (ts & TS_MASK).to_bytes(6, "little"))
+
+
+def hostile_time_log(run: Path) -> list[Frame]:
+    """The run's log with plots the time rules refuse: per radar, plots behind
+    their radar's newest (radar 1 and the main radar); a stuck timestamp bit
+    (bit 40, +12.7 days) on two consecutive PlotA frames of radar 1, the
+    non-main radar; and the shared mission clock going back 1200 s at three
+    quarters of the run (every plot of every radar from there on)."""
+    frames = read_log(run / "plots.log")
+    main = scenario(run)["main_radar"]
+    a1, am = 0x100 | 1, 0x100 | main
+    out = list(frames)
+    r1 = [i for i, f in enumerate(frames) if f.can_id == a1]
+    rm = [i for i, f in enumerate(frames) if f.can_id == am]
+    n = len(frames)
+    # behind: a plot stamped 2 ms before its radar's previous plot
+    for idx in (r1[len(r1) // 8], r1[len(r1) // 5], rm[len(rm) // 6]):
+        prev = max(k for k in (r1 if frames[idx].can_id == a1 else rm) if k < idx)
+        out[idx] = _with_ts(frames[idx], _ts(frames[prev]) - 2000)
+    # a stuck high bit on two consecutive radar-1 PlotA frames
+    k = r1[len(r1) // 3]
+    for idx in (k, r1[r1.index(k) + 1]):
+        out[idx] = _with_ts(frames[idx], _ts(frames[idx]) | 1 << 40)
+    # the mission clock goes back 1200 s at 3/4
+    jump = 1200 * 1_000_000
+    cut = next(i for i in range(3 * n // 4, n) if frames[i].can_id == am)
+    for i in range(cut, n):
+        if out[i].can_id in (a1, am):
+            out[i] = _with_ts(out[i], _ts(out[i]) - jump)
+    return out
+
+
+def in_process(run: Path, frames: list[Frame]) -> tuple[list[tuple[int, tuple[float, ...]]],
+                                                        dict[int, int]]:
+    """The frames' plots, in the order regd completes them (at the PlotB), with
+    the values of plots.csv (those carried on the bus), through one libradreg
+    pairing engine (radsim.core over ctypes): the primary estimate of radar 1
+    after each push that changed it (samples, value), and the push statuses."""
+    from radsim import core
+    from radsim import evaluate as ev
+
+    rd = ev.load_run(run)
+    radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]), tuple(rd.sigma(int(r["id"]))))
+              for r in rd.scenario["radars"]}
+    eng = core.PairingEngine(radars, rd.main, "igmsr")
+    index = plot_index(run)
+    pending_a: dict[int, tuple[Frame, Frame]] = {}  # radar: (as sent, as simulated)
+    series: list[tuple[int, tuple[float, ...]]] = []
+    statuses: dict[int, int] = {}
+    last = 0
+
+    def note() -> None:
+        nonlocal last
+        e = eng.estimate(1)
+        if e is not None and e.count != last:
+            last = e.count
+            series.append((e.count, tuple(e.value)))
+
+    originals = read_log(run / "plots.log")
+    for f, f0 in zip(frames, originals):
+        if f.can_id & 0x7F8 == 0x100:      # PlotA: radar in the low bits
+            pending_a[f.can_id & 7] = (f, f0)
+        elif f.can_id & 0x7F8 == 0x108:    # PlotB
+            r = f.can_id & 7
+            a, a0 = pending_a.pop(r)
+            track = (int.from_bytes(a0.data[0:2], "little") >> 4) & 0xFFF
+            p = index[(r, track, _ts(a0))]
+            st, _evs = eng.push(r, track, _ts(a), (float(p["range_m"]), float(p["azimuth_rad"]),
+                                                   float(p["elevation_rad"])), int(p["quality"]))
+            statuses[st] = statuses.get(st, 0) + 1
+            note()
+    eng.flush()
+    note()
+    return series, statuses
+
+
+def test_refused_plots_regd_equals_in_process(paper: Path, decoder: Decoder) -> None:
+    """issue 8 item 4: a log with plots the time rules refuse (behind per
+    radar, a stuck timestamp bit on a non-main radar, a mission clock reset),
+    replayed through regd and pushed in-process through libradreg: the same
+    plots refused (TimeBackwards = the engine's RR_E_TIME), the same primary
+    estimates after the same samples, exactly; and radar 1 is not locked out
+    by the stuck bit (issue 9)."""
+    frames = hostile_time_log(paper)
+    log = write_log(paper / "time-hostile-in.log", frames)
+    res, est, err = replay(paper, make_ini(paper), log, "time-hostile")
+    series, statuses = in_process(paper, frames)
+    rr_e_time = -8  # RR_E_TIME
+    got = outputs(decoder, res)
+    last = counters([b for kind, b in got if kind == "heartbeat"][-1])
+    refused = sum(v for s, v in statuses.items() if s != 0)
+    assert statuses.get(rr_e_time, 0) >= 5 + 2, statuses  # 3 behind, 2 stuck, the reset run
+    assert last["TimeBackwards"] == statuses.get(rr_e_time, 0)
+    assert last["OutOfRange"] == refused - statuses.get(rr_e_time, 0)
+    assert "clock_resets=1" in err
+    rows = [r for r in read_jsonl(est) if r["event"] == "update" and r["radar"] == 1
+            and r["estimator"] == "igmsr"]
+    mine = [(r["samples"], (r["bias_range_m"], r["bias_azimuth_rad"], r["bias_elevation_rad"]))
+            for r in rows]
+    assert [c for c, _ in mine] == [c for c, _ in series]
+    np.testing.assert_allclose([v for _, v in mine], [v for _, v in series], rtol=1e-12,
+                               atol=1e-12)
+    # not locked out: radar 1 keeps producing samples to the end of the log
+    n_r1 = sum(1 for k in plot_index(paper) if k[0] == 1)
+    corr = [c for kind, c in got if kind == "corr"]
+    assert len(corr) >= n_r1 - 60, (len(corr), n_r1)
+    assert rows[-1]["rx_us"] > frames[-1].t_us - 30_000_000
+
+
+# ---- time: bounded timers (issue 9) --------------------------------------------------------
+
+def test_one_frame_23h_ahead_neither_floods_nor_freezes_the_timers(paper: Path,
+                                                                   decoder: Decoder) -> None:
+    """An unknown id stamped 23 h ahead, a third into the log: at most one
+    burst of each timer fires for it (re-anchored, counted), and the
+    heartbeats and Bias publications go on, once a second, for the rest of
+    the log (before: 23 h of timers at once, 51 MB, then none at all)."""
+    frames = read_log(paper / "plots.log")
+    k = len(frames) // 3
+    ahead = Frame(frames[k].t_us + 23 * 3600 * 1_000_000, frames[k].ifname, 0x123, bytes(8))
+    log = write_log(paper / "ahead-in.log", frames[:k] + [ahead] + frames[k:])
+    res, _, err = replay(paper, make_ini(paper), log, "ahead")
+    bursts = [b for kind, b in outputs(decoder, res) if kind == "heartbeat"]
+    span_s = (frames[-1].t_us - frames[0].t_us) / 1e6
+    assert len(bursts) <= span_s + 1 + 3, len(bursts)
+    late = [b.t_us for b in bursts if frames[k].t_us < b.t_us <= frames[-1].t_us]
+    assert len(late) >= (frames[-1].t_us - frames[k].t_us) / 1e6 - 2, "timers froze"
+    assert all(b - a == 1_000_000 for a, b in zip(late, late[1:-1]))
+    assert "clock_backs=1" in err and "timer_reanchors=" in err
+    assert counters(bursts[-1])["UnknownId"] == 1
+
+
+def test_timestamp_near_the_int64_limit_neither_hangs_nor_overflows(paper: Path) -> None:
+    """A candump line stamped (9223372036853.999999) (issue 9: accepted, then
+    the timer arithmetic overflowed and regd spun for good, deaf to
+    SIGTERM): a bad line, counted and skipped; the run goes on and ends."""
+    frames = read_log(paper / "plots.log")
+    lines = [f.line() for f in frames]
+    lines.insert(len(lines) // 2, f"(9223372036853.999999) {frames[0].ifname} 123#0000000000000000")
+    # the largest time the parser takes (RR_CANDUMP_MAX_T_US): a frame, timers bounded
+    lines.insert(len(lines) // 3, f"(999999999999.999999) {frames[0].ifname} 123#0000000000000000")
+    log = paper / "int64-in.log"
+    log.write_text("\n".join(lines) + "\n")
+    p = regd("--config", make_ini(paper), "--replay", log, "--replay-out", paper / "int64.log",
+             "--no-state")
+    assert "1 lines were not candump frames" in p.stderr
+    assert "clock_backs=1" in p.stderr and f"frames_read={len(frames) + 1} " in p.stderr
+
+
+# ---- counting (issue 9) ----------------------------------------------------------------------
+
+def _last_burst(decoder: Decoder, out: Path) -> Any:
+    return [b for kind, b in outputs(decoder, out) if kind == "heartbeat"][-1]
+
+
+def test_plot_a_waiting_at_stop_is_counted(paper: Path, decoder: Decoder) -> None:
+    """A log that ends on a PlotA whose PlotB never came: that part is
+    counted (UnmatchedPart 1), not lost (before: in no counter)."""
+    frames = read_log(paper / "plots.log")
+    end = max(i for i, f in enumerate(frames[:len(frames) // 2]) if f.can_id == 0x101)
+    log = write_log(paper / "enda-in.log", frames[:end + 1])
+    res, _, err = replay(paper, make_ini(paper), log, "enda")
+    assert " unmatched_part=1 " in err  # the status line at stop
+    c = counters(_last_burst(decoder, res))
+    assert c["UnmatchedPart"] == 1 and c["RxFrames"] == end + 1
+    assert "still waiting for their other part" in err
+
+
+def test_a_log_without_a_frame_exits_65(tmp_path: Path, paper: Path) -> None:
+    """Every line invalid: not a success (EX_DATAERR, documented in --help)."""
+    log = tmp_path / "garbage.log"
+    log.write_text("".join(f"garbage line {i}\n" for i in range(50)))
+    p = regd("--config", make_ini(paper), "--replay", log, "--no-state", check=False)
+    assert p.returncode == 65, p.stderr
+    assert "none of its 50 lines is a candump frame: nothing replayed" in p.stderr
+    assert "65  no line of the replay log is a candump frame" in regd("--help").stdout
+
+
+def test_a_10mb_line_is_one_bad_line(paper: Path, decoder: Decoder) -> None:
+    """One 10 MB line between frames: one bad line, one warning, ParseErrors
+    1 (before: 10 bad lines, 10 warnings); the frames around it count."""
+    frames = read_log(paper / "plots.log")
+    half = len(frames) // 2
+    log = paper / "long-in.log"
+    with log.open("w") as fp:
+        fp.write("".join(f.line() + "\n" for f in frames[:half]))
+        fp.write("x" * (10 << 20) + "\n")
+        fp.write("".join(f.line() + "\n" for f in frames[half:]))
+    res, _, err = replay(paper, make_ini(paper), log, "long")
+    assert err.count("longer than") == 1, err
+    assert "1 lines were not candump frames" in err
+    last = _last_burst(decoder, res)
+    assert added_counters(last)["ParseErrors"] == 1 and counters(last)["RxFrames"] == len(frames)
+
+
+def test_parse_errors_reach_the_heartbeat_at_once(paper: Path, decoder: Decoder) -> None:
+    """Bad lines early in the log show in the next heartbeat's ParseErrors, not
+    only in the end-of-replay summary."""
+    frames = read_log(paper / "plots.log")
+    lines = [f.line() for f in frames]
+    k = next(i for i, f in enumerate(frames) if f.t_us > frames[0].t_us + 5_000_000)
+    lines[k:k] = ["(1700000000.5) vcan0 12#", "not a frame", "(x) y z"]
+    log = paper / "parse-in.log"
+    log.write_text("\n".join(lines) + "\n")
+    res, _, err = replay(paper, make_ini(paper), log, "parse")
+    bursts = [b for kind, b in outputs(decoder, res) if kind == "heartbeat"]
+    after = [b for b in bursts if b.t_us > frames[k].t_us]
+    before = [b for b in bursts if b.t_us < frames[k - 1].t_us]
+    assert all(added_counters(b)["ParseErrors"] == 0 for b in before)
+    assert added_counters(after[0])["ParseErrors"] == 3
+    assert added_counters(bursts[-1])["ParseErrors"] == 3 and "parse_errors=3" in err
+
+
+# ---- capacity (issue 9) ----------------------------------------------------------------------
+
+def test_capacity_is_warned_once_per_episode_and_counted(paper: Path, decoder: Decoder) -> None:
+    """120 extra main-radar tracks, every second for 15 s (beyond RR_MAX_TRACKS,
+    64): the engine keeps the established tracks and counts what it drops;
+    regd warns once for the episode, and the counters reach the heartbeat
+    (TracksDropped, CapacityEpisodes) and the status line; registration goes
+    on."""
+    frames = read_log(paper / "plots.log")
+    main = scenario(paper)["main_radar"]
+    ifn = frames[0].ifname
+    b_main = [i for i, f in enumerate(frames) if f.can_id == 0x108 | main]
+    a_main = {i: max(k for k in range(i) if frames[k].can_id == 0x100 | main) for i in b_main}
+    start = frames[len(frames) // 3].t_us
+    picks, t_next = [], start
+    for i in b_main:
+        if frames[i].t_us >= t_next and len(picks) < 15:
+            picks.append(i)
+            t_next = frames[i].t_us + 1_000_000
+    extra: dict[int, list[Frame]] = {}
+    for i in picks:
+        ts = _ts(frames[a_main[i]])
+        fs = []
+        for k in range(120):
+            c = k % 16
+            fs += [Frame(frames[i].t_us, ifn, 0x100 | main, _plot_a(3000 + k, ts + 1 + k, c)),
+                   Frame(frames[i].t_us, ifn, 0x108 | main, _plot_b(20000.0 + 100 * k, c))]
+        extra[i] = fs
+    out = []
+    for i, f in enumerate(frames):
+        out.append(f)
+        out += extra.get(i, [])
+    res, est, err = replay(paper, make_ini(paper), write_log(paper / "cap-in.log", out), "cap")
+    assert "capacity exceeded (episode 1)" in err and " tracks_refused=" in err
+    last = _last_burst(decoder, res)
+    added = added_counters(last)
+    assert counters(last)["TimeBackwards"] == 0 and counters(last)["UnmatchedPart"] == 0
+    assert added["TracksDropped"] > 0 and added["CapacityEpisodes"] >= 1
+    assert err.count("capacity exceeded (episode") == added["CapacityEpisodes"]
+    assert f"capacity_episodes={added['CapacityEpisodes']}" in err
+    rows = [r for r in read_jsonl(est) if r["event"] == "update" and r["primary"]]
+    assert rows[-1]["rx_us"] > frames[picks[-1]].t_us + 60_000_000, "registration went on"
+
+
+# ---- signals (issue 9) -----------------------------------------------------------------------
+
+def test_sighup_pending_at_start_is_a_reload_not_a_death(paper: Path, tmp_path: Path) -> None:
+    """A SIGHUP sent before regd has its handlers (here: pending and blocked
+    from the parent, so the test does not depend on timing) is handled as a
+    reload once they are in, never the default action (before: exit 129, or
+    never seen)."""
+    ini = make_ini(paper)
+
+    def hup_pending() -> None:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGHUP})
+        os.kill(os.getpid(), signal.SIGHUP)
+
+    frames = read_log(paper / "plots.log")[:20000]
+    log = write_log(tmp_path / "hup-in.log", frames)
+    p = subprocess.run([REGD, "--config", str(ini), "--replay", str(log), "--no-state"],
+                       capture_output=True, text=True, timeout=120, preexec_fn=hup_pending)
+    assert p.returncode == 0, p.stderr
+    assert "SIGHUP: " in p.stderr
+
+
+def test_unchanged_reload_rebuilds_nothing_and_counters_run_on(paper: Path, tmp_path: Path,
+                                                              decoder: Decoder) -> None:
+    """SIGHUP 30 times on an unchanged file: nothing rebuilt (the estimate
+    keeps every sample, as without reloads), and after a real change the
+    status line's per-radar counters run on from where they were (before:
+    each reload rebuilt the engine and restarted them)."""
+    frames = read_log(paper / "plots.log")
+    ini = tmp_path / "same.ini"
+    ini.write_text(regdconf.regd_ini(paper / "scenario.json", state_file=""))
+    d = Daemon(paper, ini, "same")
+    n = 30
+    step = len(frames) // (n + 1)
+    for k in range(n):
+        d.send(frames[k * step:(k + 1) * step])
+        d.wait_read()
+        d.p.send_signal(signal.SIGHUP)
+    d.send(frames[n * step:])
+    d.wait_read()
+    err = d.stderr()
+    assert err.count("unchanged (content hash") == n and "reload done" not in err
+    before = int(err.rsplit(" r1=plots:", 1)[1].split(",", 1)[0])
+    ini.write_text(ini.read_text().replace("[estimator]", "[estimator]\n# a change\n", 1)
+                   if "[estimator]" in ini.read_text() else ini.read_text() + "\n# a change\n")
+    d.p.send_signal(signal.SIGHUP)
+    d.wait_for("reload done")
+    d.p.send_signal(signal.SIGUSR1)
+    assert d.stop(None) == 0
+    err = d.stderr()
+    after = int(err.rsplit(" r1=plots:", 1)[1].split(",", 1)[0])
+    assert after >= before == sum(1 for k in plot_index(paper) if k[0] == 1)
+    clean_rows = [r for r in read_jsonl(replay(paper, ini, None, "same-clean")[1])
+                  if r["event"] == "update" and r["primary"]]
+    rows = [r for r in read_jsonl(d.est) if r["event"] == "update" and r["primary"]]
+    assert rows[-1]["samples"] == clean_rows[-1]["samples"]
+
+
+def test_plots_without_samples_are_warned(paper: Path, tmp_path: Path) -> None:
+    """From half-way, radar 1's plots keep coming but at 100 m, far from every
+    main track: none pairs. With [status] no_sample_warn_s = 20 regd warns once
+    (issue 9: before, nothing was logged); with 0 it does not."""
+    frames = read_log(paper / "plots.log")
+    half = len(frames) // 2
+    out = [replace(f, data=_plot_b(100.0, f.data[0] & 0xF)) if i >= half and f.can_id == 0x109
+           else f for i, f in enumerate(frames)]
+    log = write_log(paper / "nosample-in.log", out)
+    base = regdconf.regd_ini(paper / "scenario.json", state_file="")
+    for value, warned in (("20", 1), ("0", 0)):
+        ini = tmp_path / f"ns{value}.ini"
+        ini.write_text(base.replace("[status]", f"[status]\nno_sample_warn_s = {value}", 1)
+                       if "[status]" in base else base + f"\n[status]\nno_sample_warn_s = {value}\n")
+        _, _, err = replay(paper, ini, log, f"ns{value}")
+        assert err.count("radar 1: ") and err.count("none gave a sample") == warned, err[-2000:]
+        assert f"no_sample_warnings={warned}" in err
+
+
+def test_two_stuck_bit_frames_do_not_lock_a_radar_out(paper: Path, decoder: Decoder) -> None:
+    """Two consecutive PlotA frames of radar 1 (not the main radar) with
+    Timestamp bit 40 set (a stuck bit, 12.7 days ahead): those two plots are
+    held back (TimeBackwards 2) and every other plot of radar 1 is still
+    taken and corrected (issue 9: they became radar 1's clock, corrected plots
+    fell from 548 to 101 and the estimate went Stale)."""
+    frames = read_log(paper / "plots.log")
+    r1 = [i for i, f in enumerate(frames) if f.can_id == 0x101]
+    k = r1[len(r1) // 3]
+    out = list(frames)
+    for idx in (k, r1[r1.index(k) + 1]):
+        out[idx] = _with_ts(frames[idx], _ts(frames[idx]) | 1 << 40)
+    res, est, err = replay(paper, make_ini(paper), write_log(paper / "stuck-in.log", out), "stuck")
+    n_r1 = sum(1 for key in plot_index(paper) if key[0] == 1)
+    assert f" corrected={n_r1 - 2} " in err  # the status line at stop
+    got = outputs(decoder, res)
+    assert counters([b for kind, b in got if kind == "heartbeat"][-1])["TimeBackwards"] == 2
+    assert len([c for kind, c in got if kind == "corr"]) == n_r1 - 2
+    last = [r for r in read_jsonl(est) if r["event"] == "update" and r["primary"]][-1]
+    assert last["status"] == "valid" and last["rx_us"] > frames[-1].t_us - 10_000_000

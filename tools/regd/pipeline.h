@@ -5,8 +5,9 @@
  * in replay). live.c and replay.c feed it; it never blocks.
  *
  * Per frame (regd_daemon_frame, pipeline.c): count it, classify it once,
- * join plot parts (rr_can_asm_push_classified), apply the time rules
- * (timerule.c), pair it (rr_pairing, inside the estimator bank, bank.c),
+ * join plot parts (rr_can_asm_push_classified), pair it (rr_pairing, inside
+ * the estimator bank, bank.c; the engine alone decides time order, pairing.h
+ * 5., and regd follows its verdict: rr_pairing_time_info),
  * feed the samples to every estimator of the bank, write the estimate
  * updates as JSON lines (report.c), and publish the corrected plot
  * (publish.c, corrected through rr_pairing_correct_by). On timers
@@ -27,7 +28,6 @@
 #include "config.h"
 #include "radreg/can_codec.h"
 #include "stats.h"
-#include "timerule.h"
 
 /** Where published frames go. send() returns 0, or -1 if the frame could
  *  not be sent (counted in the heartbeat's TxDrops). t_us is the daemon's
@@ -74,10 +74,24 @@ typedef struct regd_counters {
     uint64_t bias_published;       /**< Bias estimates sent (two frames each) */
     uint64_t heartbeats;           /**< heartbeat bursts sent */
     uint64_t saves;                /**< state files written */
-    uint64_t clock_resets;         /**< mission clock resets followed (REGD_CLOCK_RESET_PLOTS) */
+    uint64_t clock_resets;         /**< mission clock resets followed (RR_TIME_RESET verdicts) */
+    uint64_t no_sample_warnings;   /**< radars whose plots gave no sample for no_sample_warn_s */
+    uint64_t timer_reanchors;      /**< timers re-anchored instead of catching up */
+    uint64_t clock_backs;          /**< receive clock went back > REGD_CLOCK_BACK_US: followed */
+    uint64_t clock_jumps;          /**< radar clock jumps taken (RR_TIME_JUMP verdicts) */
+    uint64_t clock_returns;        /**< radar clocks taken back (RR_TIME_RETURN verdicts) */
 } regd_counters;
 
 enum { REGD_T_HEARTBEAT, REGD_T_BIAS, REGD_T_SAVE, REGD_T_EXPIRE, REGD_T_COUNT };
+
+/** A timer this many periods behind the clock fires once now and is
+ *  re-anchored there (counted in timer_reanchors) instead of catching up. */
+#define REGD_CATCH_UP_PERIODS 3
+/** A receive time this far behind the daemon clock moves the clock back to
+ *  it (counted in clock_backs): one frame stamped far ahead must not freeze
+ *  every timer for the rest of a log. Less is reordering: handled at the
+ *  latest time seen (rx_time_backwards). */
+#define REGD_CLOCK_BACK_US (10ll * 1000000ll)
 
 typedef struct regd_timer {
     int64_t period_us; /**< 0: off */
@@ -96,7 +110,15 @@ typedef struct regd_daemon {
     char state_path[REGD_PATH_SIZE]; /**< "" = no state file */
     regd_save_hook save;           /**< {NULL, NULL}: nothing is saved */
     /* kept across reloads */
-    regd_timerule time;            /**< regd's time rules (timerule.h; move to rr_pairing) */
+    rr_pairing_stats pair_base;    /**< the engines' counters before the current one (a reload
+                                        that rebuilds the engine adds its counters here) */
+    uint32_t capacity_warned;      /**< capacity episodes already warned about */
+    struct {                       /**< per radar: plots without a sample ([status] no_sample_warn_s) */
+        int64_t since_us;          /**< daemon clock of the first plot since the last sample */
+        uint32_t samples;          /**< the radar's sample count then */
+        uint32_t plots;            /**< plots since */
+        uint8_t armed, warned;
+    } no_sample[RR_MAX_RADARS];
     uint8_t bias_counter[RR_MAX_RADARS];
     uint8_t corr_counter[RR_MAX_RADARS];
     uint32_t hb_sequence;
@@ -178,6 +200,14 @@ const char *regd_daemon_status_line(const regd_daemon *d, char *buf, size_t size
  *  the slot's kind and pass rr_estimator_check. 0 on success, -1 if not. */
 int regd_daemon_set_estimator(regd_daemon *d, uint8_t radar, unsigned slot,
                               const rr_estimator *state);
+
+/** The pairing engine's counters since regd started: those of the engines
+ *  a reload replaced plus the current one's (each saturating at
+ *  UINT32_MAX; pending_high_water the highest; last_time the current). */
+void regd_daemon_pair_totals(const regd_daemon *d, rr_pairing_stats *out);
+
+/** A replay log line that is not a frame (counted in ParseErrors). */
+void regd_daemon_parse_error(regd_daemon *d);
 
 /** Name of a bias status ("converging", ...). */
 const char *regd_bias_status_name(int status);
