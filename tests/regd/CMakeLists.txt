@@ -8,10 +8,17 @@
 #                convergence to truth.csv, corrected plots, bias and heartbeat
 #                frames decoded with cantools, counters on corrupted logs,
 #                SIGTERM + warm start, SIGHUP reloads, options and exit codes
+#   regd_systemd  pytest (test_systemd.py): sd_notify READY/RELOADING/WATCHDOG/
+#                STATUS on a datagram socket, journal priority prefixes, the
+#                INI's estimates file reopened on SIGHUP, the unit generated
+#                for the install prefix
 #   regd_live_vcan  live_vcan.py: regd live on vcan0/vcan1 through
 #                tools/vcan/run-on-vcan (a QEMU VM here, ~20 s): canplayer in,
 #                candump out, link down/up, SIGTERM, warm restart (skipped, 77,
 #                only where neither the host nor a VM can make vcan)
+#   regd_missing_vcan  live_missing_vcan.py: the input interface does not
+#                exist at start: regd waits (Degraded, READY=1 all the same),
+#                picks it up when `ip link add` makes it, frames flow
 if(NOT TARGET regd_lib)
     return() # RADREG_BUILD_DAEMON is off
 endif()
@@ -41,9 +48,21 @@ if(RADREG_PYTHON)
     set_tests_properties(regd_replay PROPERTIES
         ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
         TIMEOUT 300)
+    add_test(NAME regd_systemd
+        COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_systemd.py)
+    set_tests_properties(regd_systemd PROPERTIES
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        TIMEOUT 300)
     add_test(NAME regd_live_vcan
         COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live_vcan.py)
     set_tests_properties(regd_live_vcan PROPERTIES
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        SKIP_RETURN_CODE 77
+        TIMEOUT 300
+        RUN_SERIAL TRUE)
+    add_test(NAME regd_missing_vcan
+        COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live_missing_vcan.py)
+    set_tests_properties(regd_missing_vcan PROPERTIES
         ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
         SKIP_RETURN_CODE 77
         TIMEOUT 300

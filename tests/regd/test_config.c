@@ -386,7 +386,7 @@ typedef struct bad_case {
 
 static const bad_case bad_cases[] = {
     {"[foo]\n",
-     "18: [foo]: unknown section (known: regd, can, output, status, pairing, estimator, "
+     "18: [foo]: unknown section (known: regd, can, output, status, metrics, pairing, estimator, "
      "estimator.<kind>, radar.<id>, radar.<id>.estimator)"},
     {"inptu = can1\n", "18: [can] inptu: unknown key"},
     {"[radar.3]\nsite = 1, 2\nnoise_r = abc\nnoise_az = 0.01\nnoise_el = 0.01\n",

@@ -30,6 +30,10 @@ typedef struct regd_app {
     unsigned cur;              /**< index of the configuration in use */
     regd_daemon d;
     FILE *estimates;
+    char estimates_path[REGD_PATH_SIZE]; /**< the estimates file in use ("" : none, "-": stdout) */
+    char metrics_path[REGD_PATH_SIZE];   /**< the metrics file in use ("": none) */
+    int64_t metrics_next_us;   /**< CLOCK_MONOTONIC of the next metrics write */
+    int64_t status_next_us;    /**< CLOCK_MONOTONIC of the next sd_notify STATUS= */
     int64_t run_start_ns;      /**< first frame read (for --stats) */
     int64_t run_end_ns;        /**< last frame handled */
     double run_start_cpu_s;    /**< process CPU time at run_start_ns */
@@ -49,6 +53,23 @@ int regd_app_poll_signals(regd_app *app);
 
 /** Reload the configuration file: an invalid file is logged and ignored. */
 void regd_app_reload(regd_app *app);
+
+/** Resolve an output path of the configuration: absolute as it is, relative
+ *  in the first directory of the environment variable `dir_env` (systemd's
+ *  LOGS_DIRECTORY, STATE_DIRECTORY) when set, else in the working directory. */
+void regd_app_resolve(const char *path, const char *dir_env, char *out, size_t size);
+
+/** Open the estimates file in force (--estimates-out, else [regd]
+ *  estimates_file; "" : none). reopen: close the current one first and open
+ *  in append mode (SIGHUP, after logrotate renamed it). 0, or -1 (logged). */
+int regd_app_open_estimates(regd_app *app, int reopen);
+
+/** Work of the main loop besides frames: the watchdog ping, the STATUS=
+ *  line, the metrics file when due. now_us: CLOCK_MONOTONIC. */
+void regd_app_housekeeping(regd_app *app, int64_t now_us);
+
+/** Write the metrics file now (if one is configured); 0, or -1 (logged). */
+int regd_app_write_metrics(regd_app *app);
 
 /** Print the --stats JSON line. */
 void regd_app_print_stats(const regd_app *app, const char *mode);

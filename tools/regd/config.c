@@ -56,7 +56,7 @@ static void check_sections(loader *ld)
         rr_estimator_kind kind;
         if (strcmp(n, "regd") == 0 || strcmp(n, "can") == 0 || strcmp(n, "output") == 0 ||
             strcmp(n, "status") == 0 || strcmp(n, "pairing") == 0 ||
-            strcmp(n, "estimator") == 0) {
+            strcmp(n, "estimator") == 0 || strcmp(n, "metrics") == 0) {
             continue;
         }
         if (strncmp(n, "estimator.", 10) == 0) {
@@ -75,9 +75,35 @@ static void check_sections(loader *ld)
             continue;
         }
         cfg_add_error(ld, ld->sec[i].line,
-                  "[%s]: unknown section (known: regd, can, output, status, pairing, estimator, "
+                  "[%s]: unknown section (known: regd, can, output, status, metrics, pairing, estimator, "
                   "estimator.<kind>, radar.<id>, radar.<id>.estimator)",
                   n);
+    }
+}
+
+/* [metrics]: the Prometheus text file (metrics.h). */
+static void load_metrics(loader *ld, regd_config *cfg)
+{
+    unsigned i;
+    for (i = 0; i < ld->n_ent; ++i) {
+        const entry *e = &ld->ent[i];
+        double v;
+        if (strcmp(e->section, "metrics") != 0) {
+            continue;
+        }
+        if (strcmp(e->key, "file") == 0) {
+            if (strlen(e->value) >= sizeof cfg->metrics_file - 16u) {
+                cfg_key_error(ld, e, "path too long");
+            } else {
+                cfg_copy_str(cfg->metrics_file, sizeof cfg->metrics_file, e->value);
+            }
+        } else if (strcmp(e->key, "period_s") == 0) {
+            if (cfg_parse_range(ld, e, 0.1, 3600.0, 0, "s", &v) == 0) {
+                cfg->metrics_period_us = (int64_t)(v * 1e6 + 0.5);
+            }
+        } else {
+            cfg_key_error(ld, e, "unknown key");
+        }
     }
 }
 
@@ -120,6 +146,12 @@ static void load_regd(loader *ld, regd_config *cfg, int *have_main)
                 cfg_key_error(ld, e, "path too long");
             } else {
                 cfg_copy_str(cfg->state_file, sizeof cfg->state_file, e->value);
+            }
+        } else if (strcmp(e->key, "estimates_file") == 0) {
+            if (strlen(e->value) >= sizeof cfg->estimates_file - 8u) {
+                cfg_key_error(ld, e, "path too long");
+            } else {
+                cfg_copy_str(cfg->estimates_file, sizeof cfg->estimates_file, e->value);
             }
         } else if (strcmp(e->key, "save_period_s") == 0) {
             if (cfg_parse_range(ld, e, 0.0, 86400.0, 0, "s; 0: only at stop", &v) == 0) {
@@ -596,6 +628,7 @@ static void set_defaults(regd_config *cfg)
     memset(cfg, 0, sizeof *cfg);
     cfg->save_period_us = 60 * 1000000ll;
     cfg->log_level = (int)REGD_LOG_INFO;
+    cfg->metrics_period_us = 15 * 1000000ll;
     cfg->fd = 1u;
     cfg->part_gap_us = 50 * 1000ll;
     cfg->rcvbuf_bytes = 1024 * 1024;
@@ -669,6 +702,7 @@ int regd_config_load(regd_config *cfg, const char *path, char *err, size_t err_s
     load_can(ld, cfg);
     load_output(ld, cfg);
     load_status(ld, cfg);
+    load_metrics(ld, cfg);
     if (ld->n_err > 0u) {
         cfg_format_errors(ld, err, err_size);
         return -1;
@@ -770,6 +804,12 @@ const char *regd_config_summary(const regd_config *cfg, char *buf, size_t size)
                (double)cfg->save_period_us / 1e6);
     } else {
         APPEND("state: no state file\n");
+    }
+    if (cfg->estimates_file[0] != '\0') {
+        APPEND("estimates: %s (reopened on SIGHUP)\n", cfg->estimates_file);
+    }
+    if (cfg->metrics_file[0] != '\0') {
+        APPEND("metrics: %s, every %g s\n", cfg->metrics_file, (double)cfg->metrics_period_us / 1e6);
     }
 #undef APPEND
     return buf;

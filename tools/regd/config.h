@@ -44,6 +44,11 @@ typedef struct regd_config {
     char state_file[REGD_PATH_SIZE];      /**< "" = no state file */
     int64_t save_period_us;               /**< periodic save; 0 = only at stop */
     int log_level;                        /**< regd_log_level */
+    char estimates_file[REGD_PATH_SIZE];  /**< JSON lines of the estimates; "" = none
+                                               (--estimates-out overrides) */
+    /* [metrics] */
+    char metrics_file[REGD_PATH_SIZE];    /**< Prometheus text file; "" = none */
+    int64_t metrics_period_us;            /**< rewrite period */
     /* [radar.N] */
     uint32_t radar_mask;                  /**< bit N: radar N configured (main included) */
     char radar_name[RR_MAX_RADARS][REGD_NAME_SIZE];

@@ -1,11 +1,14 @@
 /* regd signal handling, reload and --stats (app.h). */
 #define _DEFAULT_SOURCE 1
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "app.h"
 #include "log.h"
+#include "metrics.h"
+#include "notify.h"
 #include "sig.h"
 #include "stats.h"
 
@@ -35,6 +38,59 @@ void regd_app_state_path(const regd_app *app, const regd_config *cfg, char *out,
     } else {
         (void)snprintf(out, size, "%s", p);
     }
+}
+
+void regd_app_resolve(const char *path, const char *dir_env, char *out, size_t size)
+{
+    const char *dir = dir_env != NULL ? getenv(dir_env) : NULL;
+    if (path[0] != '\0' && path[0] != '/' && strcmp(path, "-") != 0 && dir != NULL &&
+        dir[0] != '\0') {
+        const char *colon = strchr(dir, ':');
+        const int n = colon != NULL ? (int)(colon - dir) : (int)strlen(dir);
+        (void)snprintf(out, size, "%.*s/%s", n, dir, path);
+    } else {
+        (void)snprintf(out, size, "%s", path);
+    }
+}
+
+int regd_app_open_estimates(regd_app *app, int reopen)
+{
+    static char buf[1u << 16];
+    char path[REGD_PATH_SIZE];
+    FILE *fp;
+    if (app->opt.estimates_out != NULL) {
+        (void)snprintf(path, sizeof path, "%s", app->opt.estimates_out);
+    } else {
+        regd_app_resolve(app->cfg[app->cur].estimates_file, "LOGS_DIRECTORY", path, sizeof path);
+    }
+    if (reopen && app->estimates != NULL) {
+        if (app->estimates == stdout) {
+            return 0; /* nothing to reopen */
+        }
+        if (fclose(app->estimates) != 0) {
+            regd_error("%s: write error", app->estimates_path);
+        }
+        app->estimates = NULL;
+        app->d.estimates = NULL;
+    }
+    (void)snprintf(app->estimates_path, sizeof app->estimates_path, "%s", path);
+    if (path[0] == '\0') {
+        return 0;
+    }
+    fp = strcmp(path, "-") == 0 ? stdout : fopen(path, reopen ? "a" : "w");
+    if (fp == NULL) {
+        regd_error("%s: cannot create: %s", path, strerror(errno));
+        return -1;
+    }
+    /* Live, a reader follows the file (tail -f): whole lines as they come. In
+     * replay, big blocks. */
+    (void)setvbuf(fp, buf, app->opt.replay_path == NULL ? _IOLBF : _IOFBF, sizeof buf);
+    app->estimates = fp;
+    app->d.estimates = fp;
+    if (reopen) {
+        regd_info("%s: estimates file reopened", path);
+    }
+    return 0;
 }
 
 void regd_app_reload(regd_app *app)
@@ -68,11 +124,46 @@ void regd_app_reload(regd_app *app)
     regd_info("reload done");
 }
 
+static void reload_and_reopen(regd_app *app)
+{
+    static char status[512];
+    regd_notify_reloading();
+    regd_app_reload(app);
+    /* Also when the reload failed: logrotate's postrotate sends SIGHUP and
+     * must get a new file whatever the configuration says. */
+    (void)regd_app_open_estimates(app, 1);
+    regd_app_resolve(app->cfg[app->cur].metrics_file, "STATE_DIRECTORY", app->metrics_path,
+                     sizeof app->metrics_path);
+    regd_notify_ready(regd_notify_status_text(&app->d, status, sizeof status));
+}
+
+int regd_app_write_metrics(regd_app *app)
+{
+    if (app->metrics_path[0] == '\0') {
+        return 0;
+    }
+    return regd_metrics_write(app, app->metrics_path);
+}
+
+void regd_app_housekeeping(regd_app *app, int64_t now_us)
+{
+    static char status[512];
+    (void)regd_notify_watchdog(now_us);
+    if (now_us >= app->status_next_us) {
+        app->status_next_us = now_us + 1000000;
+        regd_notify_status(regd_notify_status_text(&app->d, status, sizeof status));
+    }
+    if (app->metrics_path[0] != '\0' && now_us >= app->metrics_next_us) {
+        app->metrics_next_us = now_us + app->cfg[app->cur].metrics_period_us;
+        (void)regd_app_write_metrics(app);
+    }
+}
+
 int regd_app_poll_signals(regd_app *app)
 {
     if (regd_sig_reload) {
         regd_sig_reload = 0;
-        regd_app_reload(app);
+        reload_and_reopen(app);
     }
     if (regd_sig_status) {
         static char line[4096];
@@ -82,6 +173,7 @@ int regd_app_poll_signals(regd_app *app)
             (void)fflush(app->estimates);
         }
     }
+    regd_app_housekeeping(app, regd_mono_us());
     return regd_sig_stop != 0;
 }
 

@@ -4,11 +4,13 @@
 #include "live.h"
 
 #include <errno.h>
+#include <stdio.h>
 #include <string.h>
 #include <sysexits.h>
 #include <time.h>
 
 #include "log.h"
+#include "notify.h"
 #include "radreg/socketcan.h"
 #include "radreg/static_assert.h"
 #include "sig.h"
@@ -23,12 +25,27 @@ RR_STATIC_ASSERT(REGD_IFNAME_SIZE == RR_SC_IFNAME_SIZE, ifname_size);
 /* The longest wait in one rr_sc_recv call: link checks happen inside it. */
 #define MAX_WAIT_MS 100
 
+/* How often an interface that does not exist yet is looked for. */
+#define RETRY_MISSING_US 1000000
+
+/* An interface of the configuration that did not exist at start: opened
+ * when it appears. Until then it holds a link_down slot (Degraded). */
+typedef struct live_missing {
+    char name[RR_SC_IFNAME_SIZE];
+    uint8_t is_input;
+    uint8_t is_output;
+} live_missing;
+
 typedef struct live_io {
     rr_sc_bus bus;
     uint8_t is_input[RR_SC_MAX_IFACES];
     uint8_t out_index;
-    uint8_t n;
+    uint8_t out_open;            /* the output interface is open */
+    uint8_t n;                   /* interfaces open (bus indices 0 .. n-1) */
     uint8_t nofd_logged;
+    live_missing missing[RR_SC_MAX_IFACES];
+    uint8_t n_missing;
+    int64_t next_retry_us;
 } live_io;
 
 static live_io g_io;
@@ -36,8 +53,12 @@ static live_io g_io;
 static int live_send(void *ctx, const rr_can_frame *f, int64_t t_us)
 {
     live_io *io = (live_io *)ctx;
-    const rr_sc_status st = rr_sc_send(&io->bus, io->out_index, f);
+    rr_sc_status st;
     (void)t_us;
+    if (!io->out_open) {
+        return -1; /* the output interface does not exist yet: a send failure */
+    }
+    st = rr_sc_send(&io->bus, io->out_index, f);
     if (st == RR_SC_E_NOFD && !io->nofd_logged) {
         io->nofd_logged = 1u;
         regd_error("output interface cannot send CAN FD frames: set [output] corrected_frames = "
@@ -46,66 +67,133 @@ static int live_send(void *ctx, const rr_can_frame *f, int64_t t_us)
     return st == RR_SC_OK ? 0 : -1;
 }
 
-/* Open every interface once: the inputs, then the output if it is another. */
-static int open_links(live_io *io, const regd_config *cfg)
+/* The missing interfaces take the bus indices they will get when they
+ * appear (rr_sc_open hands them out in order): down until then. */
+static void mark_missing(const live_io *io, regd_daemon *d)
+{
+    unsigned k;
+    for (k = io->n; k < REGD_MAX_LINKS; ++k) {
+        d->link_down[k] = (uint8_t)(k < (unsigned)io->n + io->n_missing);
+    }
+}
+
+/* Open one interface. RR_SC_E_NODEV is returned unlogged (the caller waits
+ * for it); other errors are logged. */
+static rr_sc_status open_one(live_io *io, regd_daemon *d, const regd_config *cfg,
+                             const char *name, int is_input, int is_output)
 {
     rr_sc_config sc;
-    unsigned i;
+    rr_sc_iface_info info;
     uint8_t index;
+    rr_sc_status st;
+    rr_sc_config_default(&sc);
+    sc.fd = cfg->fd;
+    sc.rcvbuf_bytes = cfg->rcvbuf_bytes;
+    if (!is_input) {
+        /* Output only: receive nothing but error frames and link events. */
+        sc.n_filters = 1u;
+        sc.filters[0].id = 0u;
+        sc.filters[0].mask = 0u;
+        sc.filters[0].flags = RR_SC_FILTER_INVERT;
+    }
+    st = rr_sc_open(&io->bus, name, &sc, &index);
+    if (st == RR_SC_E_NODEV) {
+        return st;
+    }
+    if (st != RR_SC_OK) {
+        regd_error("%s: cannot open: %s (%s)%s", name, rr_sc_status_str(st),
+                   strerror(rr_sc_errno(&io->bus)),
+                   st == RR_SC_E_SOCKET && rr_sc_errno(&io->bus) == EAFNOSUPPORT
+                       ? ": the kernel has no CAN_RAW (modprobe can_raw)"
+                       : "");
+        return st;
+    }
+    io->is_input[index] = (uint8_t)(is_input != 0);
+    if (is_output) {
+        io->out_index = index;
+        io->out_open = 1u;
+    }
+    (void)rr_sc_get_info(&io->bus, index, &info);
+    if (index < REGD_MAX_LINKS) {
+        d->link_down[index] = (uint8_t)!info.up;
+    }
+    regd_info("%s: opened (%s%s, link %s%s)", name, is_input ? "input" : "output",
+              is_output && is_input ? " and output" : "", info.up ? "up" : "down",
+              info.fd ? ", CAN FD" : "");
+    if (is_input && cfg->rcvbuf_bytes > 0 && info.rcvbuf_bytes > 0 &&
+        info.rcvbuf_bytes < cfg->rcvbuf_bytes) {
+        regd_warn("%s: receive buffer %ld KiB of the %ld KiB asked ([can] rcvbuf_kib): "
+                  "the kernel caps it at net.core.rmem_max; raise it (sysctl -w "
+                  "net.core.rmem_max=%ld) or bursts may be dropped",
+                  name, (long)info.rcvbuf_bytes / 1024, (long)cfg->rcvbuf_bytes / 1024,
+                  (long)cfg->rcvbuf_bytes);
+    }
+    io->n++;
+    return RR_SC_OK;
+}
+
+/* Open every interface once: the inputs, then the output if it is another.
+ * One that does not exist yet is waited for, like a link that is down. */
+static int open_links(live_io *io, regd_daemon *d, const regd_config *cfg)
+{
+    unsigned i;
     rr_sc_status st = rr_sc_bus_init(&io->bus);
     if (st != RR_SC_OK) {
         regd_error("epoll: %s (%s)", rr_sc_status_str(st), strerror(rr_sc_errno(&io->bus)));
         return -1;
     }
-    rr_sc_config_default(&sc);
-    sc.fd = cfg->fd;
-    sc.rcvbuf_bytes = cfg->rcvbuf_bytes;
     for (i = 0; i <= cfg->n_input; ++i) {
         const char *name = (i < cfg->n_input) ? cfg->input[i] : cfg->output;
-        rr_sc_iface_info info;
+        const int is_input = i < cfg->n_input;
+        const int is_output = strcmp(name, cfg->output) == 0;
         unsigned k;
         int dup = 0;
-        for (k = 0; k < cfg->n_input && i == cfg->n_input; ++k) {
+        for (k = 0; k < cfg->n_input && !is_input; ++k) {
             dup |= strcmp(cfg->input[k], name) == 0;
         }
         if (dup) {
             continue;
         }
-        if (i == cfg->n_input) {
-            /* Output only: receive nothing but error frames and link events. */
-            sc.n_filters = 1u;
-            sc.filters[0].id = 0u;
-            sc.filters[0].mask = 0u;
-            sc.filters[0].flags = RR_SC_FILTER_INVERT;
-        }
-        st = rr_sc_open(&io->bus, name, &sc, &index);
-        if (st != RR_SC_OK) {
-            regd_error("%s: cannot open: %s (%s)%s", name, rr_sc_status_str(st),
-                       strerror(rr_sc_errno(&io->bus)),
-                       st == RR_SC_E_SOCKET && rr_sc_errno(&io->bus) == EAFNOSUPPORT
-                           ? ": the kernel has no CAN_RAW (modprobe can_raw)"
-                           : "");
+        st = open_one(io, d, cfg, name, is_input, is_output);
+        if (st == RR_SC_E_NODEV) {
+            live_missing *m = &io->missing[io->n_missing++];
+            (void)snprintf(m->name, sizeof m->name, "%s", name);
+            m->is_input = (uint8_t)is_input;
+            m->is_output = (uint8_t)is_output;
+            regd_warn("%s: no such interface yet: Degraded, waiting for it to appear", name);
+        } else if (st != RR_SC_OK) {
             return -1;
         }
-        io->is_input[index] = (uint8_t)(i < cfg->n_input);
-        if (strcmp(name, cfg->output) == 0) {
-            io->out_index = index;
-        }
-        (void)rr_sc_get_info(&io->bus, index, &info);
-        regd_info("%s: opened (%s%s, link %s%s)", name, i < cfg->n_input ? "input" : "output",
-                  strcmp(name, cfg->output) == 0 && i < cfg->n_input ? " and output" : "",
-                  info.up ? "up" : "down", info.fd ? ", CAN FD" : "");
-        if (i < cfg->n_input && cfg->rcvbuf_bytes > 0 && info.rcvbuf_bytes > 0 &&
-            info.rcvbuf_bytes < cfg->rcvbuf_bytes) {
-            regd_warn("%s: receive buffer %ld KiB of the %ld KiB asked ([can] rcvbuf_kib): "
-                      "the kernel caps it at net.core.rmem_max; raise it (sysctl -w "
-                      "net.core.rmem_max=%ld) or bursts may be dropped",
-                      name, (long)info.rcvbuf_bytes / 1024, (long)cfg->rcvbuf_bytes / 1024,
-                      (long)cfg->rcvbuf_bytes);
-        }
-        io->n++;
     }
+    mark_missing(io, d);
     return 0;
+}
+
+/* Look for the missing interfaces again (every RETRY_MISSING_US). */
+static void retry_missing(live_io *io, regd_daemon *d, const regd_config *cfg, int64_t now_us)
+{
+    unsigned i = 0;
+    if (io->n_missing == 0u || now_us < io->next_retry_us) {
+        return;
+    }
+    io->next_retry_us = now_us + RETRY_MISSING_US;
+    while (i < io->n_missing) {
+        const live_missing m = io->missing[i];
+        const rr_sc_status st = open_one(io, d, cfg, m.name, m.is_input, m.is_output);
+        if (st == RR_SC_E_NODEV) {
+            ++i;
+            continue;
+        }
+        if (st != RR_SC_OK) {
+            regd_error("%s: appeared but cannot be opened; trying again", m.name);
+            ++i;
+            continue;
+        }
+        regd_info("%s: appeared", m.name);
+        io->missing[i] = io->missing[io->n_missing - 1u];
+        io->n_missing--;
+    }
+    mark_missing(io, d);
 }
 
 static void handle_event(regd_app *app, live_io *io, const rr_sc_event *ev)
@@ -165,15 +253,18 @@ int regd_run_live(regd_app *app)
     live_io *io = &g_io;
     regd_daemon *d = &app->d;
     unsigned errors = 0;
+    char status[512];
     memset(io, 0, sizeof *io);
-    if (open_links(io, &app->cfg[app->cur]) != 0) {
+    if (open_links(io, d, &app->cfg[app->cur]) != 0) {
         rr_sc_bus_close(&io->bus);
         return EX_UNAVAILABLE;
     }
+    io->next_retry_us = regd_mono_us() + RETRY_MISSING_US;
     d->out.send = live_send;
     d->out.ctx = io;
     regd_daemon_start(d, regd_mono_us(), regd_wall_us());
     regd_info("running");
+    regd_notify_ready(regd_notify_status_text(d, status, sizeof status));
     /* The main loop: wait for a frame or the next timer, whichever first. */
     while (!regd_app_poll_signals(app)) {
         rr_sc_event ev;
@@ -197,8 +288,10 @@ int regd_run_live(regd_app *app)
             }
             (void)nanosleep(&pause, NULL); /* no busy loop on a persistent error */
         }
+        retry_missing(io, d, &app->cfg[app->cur], regd_mono_us());
         regd_daemon_advance(d, regd_mono_us());
     }
+    regd_notify_stopping();
     regd_info("signal %d: stopping", (int)regd_sig_stop);
     regd_daemon_stop(d);
     rr_sc_bus_close(&io->bus);

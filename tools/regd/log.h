@@ -1,6 +1,10 @@
 /*
  * regd logging: one line per message, "regd: <level>: <message>" on stderr,
  * or the message alone to syslog (facility LOG_DAEMON) with --syslog.
+ * When stderr is the journal (JOURNAL_STREAM names stderr's device and
+ * inode: systemd's StandardError=journal), each line starts with its
+ * sd-daemon priority, "<3>regd: error: ...", which journald strips and
+ * records as the PRIORITY (journalctl -p).
  * Newlines inside a message are replaced by spaces, so a message is always
  * one greppable line. Not thread-safe (regd is single-threaded); must not be
  * called from a signal handler.
@@ -19,6 +23,8 @@ typedef enum regd_log_level {
  *  `level` are dropped. May be called again (e.g. after a reload). */
 void regd_log_open(int use_syslog, regd_log_level level);
 void regd_log_set_level(regd_log_level level);
+/** 1 if stderr is the journal stream systemd set up (JOURNAL_STREAM). */
+int regd_log_stderr_is_journal(void);
 void regd_log_close(void);
 
 /** Level from its name; 0 on success, -1 for an unknown name. */

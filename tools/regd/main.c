@@ -17,6 +17,7 @@
 #include "help.h"
 #include "live.h"
 #include "log.h"
+#include "notify.h"
 #include "radreg/can_codec.h"
 #include "replay.h"
 #include "sig.h"
@@ -26,7 +27,6 @@
 static regd_app g_app;
 static char g_err[REGD_ERR_SIZE];
 static char g_text[4096];
-static char g_est_buf[1u << 16];
 static char g_out_buf[1u << 16];
 
 static int usage_error(const char *msg)
@@ -140,15 +140,12 @@ static int load_config(regd_app *app)
     return 0;
 }
 
-/* --estimates-out and --replay-out; 0, or EX_CANTCREAT (logged). */
+/* --estimates-out (or [regd] estimates_file) and --replay-out; 0, or
+ * EX_CANTCREAT (logged). */
 static int open_outputs(regd_app *app, FILE **replay_out)
 {
-    if (app->opt.estimates_out != NULL) {
-        app->estimates = open_output(app->opt.estimates_out, g_est_buf, sizeof g_est_buf,
-                                     app->opt.replay_path == NULL);
-        if (app->estimates == NULL) {
-            return EX_CANTCREAT;
-        }
+    if (regd_app_open_estimates(app, 0) != 0) {
+        return EX_CANTCREAT;
     }
     if (app->opt.replay_out != NULL) {
         *replay_out = open_output(app->opt.replay_out, g_out_buf, sizeof g_out_buf, 0);
@@ -163,8 +160,9 @@ static int open_outputs(regd_app *app, FILE **replay_out)
 static int finish(regd_app *app, FILE *replay_out, int status)
 {
     regd_info("%s", regd_daemon_status_line(&app->d, g_text, sizeof g_text));
+    (void)regd_app_write_metrics(app);
     if (app->estimates != NULL && (fflush(app->estimates) != 0 || ferror(app->estimates))) {
-        regd_error("%s: write error", app->opt.estimates_out);
+        regd_error("%s: write error", app->estimates_path);
         status = status == EX_OK ? EX_IOERR : status;
     }
     if (replay_out != NULL && (fflush(replay_out) != 0 || ferror(replay_out))) {
@@ -198,6 +196,7 @@ int main(int argc, char **argv)
         return rc < 0 ? EX_OK : rc;
     }
     regd_log_open(app->opt.use_syslog, REGD_LOG_INFO);
+    regd_notify_init();
     rc = load_config(app);
     if (rc != 0) {
         return rc;
@@ -217,6 +216,8 @@ int main(int argc, char **argv)
         regd_error("cannot install signal handlers: %s", strerror(errno));
         return EX_OSERR;
     }
+    regd_app_resolve(cfg->metrics_file, "STATE_DIRECTORY", app->metrics_path,
+                     sizeof app->metrics_path);
     rc = open_outputs(app, &replay_out);
     if (rc != 0) {
         return rc;
@@ -237,6 +238,8 @@ int main(int argc, char **argv)
     }
 
     if (app->opt.replay_path != NULL) {
+        /* No interfaces in replay: ready once the state is loaded. */
+        regd_notify_ready(regd_notify_status_text(&app->d, g_text, sizeof g_text));
         status = regd_run_replay(app);
     } else {
         app->run_start_ns = regd_mono_ns();

@@ -44,6 +44,7 @@ void regd_hist_add(regd_hist *h, uint64_t v)
 {
     h->b[bucket_of(v)]++;
     h->count++;
+    h->sum += v;
     if (v > h->max) {
         h->max = v;
     }

@@ -17,6 +17,7 @@
 
 typedef struct regd_hist {
     uint64_t count;
+    uint64_t sum; /**< of the values (Prometheus _sum) */
     uint64_t max;
     uint64_t b[REGD_HIST_BUCKETS];
 } regd_hist;
