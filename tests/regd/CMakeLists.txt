@@ -12,6 +12,9 @@
 #                STATUS on a datagram socket, journal priority prefixes, the
 #                INI's estimates file reopened on SIGHUP, the unit generated
 #                for the install prefix
+#   regd_metrics  pytest (test_metrics.py): the Prometheus metrics file parsed
+#                with prometheus_client, checked against --stats, the status
+#                line and the estimates; atomic rewrites while running
 #   regd_live_vcan  live_vcan.py: regd live on vcan0/vcan1 through
 #                tools/vcan/run-on-vcan (a QEMU VM here, ~20 s): canplayer in,
 #                candump out, link down/up, SIGTERM, warm restart (skipped, 77,
@@ -51,6 +54,11 @@ if(RADREG_PYTHON)
     add_test(NAME regd_systemd
         COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_systemd.py)
     set_tests_properties(regd_systemd PROPERTIES
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        TIMEOUT 300)
+    add_test(NAME regd_metrics
+        COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_metrics.py)
+    set_tests_properties(regd_metrics PROPERTIES
         ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
         TIMEOUT 300)
     add_test(NAME regd_live_vcan

@@ -57,7 +57,7 @@ NOTIFY_SOCKET=/run/regd-notify.sock "$REGD" --config live.ini 2> regd.err & R=$!
 i=0; until grep -q 'regd: info: running' regd.err; do
   i=$((i+1)); [ $i -gt 200 ] && { echo "regd did not start"; cat regd.err; exit 1; }; sleep 0.05; done
 sleep 2.5
-echo "adding vcan1" >> regd.err
+cp regd.err before-add.err
 ip link add dev vcan1 type vcan && ip link set vcan1 up
 i=0; until grep -q 'vcan1: appeared' regd.err; do
   i=$((i+1)); [ $i -gt 100 ] && { echo "vcan1 not picked up"; cat regd.err; break; }; sleep 0.05; done
@@ -107,13 +107,13 @@ def main() -> int:
         return fail("regd did not run until SIGTERM and exit 0")
     lines = err.splitlines()
     for want in ("vcan1: no such interface yet: Degraded, waiting for it to appear",
-                 "vcan0: opened (output", "vcan1: appeared", "vcan1: opened (input",
-                 "adding vcan1"):
+                 "vcan0: opened (output", "vcan1: appeared", "vcan1: opened (input"):
         if not any(want in ln for ln in lines):
             return fail(f"log lacks '{want}'")
-    added = next(i for i, ln in enumerate(lines) if "adding vcan1" in ln)
-    if not any("vcan1: appeared" in ln for ln in lines[added:]):
-        return fail("vcan1 'appeared' before it was added")
+    before = (work / "before-add.err").read_text()
+    if "vcan1: no such interface yet" not in before or "vcan1: appeared" in before \
+            or "regd: info: running" not in before:
+        return fail("regd was not running and waiting for vcan1 before it was added")
     status = [ln for ln in lines if "info: status:" in ln]
     if not status or f"frames_read={len(frames)} frames_done={len(frames)} " not in status[-1]:
         return fail(f"the last status line does not say all {len(frames)} frames were handled")
