@@ -34,10 +34,10 @@ extern "C" {
 /** One frame. `id` holds the identifier only (no flag bits); `len` is the
  *  payload length in bytes (0..8 classic; 0..8,12,16,20,24,32,48,64 FD). */
 typedef struct rr_can_frame {
-    uint32_t id;
-    uint8_t len;
-    uint8_t flags;
-    uint8_t data[RR_CAN_MAX_DLEN];
+    uint32_t id; /**< identifier: 11 bits, or 29 with RR_CAN_FLAG_EFF */
+    uint8_t len; /**< payload length, bytes */
+    uint8_t flags; /**< RR_CAN_FLAG_* bits */
+    uint8_t data[RR_CAN_MAX_DLEN]; /**< payload; bytes from `len` on are unspecified */
 } rr_can_frame;
 
 #ifdef __cplusplus

@@ -119,7 +119,7 @@ int rr_candump_format(const rr_candump_rec *rec, char *buf, size_t size);
 
 /** Line reader state (radreg_canio). */
 typedef struct rr_candump_reader {
-    FILE *fp;
+    FILE *fp; /**< the stream read (the caller opens and closes it) */
     unsigned long line_no; /**< 1-based number of the last line read */
 } rr_candump_reader;
 

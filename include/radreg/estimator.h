@@ -20,19 +20,22 @@
 extern "C" {
 #endif
 
+/** Configuration of any estimator: a tagged union (rr_estimator_config_default fills it). */
 typedef struct rr_estimator_config {
-    rr_estimator_kind kind;
+    rr_estimator_kind kind; /**< which estimator this configures */
     union {
         rr_igmsr_config igmsr; /* RR_EST_IGMSR and RR_EST_IGMSRT */
         rr_msr_config msr;
         rr_ls_config ls;
         rr_rls_config rls;
         rr_kf_config kf;
-    } u;
+    } u; /**< the configuration of `kind` (only that member is valid) */
 } rr_estimator_config;
 
+/** Any estimator: a tagged union, sized for the largest. Caller-owned; initialise with
+ *  rr_estimator_init. */
 typedef struct rr_estimator {
-    rr_estimator_kind kind;
+    rr_estimator_kind kind; /**< which estimator the union holds */
     union {
         rr_igmsr igmsr;
         rr_igmsrt igmsrt;
@@ -40,7 +43,7 @@ typedef struct rr_estimator {
         rr_ls ls;
         rr_rls rls;
         rr_kf kf;
-    } u;
+    } u; /**< the state of `kind` (only that member is valid) */
 } rr_estimator;
 
 /** The defaults of `kind` for the given sample noise (NULL: two 100 m /

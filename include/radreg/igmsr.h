@@ -54,6 +54,7 @@ extern "C" {
  *  measured alike on the training seeds; 2 rejects outliers sooner. */
 #define RR_IGMSR_DEFAULT_BANDWIDTH_SCALE 2.0
 
+/** IGMSR parameters (rr_igmsr_config_default gives the paper's). */
 typedef struct rr_igmsr_config {
     uint32_t window;         /**< W: samples kept, 1 .. RR_IGMSR_MAX_WINDOW. Default 128 */
     uint32_t max_iterations; /**< K: iterations per push, 1 .. RR_IGMSR_MAX_ITERATIONS. Default 10 */
@@ -75,39 +76,41 @@ typedef struct rr_igmsr_config {
 /** Bookkeeping shared by the mean-shift estimators (IGMSR, MSR, IGMSR-T).
  *  Read it through the estimators' API; its layout may change. */
 typedef struct rr_ms_core {
-    uint32_t head;        /* next slot to write */
-    uint32_t n;           /* samples held, <= window */
-    uint32_t count;       /* samples accepted since init/reset */
-    uint32_t iterations;  /* iterations of the last push */
-    rr_time_us t_latest;  /* time of the newest sample */
-    rr_sph x;             /* current fit: the level (IGMSR-T: the line's value now) */
-    rr_sph slope;         /* IGMSR-T only: bias drift per second; else zero */
-    rr_sph h;             /* bandwidth in use */
-    rr_sph value;         /* reported estimate (x, or IGMSR-T's shrunk trend) */
-    rr_sph std_error;
-    rr_real quality;
-    rr_real cusum[6];     /* IGMSR-T change detector: +/- per axis */
-    uint32_t cusum_len[6];/* samples since each statistic left zero */
-    uint32_t changes;     /* changes detected since init/reset */
-    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+    uint32_t head;        /**< next slot to write */
+    uint32_t n;           /**< samples held, <= window */
+    uint32_t count;       /**< samples accepted since init/reset */
+    uint32_t iterations;  /**< iterations of the last push */
+    rr_time_us t_latest;  /**< time of the newest sample */
+    rr_sph x;             /**< current fit: the level (IGMSR-T: the line's value now) */
+    rr_sph slope;         /**< IGMSR-T only: bias drift per second; else zero */
+    rr_sph h;             /**< bandwidth in use */
+    rr_sph value;         /**< reported estimate (x, or IGMSR-T's shrunk trend) */
+    rr_sph std_error; /**< standard error of `value` per axis (m, rad, rad) */
+    rr_real quality; /**< rr_estimate quality, 0..1 */
+    rr_real cusum[6];     /**< IGMSR-T change detector: +/- per axis */
+    uint32_t cusum_len[6];/**< samples since each statistic left zero */
+    uint32_t changes;     /**< changes detected since init/reset */
+    uint32_t nonfinite_resets; /**< times the estimate overflowed and the estimator reset itself
                                   (its push returned RR_E_NONFINITE); cleared by init/reset only */
-    uint32_t magic;
+    uint32_t magic; /**< set by init; rr_*_check refuses a state without it */
 } rr_ms_core;
 
+/** IGMSR state (paper, section 4): the window and the fit. Caller-owned; initialise with
+ *  rr_igmsr_init. */
 typedef struct rr_igmsr {
-    rr_igmsr_config cfg;
-    rr_ms_core core;
-    uint32_t trend;                      /* 0: IGMSR; 1: the base of an IGMSR-T state */
-    rr_real decay2;                      /* kappa * log2(lambda), per second */
-    rr_real r[RR_IGMSR_MAX_WINDOW];      /* samples, structure of arrays */
-    rr_real az[RR_IGMSR_MAX_WINDOW];
-    rr_real el[RR_IGMSR_MAX_WINDOW];
-    rr_real zr[RR_IGMSR_MAX_WINDOW];     /* the same, scaled for the kernel */
-    rr_real zaz[RR_IGMSR_MAX_WINDOW];
-    rr_real zel[RR_IGMSR_MAX_WINDOW];
-    rr_real lw2[RR_IGMSR_MAX_WINDOW];    /* log2 of the time weights */
-    rr_real w[RR_IGMSR_MAX_WINDOW];      /* the time weights */
-    rr_time_us t[RR_IGMSR_MAX_WINDOW];
+    rr_igmsr_config cfg; /**< configuration, copied at init */
+    rr_ms_core core; /**< fit, counters and reported estimate shared with MSR */
+    uint32_t trend;                      /**< 0: IGMSR; 1: the base of an IGMSR-T state */
+    rr_real decay2;                      /**< kappa * log2(lambda), per second */
+    rr_real r[RR_IGMSR_MAX_WINDOW];      /**< samples, structure of arrays */
+    rr_real az[RR_IGMSR_MAX_WINDOW]; /**< azimuth samples, radians */
+    rr_real el[RR_IGMSR_MAX_WINDOW]; /**< elevation samples, radians */
+    rr_real zr[RR_IGMSR_MAX_WINDOW];     /**< the same, scaled for the kernel */
+    rr_real zaz[RR_IGMSR_MAX_WINDOW]; /**< azimuth samples scaled for the kernel */
+    rr_real zel[RR_IGMSR_MAX_WINDOW]; /**< elevation samples scaled for the kernel */
+    rr_real lw2[RR_IGMSR_MAX_WINDOW];    /**< log2 of the time weights */
+    rr_real w[RR_IGMSR_MAX_WINDOW];      /**< the time weights */
+    rr_time_us t[RR_IGMSR_MAX_WINDOW]; /**< sample times, microseconds */
 } rr_igmsr;
 
 /**

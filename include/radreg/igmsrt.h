@@ -49,8 +49,8 @@ extern "C" {
 /** IGMSR-T's state: IGMSR's, run with the trend model, plus the samples'
  *  ages. Use it through the rr_igmsrt_* API. */
 typedef struct rr_igmsrt {
-    rr_igmsr base;
-    rr_real tau[RR_IGMSR_MAX_WINDOW]; /* t_i - t_k, seconds */
+    rr_igmsr base; /**< the IGMSR state the trend model extends */
+    rr_real tau[RR_IGMSR_MAX_WINDOW]; /**< t_i - t_k, seconds */
 } rr_igmsrt;
 
 /** IGMSR-T defaults: W = 512 (or RR_IGMSR_MAX_WINDOW if smaller), K 10,

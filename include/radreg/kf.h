@@ -19,21 +19,23 @@
 extern "C" {
 #endif
 
+/** Kalman filter parameters. */
 typedef struct rr_kf_config {
     rr_sph q;     /**< process noise per axis, (m^2/s, rad^2/s, rad^2/s), >= 0 */
     rr_sph noise; /**< sample noise sigma per axis, > 0 */
 } rr_kf_config;
 
+/** Kalman filter state (random-walk bias). Caller-owned; initialise with rr_kf_init. */
 typedef struct rr_kf {
-    rr_kf_config cfg;
-    uint32_t count;
-    rr_time_us t_latest;
-    rr_sph x;
-    rr_sph p;     /* variance per axis */
-    rr_real quality;
-    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+    rr_kf_config cfg; /**< configuration, copied at init */
+    uint32_t count; /**< samples accepted since init/reset */
+    rr_time_us t_latest; /**< time of the newest sample */
+    rr_sph x; /**< state: the bias estimate per axis (m, rad, rad) */
+    rr_sph p;     /**< variance per axis */
+    rr_real quality; /**< rr_estimate quality, 0..1 */
+    uint32_t nonfinite_resets; /**< times the estimate overflowed and the estimator reset itself
                                   (its push returned RR_E_NONFINITE); cleared by init/reset only */
-    uint32_t magic;
+    uint32_t magic; /**< set by init; rr_kf_check refuses a state without it */
 } rr_kf;
 
 /** Defaults: q = (sigma_d / 50)^2 per second per axis, with sigma the sample

@@ -23,24 +23,29 @@
 extern "C" {
 #endif
 
+/** Sliding-window least-squares parameters. */
 typedef struct rr_ls_config {
     uint32_t window; /**< 1 .. RR_IGMSR_MAX_WINDOW. Default 128 */
     rr_sph noise;    /**< sample noise sigma per axis, > 0 */
 } rr_ls_config;
 
+/** Sliding-window least-squares state (the window mean). Caller-owned; initialise with
+ *  rr_ls_init. */
 typedef struct rr_ls {
-    rr_ls_config cfg;
-    rr_real r[RR_IGMSR_MAX_WINDOW];
-    rr_real az[RR_IGMSR_MAX_WINDOW];
-    rr_real el[RR_IGMSR_MAX_WINDOW];
-    rr_time_us t[RR_IGMSR_MAX_WINDOW];
-    uint32_t head, n, count;
-    rr_time_us t_latest;
-    rr_sph x;
-    rr_real quality;
-    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+    rr_ls_config cfg; /**< configuration, copied at init */
+    rr_real r[RR_IGMSR_MAX_WINDOW]; /**< range samples of the window (ring), metres */
+    rr_real az[RR_IGMSR_MAX_WINDOW]; /**< azimuth samples, radians */
+    rr_real el[RR_IGMSR_MAX_WINDOW]; /**< elevation samples, radians */
+    rr_time_us t[RR_IGMSR_MAX_WINDOW]; /**< sample times, microseconds */
+    uint32_t head;  /**< ring index of the oldest sample */
+    uint32_t n;     /**< samples in the window */
+    uint32_t count; /**< samples accepted since init/reset */
+    rr_time_us t_latest; /**< time of the newest sample */
+    rr_sph x; /**< the estimate: the window mean per axis (m, rad, rad) */
+    rr_real quality; /**< rr_estimate quality, 0..1 */
+    uint32_t nonfinite_resets; /**< times the estimate overflowed and the estimator reset itself
                                   (its push returned RR_E_NONFINITE); cleared by init/reset only */
-    uint32_t magic;
+    uint32_t magic; /**< set by init; rr_ls_check refuses a state without it */
 } rr_ls;
 
 /** Defaults: window 128; noise = sample_noise (NULL: 141 m, 0.42 degree). O(1). */
@@ -58,22 +63,25 @@ rr_status rr_ls_shift_time(rr_ls *s, rr_time_us delta_us);
 /** RR_OK or RR_E_STATE. O(W). */
 rr_status rr_ls_check(const rr_ls *s);
 
+/** Recursive least-squares parameters. */
 typedef struct rr_rls_config {
     rr_real forgetting; /**< mu in (0, 1]. Default 0.98 (memory about 100 samples, chosen on
                              training seeds 1000..1007 of scenarios/paper.toml) */
     rr_sph noise;       /**< sample noise sigma per axis, > 0 */
 } rr_rls_config;
 
+/** Recursive least-squares state (exponential forgetting). Caller-owned; initialise with
+ *  rr_rls_init. */
 typedef struct rr_rls {
-    rr_rls_config cfg;
-    uint32_t count;
-    rr_time_us t_latest;
-    rr_sph x;
-    rr_real p;        /* estimate variance in units of the sample variance */
-    rr_real quality;
-    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+    rr_rls_config cfg; /**< configuration, copied at init */
+    uint32_t count; /**< samples accepted since init/reset */
+    rr_time_us t_latest; /**< time of the newest sample */
+    rr_sph x; /**< the estimate per axis (m, rad, rad) */
+    rr_real p;        /**< estimate variance in units of the sample variance */
+    rr_real quality; /**< rr_estimate quality, 0..1 */
+    uint32_t nonfinite_resets; /**< times the estimate overflowed and the estimator reset itself
                                   (its push returned RR_E_NONFINITE); cleared by init/reset only */
-    uint32_t magic;
+    uint32_t magic; /**< set by init; rr_rls_check refuses a state without it */
 } rr_rls;
 
 void rr_rls_config_default(rr_rls_config *cfg, const rr_sph *sample_noise);

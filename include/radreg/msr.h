@@ -17,6 +17,7 @@
 extern "C" {
 #endif
 
+/** MSR parameters. */
 typedef struct rr_msr_config {
     uint32_t window;         /**< 1 .. RR_MSR_MAX_WINDOW. Default RR_MSR_MAX_WINDOW */
     uint32_t max_iterations; /**< 1 .. RR_IGMSR_MAX_ITERATIONS. Default 10 */
@@ -25,16 +26,17 @@ typedef struct rr_msr_config {
     rr_sph bandwidth;        /**< h per axis, > 0. Default RR_IGMSR_DEFAULT_BANDWIDTH_SCALE * noise */
 } rr_msr_config;
 
+/** MSR (plain mean-shift registration) state. Caller-owned; initialise with rr_msr_init. */
 typedef struct rr_msr {
-    rr_msr_config cfg;
-    rr_ms_core core;
-    rr_real r[RR_MSR_MAX_WINDOW];
-    rr_real az[RR_MSR_MAX_WINDOW];
-    rr_real el[RR_MSR_MAX_WINDOW];
-    rr_real zr[RR_MSR_MAX_WINDOW];
-    rr_real zaz[RR_MSR_MAX_WINDOW];
-    rr_real zel[RR_MSR_MAX_WINDOW];
-    rr_time_us t[RR_MSR_MAX_WINDOW];
+    rr_msr_config cfg; /**< configuration, copied at init */
+    rr_ms_core core; /**< fit, counters and reported estimate shared with IGMSR */
+    rr_real r[RR_MSR_MAX_WINDOW]; /**< range samples of the window (ring), metres */
+    rr_real az[RR_MSR_MAX_WINDOW]; /**< azimuth samples, radians */
+    rr_real el[RR_MSR_MAX_WINDOW]; /**< elevation samples, radians */
+    rr_real zr[RR_MSR_MAX_WINDOW]; /**< range samples scaled for the kernel */
+    rr_real zaz[RR_MSR_MAX_WINDOW]; /**< azimuth samples scaled for the kernel */
+    rr_real zel[RR_MSR_MAX_WINDOW]; /**< elevation samples scaled for the kernel */
+    rr_time_us t[RR_MSR_MAX_WINDOW]; /**< sample times, microseconds */
 } rr_msr;
 
 /** Defaults as documented in rr_msr_config; sample_noise as in

@@ -129,6 +129,8 @@ extern "C" {
  *  caller that wants events passes a buffer of at least this many. */
 #define RR_PAIRING_MAX_EVENTS ((size_t)RR_MAX_PENDING + 1u)
 
+/** Engine configuration: radars, sites, noise, gates, the primary estimators
+ *  (rr_pairing_config_default). */
 typedef struct rr_pairing_config {
     uint8_t main_radar;              /**< id of the main radar, in radar_mask */
     uint32_t radar_mask;             /**< bit i set: radar i is configured (main included) */
@@ -196,6 +198,7 @@ typedef enum rr_pair_event_kind {
     RR_PAIR_UNPAIRED = 1  /**< no partner within the gate and the gap */
 } rr_pair_event_kind;
 
+/** What became of one plot in a push (rr_pairing_push's events). */
 typedef struct rr_pair_event {
     rr_plot plot;          /**< the plot of radar j */
     rr_sph sample;         /**< RR_PAIR_SAMPLE: the bias sample */
@@ -259,58 +262,63 @@ typedef struct rr_pairing_stats {
 
 
 
+/** One main-radar track: its recent positions for interpolation. Private to the engine. */
 typedef struct rr_main_track {
-    rr_time_us t[RR_TRACK_HISTORY];  /* ring, chronological from `head` */
-    rr_time_us last;                 /* time of the newest entry */
-    rr_vec3 p[RR_TRACK_HISTORY];
-    uint8_t head;                    /* slot of the oldest entry */
-    uint8_t n;
-    uint8_t used;
-    uint16_t number;
+    rr_time_us t[RR_TRACK_HISTORY];  /**< ring, chronological from `head` */
+    rr_time_us last;                 /**< time of the newest entry */
+    rr_vec3 p[RR_TRACK_HISTORY]; /**< positions (common ENU frame, metres), same ring as `t` */
+    uint8_t head;                    /**< slot of the oldest entry */
+    uint8_t n; /**< entries in the ring */
+    uint8_t used; /**< 1: the slot holds a track */
+    uint16_t number; /**< the main radar's track number */
 } rr_main_track;
 
+/** A plot waiting for its partner. Private to the engine. */
 typedef struct rr_pending {
-    rr_plot plot;
-    rr_vec3 x;               /* the plot's point in the common frame */
-    rr_real reach;           /* no plausible partner is further from x; 0: unbounded */
-    rr_sph best_sample;      /* best candidate within the gate */
-    rr_sph wide_sample;      /* best candidate within the bias_prior gate */
-    rr_real best_chi2;
-    rr_real wide_chi2;
-    rr_status last_reject;
-    uint16_t best_track;
-    uint16_t wide_track;
-    uint8_t has_candidate;
-    uint8_t has_wide;
-    rr_platform_geom best_geom; /* geometry of best_sample (extended model) */
-    rr_platform_geom wide_geom; /* geometry of wide_sample */
+    rr_plot plot; /**< the plot, as pushed */
+    rr_vec3 x;               /**< the plot's point in the common frame */
+    rr_real reach;           /**< no plausible partner is further from x; 0: unbounded */
+    rr_sph best_sample;      /**< best candidate within the gate */
+    rr_sph wide_sample;      /**< best candidate within the bias_prior gate */
+    rr_real best_chi2; /**< chi-square of best_sample */
+    rr_real wide_chi2; /**< chi-square of wide_sample */
+    rr_status last_reject; /**< why the last candidate was refused */
+    uint16_t best_track; /**< track of best_sample */
+    uint16_t wide_track; /**< track of wide_sample */
+    uint8_t has_candidate; /**< 1: best_sample is set */
+    uint8_t has_wide; /**< 1: wide_sample is set */
+    rr_platform_geom best_geom; /**< geometry of best_sample (extended model) */
+    rr_platform_geom wide_geom; /**< geometry of wide_sample */
 } rr_pending;
 
+/** The pairing engine: tracks, pending plots, the primary estimators, counters.
+ *  Caller-owned (large: see bench/rr_sizes); initialise with rr_pairing_init. Fields are
+ *  private: use the functions. */
 typedef struct rr_pairing {
-    rr_pairing_config cfg;
-    rr_main_track main[RR_MAX_TRACKS];
-    rr_pending pending[RR_MAX_PENDING];  /* slots */
-    uint16_t order[RR_MAX_PENDING];      /* slot indices: the first n_pending by plot time */
-    uint32_t n_pending;
-    rr_time_us main_latest;              /* newest main-radar plot time */
-    rr_time_us expired_at;               /* main_latest at the last expiry sweep */
-    rr_time_us last_drop;                /* main_latest at the latest capacity drop */
-    rr_time_us latest[RR_MAX_RADARS];    /* newest accepted plot time per radar */
-    uint8_t any_latest[RR_MAX_RADARS];
-    uint8_t restored[RR_MAX_RADARS];     /* estimator restored, not yet checked against data */
-    rr_time_us ahead_last[RR_MAX_RADARS];/* newest plot held back as ahead */
-    uint32_t ahead_run[RR_MAX_RADARS];   /* consecutive consistent plots ahead */
-    rr_time_us behind_last[RR_MAX_RADARS];/* newest main plot held back as behind (5b) */
-    uint32_t behind_run[RR_MAX_RADARS];  /* consecutive consistent plots far behind */
-    rr_time_us behind_first;             /* the main radar's first plot of that run */
-    uint8_t reacquiring[RR_MAX_RADARS];  /* gating with bias_prior again */
-    uint32_t starved[RR_MAX_RADARS];     /* consecutive plots paired only in the wide gate */
-    uint32_t reacquired[RR_MAX_RADARS];  /* consecutive consistent samples while re-acquiring */
-    uint8_t any_main;
-    rr_estimator est[RR_MAX_RADARS];
-    rr_platform plat[RR_MAX_RADARS];     /* extended model of each non-main radar */
-    rr_pairing_stats stats;
-    uint32_t magic;
+    rr_pairing_config cfg; /**< configuration, copied at init */
+    rr_main_track main[RR_MAX_TRACKS]; /**< main-radar tracks, interpolated for pairing */
+    rr_pending pending[RR_MAX_PENDING];  /**< slots */
+    uint16_t order[RR_MAX_PENDING];      /**< slot indices: the first n_pending by plot time */
+    uint32_t n_pending; /**< plots pending in `pending` */
+    rr_time_us main_latest;              /**< newest main-radar plot time */
+    rr_time_us expired_at;               /**< main_latest at the last expiry sweep */
+    rr_time_us last_drop;                /**< main_latest at the latest capacity drop */
+    rr_time_us latest[RR_MAX_RADARS];    /**< newest accepted plot time per radar */
+    uint8_t any_latest[RR_MAX_RADARS]; /**< 1 once `latest` of that radar is valid */
+    uint8_t restored[RR_MAX_RADARS];     /**< estimator restored, not yet checked against data */
+    rr_time_us ahead_last[RR_MAX_RADARS];/**< newest plot held back as ahead */
+    uint32_t ahead_run[RR_MAX_RADARS];   /**< consecutive consistent plots ahead */
+    rr_time_us behind_last[RR_MAX_RADARS];/**< newest main plot held back as behind (5b) */
+    uint32_t behind_run[RR_MAX_RADARS];  /**< consecutive consistent plots far behind */
+    rr_time_us behind_first;             /**< the main radar's first plot of that run */
+    uint8_t reacquiring[RR_MAX_RADARS];  /**< gating with bias_prior again */
+    uint32_t starved[RR_MAX_RADARS];     /**< consecutive plots paired only in the wide gate */
+    uint32_t reacquired[RR_MAX_RADARS];  /**< consecutive consistent samples while re-acquiring */
+    uint8_t any_main; /**< 1 once a main-radar plot was accepted */
+    rr_estimator est[RR_MAX_RADARS]; /**< primary estimator of each radar (unused for the main radar) */
+    rr_platform plat[RR_MAX_RADARS];     /**< extended model of each non-main radar */
+    rr_pairing_stats stats; /**< counters (rr_pairing_get_stats) */
+    uint32_t magic; /**< set by init; rr_pairing_check refuses a state without it */
 } rr_pairing;
 
 /** Check cfg and initialise the engine and every non-main radar's

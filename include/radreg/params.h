@@ -47,6 +47,7 @@ typedef enum rr_param_type {
 #define RR_PARAM_SET_ONLY 0x10u /**< a setter shorthand with no field of its own (not checked
                                      by the config checks: bandwidth_scale sets bandwidth_*) */
 
+/** One row of the parameter table: a configuration key, its domain and its doc. */
 typedef struct rr_param {
     const char *name;  /**< the key, e.g. "noise_az" (radians: a file may also give noise_az_deg) */
     uint32_t scope;    /**< RR_PARAM_KIND bits, RR_PARAM_PAIRING, RR_PARAM_RADAR */
@@ -54,7 +55,7 @@ typedef struct rr_param {
     uint8_t is_angle;  /**< radians (front ends also accept degrees) */
     uint8_t bounds;    /**< RR_PARAM_MIN_OPEN, ... */
     double min;        /**< domain, in SI units (radians for angles, seconds, metres) */
-    double max;
+    double max; /**< domain upper bound, SI units (see bounds) */
     const char *unit;  /**< "m", "rad", "s", "m^2/s", ... or "" */
     const char *note;  /**< remark on the domain ("" if none), e.g. "0: off" */
     const char *doc;   /**< one line: what it does */

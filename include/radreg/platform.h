@@ -123,6 +123,7 @@ typedef struct rr_platform_geom {
     rr_vec3 vel;    /**< the target's velocity, ENU metres per second (zeros if unknown) */
 } rr_platform_geom;
 
+/** Extended-model configuration: which parameters are estimated and their priors. */
 typedef struct rr_platform_config {
     uint32_t groups;        /**< RR_PLATFORM_* bits; 0 turns the model off. Default 0 */
     rr_sph noise;           /**< 1-sigma noise of one bias sample (m, rad, rad), > 0 */
@@ -152,25 +153,27 @@ typedef struct rr_platform_estimate {
     rr_platform_params std_error;  /**< standard error of each estimated parameter
                                         (conditioned as above); the prior sigma for the
                                         unobservable ones; 0 when off */
-    uint8_t status[RR_PLATFORM_NPARAM]; /**< rr_param_status, index RR_PLATFORM_SITE_X.. */
+    uint8_t status[RR_PLATFORM_NPARAM]; /**< rr_param_status, indexed from RR_PLATFORM_SITE_X on */
     uint32_t updates;              /**< samples that updated the filter */
     uint32_t refused;              /**< samples refused by a gate (outliers) */
 } rr_platform_estimate;
 
+/** Extended-model filter of one radar (site, tilt, clock). Private: use the rr_platform_*
+ *  functions. */
 typedef struct rr_platform {
-    rr_platform_config cfg;
-    rr_real scale[RR_PLATFORM_NSTATE];   /* prior sigma of each state (SI units) */
-    rr_real x[RR_PLATFORM_NSTATE];       /* normalised state */
-    rr_real p[RR_PLATFORM_NSTATE][RR_PLATFORM_NSTATE]; /* normalised covariance */
-    rr_real guarded[RR_PLATFORM_NPARAM]; /* guarded estimate, SI units */
-    rr_real se[RR_PLATFORM_NPARAM];      /* its standard errors, SI units */
-    uint8_t status[RR_PLATFORM_NPARAM];
-    uint8_t active[RR_PLATFORM_NSTATE];  /* 1: state in the filter */
-    rr_time_us t_last;
-    uint32_t updates;
-    uint32_t refused;
-    uint32_t any;                        /* a sample has been seen (t_last valid) */
-    uint32_t magic;
+    rr_platform_config cfg; /**< configuration, copied at init */
+    rr_real scale[RR_PLATFORM_NSTATE];   /**< prior sigma of each state (SI units) */
+    rr_real x[RR_PLATFORM_NSTATE];       /**< normalised state */
+    rr_real p[RR_PLATFORM_NSTATE][RR_PLATFORM_NSTATE]; /**< normalised covariance */
+    rr_real guarded[RR_PLATFORM_NPARAM]; /**< guarded estimate, SI units */
+    rr_real se[RR_PLATFORM_NPARAM];      /**< its standard errors, SI units */
+    uint8_t status[RR_PLATFORM_NPARAM]; /**< rr_param_status of each parameter */
+    uint8_t active[RR_PLATFORM_NSTATE];  /**< 1: state in the filter */
+    rr_time_us t_last; /**< time of the newest sample */
+    uint32_t updates; /**< samples that updated the filter */
+    uint32_t refused; /**< samples refused by a gate (outliers) */
+    uint32_t any;                        /**< a sample has been seen (t_last valid) */
+    uint32_t magic; /**< set by init; refused by the check without it */
 } rr_platform;
 
 /** Defaults as documented above, groups 0 (off), for the given sample noise

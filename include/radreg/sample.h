@@ -44,8 +44,9 @@ typedef enum rr_sample_method {
     RR_SAMPLE_EXACT = 1
 } rr_sample_method;
 
+/** How bias samples are formed from a pair of plots. */
 typedef struct rr_sample_config {
-    rr_sample_method method;
+    rr_sample_method method; /**< how samples are formed (exact or linearised) */
     /** Conditioning limit: a sample is rejected (RR_E_ILLCOND) when the cosine
      *  of an elevation it depends on is below this, i.e. the target is too
      *  near the zenith for azimuth to be meaningful. In (0, 1).

@@ -85,8 +85,8 @@ typedef enum rr_sc_status {
  * rr_sc_config.err_mask).
  */
 typedef struct rr_sc_filter {
-    uint32_t id;
-    uint32_t mask;
+    uint32_t id; /**< identifier to match */
+    uint32_t mask; /**< bits of the identifier that must match `id` */
     uint8_t flags; /**< RR_CAN_FLAG_EFF, RR_CAN_FLAG_RTR, RR_SC_FILTER_INVERT */
 } rr_sc_filter;
 
@@ -132,7 +132,7 @@ typedef rr_can_errinfo rr_sc_errinfo;
  * rr_sc_config_default() and change what you need.
  */
 typedef struct rr_sc_config {
-    rr_sc_filter filters[RR_SC_MAX_FILTERS];
+    rr_sc_filter filters[RR_SC_MAX_FILTERS]; /**< the first n_filters are used */
     uint8_t n_filters;         /**< 0 (default): every data and remote frame */
     uint8_t fd;                /**< 1 (default): CAN FD when the MTU is 72; 0: classic only */
     uint8_t recv_own;          /**< 1: also receive this socket's own frames (default 0) */
@@ -154,7 +154,7 @@ typedef enum rr_sc_event_kind {
 
 /** One thing rr_sc_recv reports. */
 typedef struct rr_sc_event {
-    rr_sc_event_kind kind;
+    rr_sc_event_kind kind; /**< what happened */
     uint8_t iface;        /**< index given by rr_sc_open */
     int sys_errno;        /**< LINK_DOWN: ENETDOWN or ENODEV; otherwise 0 */
     rr_time_us t_us;      /**< frames: kernel receive time; link events: when detected (CLOCK_REALTIME, microseconds) */
@@ -166,7 +166,7 @@ typedef struct rr_sc_event {
 
 /** What rr_sc_get_info reports. */
 typedef struct rr_sc_iface_info {
-    char name[RR_SC_IFNAME_SIZE];
+    char name[RR_SC_IFNAME_SIZE]; /**< interface name */
     int ifindex;          /**< kernel index; 0 while the interface is gone */
     uint8_t present;      /**< the interface exists and our socket is bound to it */
     uint8_t up;           /**< the link is up (last known) */
@@ -184,37 +184,37 @@ typedef struct rr_sc_iface_info {
 
 /** One open interface. Private: read it through rr_sc_get_info only. */
 typedef struct rr_sc_iface {
-    rr_sc_config cfg;
-    char name[RR_SC_IFNAME_SIZE];
-    int sock;               /* -1 while the interface is gone */
-    int ifindex;
-    uint16_t mtu;
-    uint8_t fd_on;
-    uint8_t controller;
-    uint8_t up;             /* link state as last seen */
-    uint8_t told_up;        /* link state as last reported to the caller */
-    uint8_t down_latched;   /* a down happened that the caller has not been told of */
-    int down_errno;
-    int64_t next_check_us;  /* CLOCK_MONOTONIC: next link poll / re-open attempt */
-    uint32_t ovfl_last;     /* last SO_RXQ_OVFL value of the current socket */
-    uint64_t drops_base;    /* drops of sockets closed before the current one */
-    uint64_t drops_told;    /* drops_total at the previous event */
-    uint64_t rx_frames;
-    uint64_t tx_frames;
-    uint32_t reopens;
-    int32_t rcvbuf_bytes;   /* granted receive buffer, see rr_sc_iface_info */
-    uint8_t has_pending;    /* `pending` holds a frame that waits behind a LINK_UP event */
-    rr_sc_event pending;
+    rr_sc_config cfg; /**< options, copied at open */
+    char name[RR_SC_IFNAME_SIZE]; /**< interface name */
+    int sock;               /**< -1 while the interface is gone */
+    int ifindex; /**< kernel interface index (0 while gone) */
+    uint16_t mtu; /**< MTU: 16 classic, 72 CAN FD */
+    uint8_t fd_on; /**< CAN FD frames enabled on the socket */
+    uint8_t controller; /**< 1: a real CAN controller (not vcan / vxcan) */
+    uint8_t up;             /**< link state as last seen */
+    uint8_t told_up;        /**< link state as last reported to the caller */
+    uint8_t down_latched;   /**< a down happened that the caller has not been told of */
+    int down_errno; /**< ENETDOWN or ENODEV for the latched down */
+    int64_t next_check_us;  /**< CLOCK_MONOTONIC: next link poll / re-open attempt */
+    uint32_t ovfl_last;     /**< last SO_RXQ_OVFL value of the current socket */
+    uint64_t drops_base;    /**< drops of sockets closed before the current one */
+    uint64_t drops_told;    /**< drops_total at the previous event */
+    uint64_t rx_frames; /**< frames received */
+    uint64_t tx_frames; /**< frames sent */
+    uint32_t reopens; /**< times the socket was re-opened */
+    int32_t rcvbuf_bytes;   /**< granted receive buffer, see rr_sc_iface_info */
+    uint8_t has_pending;    /**< `pending` holds a frame that waits behind a LINK_UP event */
+    rr_sc_event pending; /**< the held-back event */
 } rr_sc_iface;
 
 /** A set of interfaces read together. Caller-owned; fields are private. */
 typedef struct rr_sc_bus {
-    uint32_t magic;
-    int epfd;
-    int last_errno;
-    uint8_t n_ifaces;
-    uint8_t rr_next; /* round-robin start, so a busy interface cannot starve the others */
-    rr_sc_iface ifs[RR_SC_MAX_IFACES];
+    uint32_t magic; /**< set by rr_sc_bus_init, cleared by rr_sc_bus_close */
+    int epfd; /**< the epoll descriptor */
+    int last_errno; /**< errno of the last failed call (rr_sc_errno) */
+    uint8_t n_ifaces; /**< interfaces open */
+    uint8_t rr_next; /**< round-robin start, so a busy interface cannot starve the others */
+    rr_sc_iface ifs[RR_SC_MAX_IFACES]; /**< the interfaces, by index */
 } rr_sc_bus;
 
 /**

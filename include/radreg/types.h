@@ -75,21 +75,21 @@ typedef enum rr_status {
 /** Spherical triple: range metres, azimuth radians, elevation radians.
  *  Used for measurements, biases and bias samples alike. */
 typedef struct rr_sph {
-    rr_real r;
-    rr_real az;
-    rr_real el;
+    rr_real r; /**< range component, metres */
+    rr_real az; /**< azimuth component, radians */
+    rr_real el; /**< elevation component, radians */
 } rr_sph;
 
 /** Cartesian ENU vector, metres. */
 typedef struct rr_vec3 {
-    rr_real x;
-    rr_real y;
-    rr_real z;
+    rr_real x; /**< east, metres */
+    rr_real y; /**< north, metres */
+    rr_real z; /**< up, metres */
 } rr_vec3;
 
 /** Row-major 3x3 matrix. */
 typedef struct rr_mat3 {
-    rr_real m[3][3];
+    rr_real m[3][3]; /**< row-major: m[row][column] */
 } rr_mat3;
 
 /** One radar plot (a detection associated to the radar's own track). */
