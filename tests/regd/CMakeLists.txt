@@ -15,6 +15,8 @@
 #   regd_metrics  pytest (test_metrics.py): the Prometheus metrics file parsed
 #                with prometheus_client, checked against --stats, the status
 #                line and the estimates; atomic rewrites while running
+#   regd_manpage  pytest (test_manpage.py): regd.8 has the options, exit
+#                statuses and signals of --help and main.c; groff clean
 #   regd_live_vcan  live_vcan.py: regd live on vcan0/vcan1 through
 #                tools/vcan/run-on-vcan (a QEMU VM here, ~20 s): canplayer in,
 #                candump out, link down/up, SIGTERM, warm restart (skipped, 77,
@@ -61,6 +63,11 @@ if(RADREG_PYTHON)
     set_tests_properties(regd_metrics PROPERTIES
         ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
         TIMEOUT 300)
+    add_test(NAME regd_manpage
+        COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_manpage.py)
+    set_tests_properties(regd_manpage PROPERTIES
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        TIMEOUT 120)
     add_test(NAME regd_live_vcan
         COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live_vcan.py)
     set_tests_properties(regd_live_vcan PROPERTIES
