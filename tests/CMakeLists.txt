@@ -17,7 +17,7 @@ function(radreg_check_test name)
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "CK_FORK=no")
 endfunction()
 
-foreach(sub core can socketcan regd fuzz)
+foreach(sub core can socketcan regd docs fuzz)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
         add_subdirectory(${sub})
     endif()

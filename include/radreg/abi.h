@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg build and ABI facts at run time, for bindings (tools/radsim/core.py
  * loads libradreg.so with ctypes) and for programs that must check that the
  * library they loaded matches the headers they were compiled with.

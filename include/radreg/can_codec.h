@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg: the CAN frame codec of the radreg protocol (drivers/can/radreg.dbc).
  *
  * OS-free C99: no allocation, no stdio, no libm, no global state; every
@@ -79,14 +79,14 @@ typedef double rr_can_real;
 #define RR_CAN_PLOTFD_LEN 16u  /**< PlotFD / CorrPlotFD */
 
 /** Base ids (add the radar id 0..7 for the per-radar messages). */
-#define RR_CAN_ID_PLOT_A 0x100u
-#define RR_CAN_ID_PLOT_B 0x108u
-#define RR_CAN_ID_PLOT_FD 0x110u
-#define RR_CAN_ID_CORR_PLOT_A 0x180u
-#define RR_CAN_ID_CORR_PLOT_B 0x188u
-#define RR_CAN_ID_CORR_PLOT_FD 0x190u
-#define RR_CAN_ID_BIAS 0x200u
-#define RR_CAN_ID_HEARTBEAT 0x700u
+#define RR_CAN_ID_PLOT_A 0x100u /**< PlotA_R<n>: range, azimuth, track */
+#define RR_CAN_ID_PLOT_B 0x108u /**< PlotB_R<n>: elevation, timestamp */
+#define RR_CAN_ID_PLOT_FD 0x110u /**< PlotFD_R<n>: a whole plot in one CAN FD frame */
+#define RR_CAN_ID_CORR_PLOT_A 0x180u /**< CorrPlotA_R<n>: corrected PlotA */
+#define RR_CAN_ID_CORR_PLOT_B 0x188u /**< CorrPlotB_R<n>: corrected PlotB */
+#define RR_CAN_ID_CORR_PLOT_FD 0x190u /**< CorrPlotFD_R<n>: corrected PlotFD */
+#define RR_CAN_ID_BIAS 0x200u /**< Bias_R<n>: the estimates, two pages */
+#define RR_CAN_ID_HEARTBEAT 0x700u /**< Heartbeat: regd's state and counters, 11 pages (no radar id) */
 
 /** Signal limits that are not plain bit widths (see the DBC). */
 #define RR_CAN_COUNTER_MAX 15u                 /**< 4-bit rolling counter */
@@ -94,7 +94,7 @@ typedef double rr_can_real;
 #define RR_CAN_TIMESTAMP_MAX 0xFFFFFFFFFFFFll  /**< 48 bits of microseconds: 8.9 years */
 #define RR_CAN_RANGE_MAX_M 524287.5            /**< 20 bits of 0.5 m */
 #define RR_CAN_BIAS_RANGE_MIN_M (-5242.88)     /**< 20 bits signed of 0.01 m */
-#define RR_CAN_BIAS_RANGE_MAX_M 5242.87
+#define RR_CAN_BIAS_RANGE_MAX_M 5242.87 /**< 20 bits signed of 0.01 m */
 #define RR_CAN_HB_SEQUENCE_MAX 0xFFFFFFu       /**< 24 bits */
 
 /** Status codes. RR_CAN_OK is zero; errors are negative and stable. */
@@ -137,14 +137,14 @@ typedef enum rr_can_kind {
     RR_CAN_KIND_BIAS = 6,
     RR_CAN_KIND_HEARTBEAT = 7
 } rr_can_kind;
-#define RR_CAN_KIND_COUNT 8
+#define RR_CAN_KIND_COUNT 8 /**< number of rr_can_kind values */
 
 /** Plot streams: radar plots and the daemon's corrected plots. */
 typedef enum rr_can_stream {
     RR_CAN_STREAM_PLOT = 0,
     RR_CAN_STREAM_CORR = 1
 } rr_can_stream;
-#define RR_CAN_STREAM_COUNT 2
+#define RR_CAN_STREAM_COUNT 2 /**< number of rr_can_stream values */
 
 /** Bias_R<n> pages (the multiplexor `Page`). */
 typedef enum rr_can_bias_page {
@@ -169,7 +169,7 @@ typedef enum rr_can_estimator {
     RR_CAN_EST_KF = 4,      /**< Kalman filter */
     RR_CAN_EST_IGMSR_T = 5  /**< IGMSR, trend variant */
 } rr_can_estimator;
-#define RR_CAN_EST_MAX 5u
+#define RR_CAN_EST_MAX 5u /**< largest rr_can_estimator value */
 
 /** Heartbeat `State` value table (4..7 reserved: out of range). */
 typedef enum rr_can_hb_state {
@@ -193,7 +193,7 @@ typedef enum rr_can_hb_page {
     RR_CAN_HB_KERNEL_DROPS = 9,   /**< frames dropped by the kernel */
     RR_CAN_HB_TX_DROPS = 10       /**< frames regd failed to send */
 } rr_can_hb_page;
-#define RR_CAN_HB_PAGE_COUNT 11
+#define RR_CAN_HB_PAGE_COUNT 11 /**< heartbeat pages, 0 .. 10 */
 
 /** PlotA_R<n> / CorrPlotA_R<n>: the first part of a plot over classic CAN. */
 typedef struct rr_can_plot_a {
@@ -304,18 +304,30 @@ int rr_can_msg_len(int kind);
  * it passes the core's [-pi/2, pi/2] check.
  * PlotFD frames are sent with the FD and BRS flags set.
  */
+/** Pack a PlotA frame. Returns 8 or a pack error above. O(1). */
 int rr_can_plot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst);
+/** Unpack a PlotA frame. Returns RR_CAN_OK or an unpack error. O(1). */
 int rr_can_plot_a_unpack(const rr_can_frame *src, rr_can_plot_a *dst);
+/** Pack a PlotB frame. Returns 8 or a pack error above. O(1). */
 int rr_can_plot_b_pack(const rr_can_plot_b *src, rr_can_frame *dst);
+/** Unpack a PlotB frame. Returns RR_CAN_OK or an unpack error. O(1). */
 int rr_can_plot_b_unpack(const rr_can_frame *src, rr_can_plot_b *dst);
+/** Pack a PlotFD frame (FD and BRS set). Returns 16 or a pack error above. O(1). */
 int rr_can_plot_fd_pack(const rr_can_plot *src, rr_can_frame *dst);
+/** Unpack a PlotFD frame. Returns RR_CAN_OK or an unpack error. O(1). */
 int rr_can_plot_fd_unpack(const rr_can_frame *src, rr_can_plot *dst);
 /* The same layouts for the corrected plots (CorrPlotA/B/FD_R<n>). */
+/** As rr_can_plot_a_pack, for CorrPlotA_R<n>. O(1). */
 int rr_can_corrplot_a_pack(const rr_can_plot_a *src, rr_can_frame *dst);
+/** As rr_can_plot_a_unpack, for CorrPlotA_R<n>. O(1). */
 int rr_can_corrplot_a_unpack(const rr_can_frame *src, rr_can_plot_a *dst);
+/** As rr_can_plot_b_pack, for CorrPlotB_R<n>. O(1). */
 int rr_can_corrplot_b_pack(const rr_can_plot_b *src, rr_can_frame *dst);
+/** As rr_can_plot_b_unpack, for CorrPlotB_R<n>. O(1). */
 int rr_can_corrplot_b_unpack(const rr_can_frame *src, rr_can_plot_b *dst);
+/** As rr_can_plot_fd_pack, for CorrPlotFD_R<n>. O(1). */
 int rr_can_corrplot_fd_pack(const rr_can_plot *src, rr_can_frame *dst);
+/** As rr_can_plot_fd_unpack, for CorrPlotFD_R<n>. O(1). */
 int rr_can_corrplot_fd_unpack(const rr_can_frame *src, rr_can_plot *dst);
 
 /**
@@ -337,7 +349,10 @@ int rr_can_plot_pack_parts(const rr_can_plot *src, int stream, rr_can_frame *a, 
  * RR_CAN_E_RANGE (state > 3, sequence > 2^24-1, page 0: main_radar > 7).
  * heartbeat unpack: RR_CAN_E_MUX for page 11..15, RR_CAN_E_RANGE for state 4..7.
  */
+/** Pack one Bias_R<n> page (src->page 0 or 1). Returns 8 or a bias pack error above. O(1). */
 int rr_can_bias_pack(const rr_can_bias *src, rr_can_frame *dst);
+/** Unpack a Bias_R<n> frame (either page). Returns RR_CAN_OK or a bias unpack error above.
+ *  O(1). */
 int rr_can_bias_unpack(const rr_can_frame *src, rr_can_bias *dst);
 
 /**
@@ -349,7 +364,11 @@ int rr_can_bias_unpack(const rr_can_frame *src, rr_can_bias *dst);
  * success. O(1).
  */
 int rr_can_bias_quantised(const rr_can_bias *src, rr_can_bias *dst);
+/** Pack one heartbeat page (src->page 0 .. 10). Returns 8 or a heartbeat pack error above.
+ *  O(1). */
 int rr_can_heartbeat_pack(const rr_can_heartbeat *src, rr_can_frame *dst);
+/** Unpack a heartbeat frame (any page). Returns RR_CAN_OK or a heartbeat unpack error
+ *  above. O(1). */
 int rr_can_heartbeat_unpack(const rr_can_frame *src, rr_can_heartbeat *dst);
 
 /* ---- Plot assembler ------------------------------------------------------

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg CAN library: error frames. What a CAN error frame (an rr_can_frame
  * with RR_CAN_FLAG_ERR, as a SocketCAN receiver delivers them, or as a
  * microcontroller's CAN driver can build them from its status registers)
@@ -36,13 +36,13 @@ extern "C" {
 #define RR_CAN_ERR_ALL 0x1FFFFFFFu   /**< every class */
 
 /** Controller problem bits (rr_can_errinfo.ctrl, data[1] of an error frame). */
-#define RR_CAN_CTRL_RX_OVERFLOW 0x01u
-#define RR_CAN_CTRL_TX_OVERFLOW 0x02u
-#define RR_CAN_CTRL_RX_WARNING 0x04u
-#define RR_CAN_CTRL_TX_WARNING 0x08u
-#define RR_CAN_CTRL_RX_PASSIVE 0x10u
-#define RR_CAN_CTRL_TX_PASSIVE 0x20u
-#define RR_CAN_CTRL_ACTIVE 0x40u
+#define RR_CAN_CTRL_RX_OVERFLOW 0x01u /**< receive buffer overflow */
+#define RR_CAN_CTRL_TX_OVERFLOW 0x02u /**< transmit buffer overflow */
+#define RR_CAN_CTRL_RX_WARNING 0x04u /**< receive error counter reached the warning level */
+#define RR_CAN_CTRL_TX_WARNING 0x08u /**< transmit error counter reached the warning level */
+#define RR_CAN_CTRL_RX_PASSIVE 0x10u /**< error passive (receive) */
+#define RR_CAN_CTRL_TX_PASSIVE 0x20u /**< error passive (transmit) */
+#define RR_CAN_CTRL_ACTIVE 0x40u /**< back to error active */
 
 /** CAN controller state. */
 typedef enum rr_can_ctrl_state {

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg: an OS-free CAN / CAN FD frame, shared by the frame codec, the
  * candump log codec and the SocketCAN driver.
  *
@@ -16,8 +16,8 @@ extern "C" {
 #endif
 
 /** Largest payload: 8 bytes for classic CAN, 64 for CAN FD. */
-#define RR_CAN_MAX_DLEN 64
-#define RR_CAN_CLASSIC_MAX_DLEN 8
+#define RR_CAN_MAX_DLEN 64 /**< largest CAN FD payload, bytes */
+#define RR_CAN_CLASSIC_MAX_DLEN 8 /**< largest classic CAN payload, bytes */
 
 /** Largest identifiers. */
 #define RR_CAN_SFF_MASK 0x000007FFu /**< 11-bit standard id */

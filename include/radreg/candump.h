@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg: the can-utils log format (`candump -L`, read by canplayer, log2asc
  * and `cantools decode`), one line at a time.
  *
@@ -27,7 +27,7 @@
  *      ID#DATA          classic data frame, 0..8 bytes (more: RR_CAN_E_DLC);
  *      ID#DATA_L        classic, 8 bytes with a raw DLC L = 9..F (len8_dlc);
  *      ID#R, ID#R<d>    remote request, optional length digit 0..8;
- *      ID##<f>DATA      CAN FD: <f> is one hex digit of flags, BRS = 1,
+ *      `ID##<f>DATA`    CAN FD: `<f>` is one hex digit of flags, BRS = 1,
  *                       ESI = 2 and FDF = 4 (the FD marker newer kernels set;
  *                       8..F are RR_CAN_E_DATA); DATA must be a valid FD
  *                       length 0..8, 12, 16, 20, 24, 32, 48 or 64 bytes

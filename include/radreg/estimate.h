@@ -1,14 +1,14 @@
-/*
+/** @file
  * radreg estimates: what every estimator reports, in one shape.
  *
  * Every estimator (IGMSR, MSR, LS, RLS, KF, IGMSR-T) has the same API shape:
- *   rr_<est>_config_default(cfg, sample_noise)  defaults from the sample noise
- *   rr_<est>_init(state, cfg)                   check cfg, clear the state
- *   rr_<est>_push(state, sample, t)             add a sample, update the estimate
- *   rr_<est>_get(state, estimate)               read the current estimate
- *   rr_<est>_reset(state)                       forget all samples, keep cfg
- *   rr_<est>_check(state)                       validate a state (e.g. restored
- *                                               from a file) before using it
+ *   `rr_<est>_config_default(cfg, sample_noise)`  defaults from the sample noise
+ *   `rr_<est>_init(state, cfg)`                   check cfg, clear the state
+ *   `rr_<est>_push(state, sample, t)`             add a sample, update the estimate
+ *   `rr_<est>_get(state, estimate)`               read the current estimate
+ *   `rr_<est>_reset(state)`                       forget all samples, keep cfg
+ *   `rr_<est>_check(state)`                       validate a state (e.g. restored
+ *                                                 from a file) before using it
  * All storage is inside the caller's state struct (no heap). States hold no
  * pointers, so a state may be copied with memcpy and saved as bytes by a
  * program that restores it into the same build (same rr_build.h).
@@ -42,7 +42,7 @@ typedef enum rr_estimator_kind {
     RR_EST_IGMSRT = 5  /**< IGMSR-T: our variant, mean shift along a local linear trend */
 } rr_estimator_kind;
 
-#define RR_EST_KIND_COUNT 6
+#define RR_EST_KIND_COUNT 6 /**< number of rr_estimator_kind values */
 
 /** The estimate of one estimator. */
 typedef struct rr_estimate {

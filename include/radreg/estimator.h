@@ -1,4 +1,4 @@
-/*
+/** @file
  * One estimator of any kind behind one interface: a tagged union over
  * IGMSR, MSR, LS, RLS, KF and IGMSR-T, for code that picks the estimator
  * at run time (the pairing engine, the daemon, the Python bindings).

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg geometry: spherical radar measurements <-> common ENU frame, and the
  * Jacobian C(k) of the spherical-to-Cartesian map (paper eq. 4, 7, 10, 11).
  *

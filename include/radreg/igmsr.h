@@ -1,4 +1,4 @@
-/*
+/** @file
  * IGMSR: improved Gaussian mean-shift registration (paper section 4.2,
  * eq. 14 to 18).
  *

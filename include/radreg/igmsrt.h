@@ -1,4 +1,4 @@
-/*
+/** @file
  * IGMSR-T: our variant of IGMSR that follows a local linear trend of the
  * bias instead of its level (not in the paper; reported as its own row).
  *
@@ -70,8 +70,11 @@ rr_status rr_igmsrt_get(const rr_igmsrt *s, rr_estimate *out);
 /** The fitted drift, per second (m/s, rad/s, rad/s). RR_E_EMPTY before the
  *  first sample, RR_E_ARG for NULL. O(1). */
 rr_status rr_igmsrt_slope(const rr_igmsrt *s, rr_sph *slope);
+/** As rr_igmsr_reset. O(1). */
 void rr_igmsrt_reset(rr_igmsrt *s);
+/** As rr_igmsr_shift_time. O(W). */
 rr_status rr_igmsrt_shift_time(rr_igmsrt *s, rr_time_us delta_us);
+/** As rr_igmsr_check, and the trend state. O(W). */
 rr_status rr_igmsrt_check(const rr_igmsrt *s);
 
 /** Changes the detector has found since init or reset. 0 for NULL. O(1). */

@@ -1,4 +1,4 @@
-/*
+/** @file
  * Kalman filter baseline with a random-walk bias model, per axis d:
  *
  *   b_d(t + dt) = b_d(t) + w,   w ~ N(0, q_d dt)     (process noise q_d per axis)
@@ -42,13 +42,20 @@ typedef struct rr_kf {
  *  noise (NULL: 141 m, 0.42 degree), chosen among sigma/30, sigma/50 and
  *  sigma/80 on training seeds 1000..1007 of scenarios/paper.toml. O(1). */
 void rr_kf_config_default(rr_kf_config *cfg, const rr_sph *sample_noise);
+/** RR_OK, RR_E_CONFIG (a field outside its domain, or NaN) or RR_E_ARG (NULL). O(1). */
 rr_status rr_kf_config_check(const rr_kf_config *cfg);
+/** Check cfg and clear the state. Errors: RR_E_ARG, RR_E_CONFIG (state untouched). O(1). */
 rr_status rr_kf_init(rr_kf *s, const rr_kf_config *cfg);
 /** Errors (state unchanged): RR_E_ARG, RR_E_STATE, RR_E_NONFINITE, RR_E_TIME. O(1). */
 rr_status rr_kf_push(rr_kf *s, const rr_sph *sample, rr_time_us t);
+/** Current estimate, as rr_igmsr_get (RR_E_EMPTY before the first sample). O(1). */
 rr_status rr_kf_get(const rr_kf *s, rr_estimate *out);
+/** Forget all samples, keep cfg. No-op for NULL. O(1). */
 void rr_kf_reset(rr_kf *s);
+/** Shift the stored times by delta_us (after a clock jump). RR_E_ARG for NULL. O(1). */
 rr_status rr_kf_shift_time(rr_kf *s, rr_time_us delta_us);
+/** Validate a state (e.g. read back from a file): RR_OK or RR_E_STATE (RR_E_ARG for NULL).
+ *  O(1). */
 rr_status rr_kf_check(const rr_kf *s);
 
 #ifdef __cplusplus

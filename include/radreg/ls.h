@@ -1,4 +1,4 @@
-/*
+/** @file
  * Least-squares baselines. A bias sample is a direct observation of the
  * relative bias plus noise, so least squares is a (weighted) mean:
  *
@@ -50,6 +50,7 @@ typedef struct rr_ls {
 
 /** Defaults: window 128; noise = sample_noise (NULL: 141 m, 0.42 degree). O(1). */
 void rr_ls_config_default(rr_ls_config *cfg, const rr_sph *sample_noise);
+/** RR_OK, RR_E_CONFIG (a field outside its domain, or NaN) or RR_E_ARG (NULL). O(1). */
 rr_status rr_ls_config_check(const rr_ls_config *cfg);
 /** Errors: RR_E_ARG, RR_E_CONFIG (state untouched). O(1). */
 rr_status rr_ls_init(rr_ls *s, const rr_ls_config *cfg);
@@ -58,7 +59,9 @@ rr_status rr_ls_init(rr_ls *s, const rr_ls_config *cfg);
 rr_status rr_ls_push(rr_ls *s, const rr_sph *sample, rr_time_us t);
 /** RR_E_EMPTY before the first sample. O(1). */
 rr_status rr_ls_get(const rr_ls *s, rr_estimate *out);
+/** Forget all samples, keep cfg. No-op for NULL. O(1). */
 void rr_ls_reset(rr_ls *s);
+/** Shift every stored time by delta_us (after a clock jump). RR_E_ARG for NULL. O(W). */
 rr_status rr_ls_shift_time(rr_ls *s, rr_time_us delta_us);
 /** RR_OK or RR_E_STATE. O(W). */
 rr_status rr_ls_check(const rr_ls *s);
@@ -84,14 +87,22 @@ typedef struct rr_rls {
     uint32_t magic; /**< set by init; rr_rls_check refuses a state without it */
 } rr_rls;
 
+/** Defaults as documented in rr_rls_config; noise = sample_noise (NULL: 141 m, 0.42
+ *  degree). O(1). */
 void rr_rls_config_default(rr_rls_config *cfg, const rr_sph *sample_noise);
+/** RR_OK, RR_E_CONFIG (a field outside its domain, or NaN) or RR_E_ARG (NULL). O(1). */
 rr_status rr_rls_config_check(const rr_rls_config *cfg);
+/** Check cfg and clear the state. Errors: RR_E_ARG, RR_E_CONFIG (state untouched). O(1). */
 rr_status rr_rls_init(rr_rls *s, const rr_rls_config *cfg);
 /** Errors as rr_ls_push. O(1). */
 rr_status rr_rls_push(rr_rls *s, const rr_sph *sample, rr_time_us t);
+/** Current estimate, as rr_ls_get (RR_E_EMPTY before the first sample). O(1). */
 rr_status rr_rls_get(const rr_rls *s, rr_estimate *out);
+/** Forget all samples, keep cfg. No-op for NULL. O(1). */
 void rr_rls_reset(rr_rls *s);
+/** Shift the stored times by delta_us (after a clock jump). RR_E_ARG for NULL. O(1). */
 rr_status rr_rls_shift_time(rr_rls *s, rr_time_us delta_us);
+/** Validate a state: RR_OK or RR_E_STATE (RR_E_ARG for NULL). O(1). */
 rr_status rr_rls_check(const rr_rls *s);
 
 #ifdef __cplusplus

@@ -1,4 +1,4 @@
-/*
+/** @file
  * MSR: Gaussian mean-shift registration, the baseline of the paper (Qi et
  * al. 2008, "Algorithm 1" of the paper's figures): the same mean-shift
  * iteration as IGMSR (igmsr.h) with equal sample weights and no forgetting,

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg plot pairing engine: turns the asynchronous plot streams of up to
  * RR_MAX_RADARS radars into bias samples of each radar j against the main
  * radar, feeds them to radar j's estimator, and corrects radar j's plots
@@ -191,8 +191,9 @@ rr_status rr_pairing_config_set(rr_pairing_config *cfg, const char *key, double 
  */
 rr_status rr_pairing_config_set_estimator(rr_pairing_config *cfg, uint8_t radar,
                                           const char *key, double value);
-#define RR_ALL_RADARS 0xFFu
+#define RR_ALL_RADARS 0xFFu /**< every radar (rr_pairing_config_set_estimator's radar argument) */
 
+/** What happened to a plot (rr_pair_event.kind). */
 typedef enum rr_pair_event_kind {
     RR_PAIR_SAMPLE = 0,   /**< the plot was paired; sample pushed to its estimator */
     RR_PAIR_UNPAIRED = 1  /**< no partner within the gate and the gap */

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg parameter table: every configuration parameter of the estimators,
  * the pairing engine and the radars, one record each: its name (the key of
  * rr_estimator_config_set / rr_pairing_config_set and of a configuration

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg platform model: the extended relative bias model of a registered
  * radar j against the main radar (issue 13). Besides the time-varying
  * relative bias b = (range m, azimuth rad, elevation rad) that the primary
@@ -84,16 +84,16 @@ extern "C" {
 #define RR_PLATFORM_SITE 1u  /**< site offset, 3 components */
 #define RR_PLATFORM_TILT 2u  /**< mount pitch and roll */
 #define RR_PLATFORM_CLOCK 4u /**< clock offset */
-#define RR_PLATFORM_ALL 7u
+#define RR_PLATFORM_ALL 7u /**< every parameter group */
 
 /** Number of nuisance parameters and their indices in the arrays below. */
 #define RR_PLATFORM_NPARAM 6
-#define RR_PLATFORM_SITE_X 0
-#define RR_PLATFORM_SITE_Y 1
-#define RR_PLATFORM_SITE_Z 2
-#define RR_PLATFORM_PITCH 3
-#define RR_PLATFORM_ROLL 4
-#define RR_PLATFORM_CLOCK_S 5
+#define RR_PLATFORM_SITE_X 0 /**< site offset east, metres */
+#define RR_PLATFORM_SITE_Y 1 /**< site offset north, metres */
+#define RR_PLATFORM_SITE_Z 2 /**< site offset up, metres */
+#define RR_PLATFORM_PITCH 3 /**< mount pitch, radians */
+#define RR_PLATFORM_ROLL 4 /**< mount roll, radians */
+#define RR_PLATFORM_CLOCK_S 5 /**< clock offset, seconds */
 /** Filter state: b (3) then the parameters. */
 #define RR_PLATFORM_NSTATE (3 + RR_PLATFORM_NPARAM)
 

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg: radar bias registration for shipborne sensor fusion.
  * Umbrella header of the core library (libradreg). Conventions (frames,
  * angles, units, status codes) are stated once, in radreg/types.h.

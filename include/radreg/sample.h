@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg bias samples: one observation of the relative bias of a registered
  * radar j against the reference (main) radar, from one pair of measurements
  * of the same target at the same time.
@@ -39,9 +39,10 @@
 extern "C" {
 #endif
 
+/** How a bias sample is computed from a plot pair. */
 typedef enum rr_sample_method {
-    RR_SAMPLE_LINEARISED = 0,
-    RR_SAMPLE_EXACT = 1
+    RR_SAMPLE_LINEARISED = 0, /**< the paper's first-order expansion (eq. 8-11) */
+    RR_SAMPLE_EXACT = 1 /**< the main radar's point re-expressed in radar j's coordinates, no expansion */
 } rr_sample_method;
 
 /** How bias samples are formed from a pair of plots. */

@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg: radar bias registration. Common types, status codes and units.
  *
  * Conventions used by every radreg header (stated once, here):
@@ -37,6 +37,9 @@
 extern "C" {
 #endif
 
+/** @typedef rr_real
+ *  The core's floating-point type: double, or float with -DRADREG_REAL_FLOAT=ON
+ *  (RR_REAL_IS_FLOAT). */
 #if RR_REAL_IS_FLOAT
 typedef float rr_real;
 #else
