@@ -16,6 +16,7 @@ apt_packages=(
     python3-venv
     qemu-system-x86 qemu-system-arm busybox-static cpio can-utils iproute2
     doxygen
+    groff-base
 )
 
 if [ "${RADREG_NO_APT:-0}" != 1 ]; then

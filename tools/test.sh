@@ -7,11 +7,12 @@
 #   setup      apt packages + .venv (tools/bootstrap.sh)
 #   main       gcc, double: Check tests, build checks, vcan tests in a VM, packaging
 #   python     pytest tests/python against build/src/libradreg.so
+#   doc        the API reference (doxygen): fails on an undocumented public symbol
 #   float      gcc, rr_real = float: the Check tests again
 #   asan       gcc + AddressSanitizer + UBSan: the Check tests again
 #   e2e        regd over a real vcan (VM): scenarios, bad input, overload, link
 #              faults, restarts, kill -9; once with build/, once with build-asan/
-#   clang      clang, double: -Werror build and the Check tests
+#   clang      clang, double, regd without libsystemd: -Werror build and the Check tests
 #   m32        -m32: libraries build; an installed-style consumer runs
 #   target     the CMake presets m4f (Cortex-M4F, float) and m7 (Cortex-M7, double) in
 #              QEMU: core and codec suites, host/target agreement, firmware replay of
@@ -57,6 +58,11 @@ stage "python (pytest tests/python)"
 RADREG_LIB="$top/build/src/libradreg.so" "$py" -m pytest -q -p no:cacheprovider tests/python
 done_stage
 
+stage "doc (API reference from the public headers: an undocumented symbol fails it)"
+cmake --build build --target doc
+test -s build/doc/html/index.html
+done_stage
+
 if [ "${RADREG_TEST_QUICK:-0}" = 1 ]; then
     echo "RADREG_TEST_QUICK=1: skipping the variant builds"
     exit 0
@@ -80,8 +86,10 @@ stage "e2e (regd over vcan: tests/e2e against build/ and build-asan/, one VM)"
 "$top/tools/e2e/run" build build-asan
 done_stage
 
-stage "clang (double)"
-CC=clang configure_build build-clang -DCMAKE_BUILD_TYPE=RelWithDebInfo
+stage "clang (double, regd without libsystemd)"
+# Also the build without libsystemd: regd's sd_notify calls compile to nothing
+# (tests/regd/test_systemd.py skips the notify tests for it).
+CC=clang configure_build build-clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRADREG_SYSTEMD=OFF
 ctest --test-dir build-clang --output-on-failure -j "$jobs" -E "$novm"
 done_stage
 

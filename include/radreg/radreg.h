@@ -12,6 +12,10 @@
  *   pairing.h    the plot pairing engine (time alignment, association,
  *                correction)
  *   abi.h        version, precision and type sizes at run time
+ *
+ * No global mutable state: every function touches only its arguments, so
+ * different structs may be used from different threads or ISRs at once;
+ * one struct needs one user at a time (radreg/types.h, docs/integrating.md).
  */
 #ifndef RADREG_RADREG_H
 #define RADREG_RADREG_H

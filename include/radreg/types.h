@@ -24,6 +24,14 @@
  * Library code never allocates, prints, aborts or calls the OS. Every
  * function that can fail returns an rr_status; RR_OK is zero and every
  * error is negative.
+ *
+ * Threads and interrupts: the core holds no global mutable state (no
+ * writable static or global data in any of its objects: tests/docs checks
+ * it with readelf). Every function touches only its arguments, so calls on
+ * different structs may run at once, in different threads or in an ISR and
+ * the main loop, with no locking; calls on one struct must not overlap (the
+ * caller serialises them: a mutex, or one owner). Nothing blocks; cost
+ * bounds are stated per function. docs/integrating.md has the details.
  */
 #ifndef RADREG_TYPES_H
 #define RADREG_TYPES_H

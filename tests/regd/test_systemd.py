@@ -47,8 +47,9 @@ def make_ini(run: Path, name: str = "regd.ini", **overrides: dict[str, Any]) -> 
 
 
 def regd_built_with_systemd() -> bool:
-    cache = Path(REGD).resolve().parents[2] / "CMakeCache.txt"
-    return cache.is_file() and "LIBSYSTEMD_FOUND:INTERNAL=1" in cache.read_text()
+    """regd calls libsystemd's sd_notify (its dynamic symbols say so)."""
+    p = subprocess.run(["nm", "-D", REGD], capture_output=True, text=True)
+    return p.returncode == 0 and re.search(r"\bU sd_notify", p.stdout) is not None
 
 
 class Notify:
@@ -221,6 +222,17 @@ def test_no_watchdog_unless_asked(paper: Path, tmp_path: Path, notify: Notify) -
     assert d.close() == 0
     notify.poll()
     assert not any("WATCHDOG" in m for m in notify.messages[mark:]), notify.messages
+
+
+@pytest.mark.skipif(regd_built_with_systemd(), reason="regd built with libsystemd")
+def test_without_libsystemd_nothing_is_sent(paper: Path, tmp_path: Path, notify: Notify) -> None:
+    d = Daemon(tmp_path, make_ini(paper), "nosd",
+               {"NOTIFY_SOCKET": notify.path, "WATCHDOG_USEC": "100000"})
+    d.send(read_log(paper / "plots.log")[:500])
+    d.wait_read()
+    assert d.close() == 0
+    notify.poll()
+    assert notify.messages == []
 
 
 # ---- the journal -----------------------------------------------------------------

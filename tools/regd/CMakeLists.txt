@@ -39,7 +39,7 @@ add_library(regd_lib STATIC
 target_include_directories(regd_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(regd_lib PUBLIC radreg radreg_can radreg_socketcan PkgConfig::INIH)
 radreg_strict(regd_lib)
-if(LIBSYSTEMD_FOUND)
+if(RADREG_SYSTEMD AND LIBSYSTEMD_FOUND)
     target_link_libraries(regd_lib PUBLIC PkgConfig::LIBSYSTEMD)
     set_property(SOURCE notify.c APPEND PROPERTY COMPILE_DEFINITIONS REGD_HAVE_SYSTEMD=1)
     message(STATUS "regd: sd_notify through libsystemd ${LIBSYSTEMD_VERSION}")
