@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg: an OS-free CAN / CAN FD frame, shared by the frame codec, the
  * candump log codec and the SocketCAN driver.
  *
@@ -16,8 +16,8 @@ extern "C" {
 #endif
 
 /** Largest payload: 8 bytes for classic CAN, 64 for CAN FD. */
-#define RR_CAN_MAX_DLEN 64
-#define RR_CAN_CLASSIC_MAX_DLEN 8
+#define RR_CAN_MAX_DLEN 64 /**< largest CAN FD payload, bytes */
+#define RR_CAN_CLASSIC_MAX_DLEN 8 /**< largest classic CAN payload, bytes */
 
 /** Largest identifiers. */
 #define RR_CAN_SFF_MASK 0x000007FFu /**< 11-bit standard id */
@@ -34,10 +34,10 @@ extern "C" {
 /** One frame. `id` holds the identifier only (no flag bits); `len` is the
  *  payload length in bytes (0..8 classic; 0..8,12,16,20,24,32,48,64 FD). */
 typedef struct rr_can_frame {
-    uint32_t id;
-    uint8_t len;
-    uint8_t flags;
-    uint8_t data[RR_CAN_MAX_DLEN];
+    uint32_t id; /**< identifier: 11 bits, or 29 with RR_CAN_FLAG_EFF */
+    uint8_t len; /**< payload length, bytes */
+    uint8_t flags; /**< RR_CAN_FLAG_* bits */
+    uint8_t data[RR_CAN_MAX_DLEN]; /**< payload; bytes from `len` on are unspecified */
 } rr_can_frame;
 
 #ifdef __cplusplus

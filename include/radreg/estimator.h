@@ -1,4 +1,4 @@
-/*
+/** @file
  * One estimator of any kind behind one interface: a tagged union over
  * IGMSR, MSR, LS, RLS, KF, IGMSR-T, CVKF and IGMSR-A, for code that picks the estimator
  * at run time (the pairing engine, the daemon, the Python bindings).
@@ -22,8 +22,9 @@
 extern "C" {
 #endif
 
+/** Configuration of any estimator: a tagged union (rr_estimator_config_default fills it). */
 typedef struct rr_estimator_config {
-    rr_estimator_kind kind;
+    rr_estimator_kind kind; /**< which estimator this configures */
     union {
         rr_igmsr_config igmsr; /* RR_EST_IGMSR and RR_EST_IGMSRT */
         rr_msr_config msr;
@@ -32,11 +33,13 @@ typedef struct rr_estimator_config {
         rr_kf_config kf;
         rr_cvkf_config cvkf;
         rr_igmsra_config igmsra;
-    } u;
+    } u; /**< the configuration of `kind` (only that member is valid) */
 } rr_estimator_config;
 
+/** Any estimator: a tagged union, sized for the largest. Caller-owned; initialise with
+ *  rr_estimator_init. */
 typedef struct rr_estimator {
-    rr_estimator_kind kind;
+    rr_estimator_kind kind; /**< which estimator the union holds */
     union {
         rr_igmsr igmsr;
         rr_igmsrt igmsrt;
@@ -46,7 +49,7 @@ typedef struct rr_estimator {
         rr_kf kf;
         rr_cvkf cvkf;
         rr_igmsra igmsra;
-    } u;
+    } u; /**< the state of `kind` (only that member is valid) */
 } rr_estimator;
 
 /** The defaults of `kind` for the given sample noise (NULL: two 100 m /

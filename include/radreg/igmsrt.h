@@ -1,4 +1,4 @@
-/*
+/** @file
  * IGMSR-T: our variant of IGMSR that follows a local linear trend of the
  * bias instead of its level (not in the paper; reported as its own row).
  *
@@ -49,8 +49,8 @@ extern "C" {
 /** IGMSR-T's state: IGMSR's, run with the trend model, plus the samples'
  *  ages. Use it through the rr_igmsrt_* API. */
 typedef struct rr_igmsrt {
-    rr_igmsr base;
-    rr_real tau[RR_IGMSR_MAX_WINDOW]; /* t_i - t_k, seconds */
+    rr_igmsr base; /**< the IGMSR state the trend model extends */
+    rr_real tau[RR_IGMSR_MAX_WINDOW]; /**< t_i - t_k, seconds */
 } rr_igmsrt;
 
 /** IGMSR-T defaults: W = 512 (or RR_IGMSR_MAX_WINDOW if smaller), K 10,
@@ -70,8 +70,11 @@ rr_status rr_igmsrt_get(const rr_igmsrt *s, rr_estimate *out);
 /** The fitted drift, per second (m/s, rad/s, rad/s). RR_E_EMPTY before the
  *  first sample, RR_E_ARG for NULL. O(1). */
 rr_status rr_igmsrt_slope(const rr_igmsrt *s, rr_sph *slope);
+/** As rr_igmsr_reset. O(1). */
 void rr_igmsrt_reset(rr_igmsrt *s);
+/** As rr_igmsr_shift_time. O(W). */
 rr_status rr_igmsrt_shift_time(rr_igmsrt *s, rr_time_us delta_us);
+/** As rr_igmsr_check, and the trend state. O(W). */
 rr_status rr_igmsrt_check(const rr_igmsrt *s);
 
 /** Changes the detector has found since init or reset. 0 for NULL. O(1). */

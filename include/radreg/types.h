@@ -1,4 +1,4 @@
-/*
+/** @file
  * radreg: radar bias registration. Common types, status codes and units.
  *
  * Conventions used by every radreg header (stated once, here):
@@ -24,6 +24,14 @@
  * Library code never allocates, prints, aborts or calls the OS. Every
  * function that can fail returns an rr_status; RR_OK is zero and every
  * error is negative.
+ *
+ * Threads and interrupts: the core holds no global mutable state (no
+ * writable static or global data in any of its objects: tests/docs checks
+ * it with readelf). Every function touches only its arguments, so calls on
+ * different structs may run at once, in different threads or in an ISR and
+ * the main loop, with no locking; calls on one struct must not overlap (the
+ * caller serialises them: a mutex, or one owner). Nothing blocks; cost
+ * bounds are stated per function. docs/integrating.md has the details.
  */
 #ifndef RADREG_TYPES_H
 #define RADREG_TYPES_H
@@ -37,6 +45,9 @@
 extern "C" {
 #endif
 
+/** @typedef rr_real
+ *  The core's floating-point type: double, or float with -DRADREG_REAL_FLOAT=ON
+ *  (RR_REAL_IS_FLOAT). */
 #if RR_REAL_IS_FLOAT
 typedef float rr_real;
 #else
@@ -75,21 +86,21 @@ typedef enum rr_status {
 /** Spherical triple: range metres, azimuth radians, elevation radians.
  *  Used for measurements, biases and bias samples alike. */
 typedef struct rr_sph {
-    rr_real r;
-    rr_real az;
-    rr_real el;
+    rr_real r; /**< range component, metres */
+    rr_real az; /**< azimuth component, radians */
+    rr_real el; /**< elevation component, radians */
 } rr_sph;
 
 /** Cartesian ENU vector, metres. */
 typedef struct rr_vec3 {
-    rr_real x;
-    rr_real y;
-    rr_real z;
+    rr_real x; /**< east, metres */
+    rr_real y; /**< north, metres */
+    rr_real z; /**< up, metres */
 } rr_vec3;
 
 /** Row-major 3x3 matrix. */
 typedef struct rr_mat3 {
-    rr_real m[3][3];
+    rr_real m[3][3]; /**< row-major: m[row][column] */
 } rr_mat3;
 
 /** One radar plot (a detection associated to the radar's own track). */
