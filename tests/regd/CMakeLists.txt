@@ -8,6 +8,12 @@
 #                convergence to truth.csv, corrected plots, bias and heartbeat
 #                frames decoded with cantools, counters on corrupted logs,
 #                SIGTERM + warm start, SIGHUP reloads, options and exit codes
+#   regd_files   pytest (test_regd_files.py): state save through O_EXCL|O_NOFOLLOW,
+#                regular files only, EACCES kept, lock, long/colliding paths,
+#                estimates write errors (RLIMIT_FSIZE)
+#   regd_hostile pytest (test_regd_hostile.py): generated hostile configurations
+#                and logs: a one-line error with its exit code, or every frame
+#                accounted for
 #   regd_live_vcan  live_vcan.py: regd live on vcan0/vcan1 through
 #                tools/vcan/run-on-vcan (a QEMU VM here, ~20 s): canplayer in,
 #                candump out, link down/up, SIGTERM, warm restart (skipped, 77,
@@ -41,6 +47,18 @@ if(RADREG_PYTHON)
     set_tests_properties(regd_replay PROPERTIES
         ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
         TIMEOUT 300)
+    # issue 9: files (state save, regular files only, lock, long and colliding
+    # paths, estimates write errors) and hostile configurations and logs
+    foreach(_t files hostile)
+        if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_regd_${_t}.py)
+            add_test(NAME regd_${_t}
+                COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider
+                        ${CMAKE_CURRENT_SOURCE_DIR}/test_regd_${_t}.py)
+            set_tests_properties(regd_${_t} PROPERTIES
+                ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                TIMEOUT 300)
+        endif()
+    endforeach()
     add_test(NAME regd_live_vcan
         COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live_vcan.py)
     set_tests_properties(regd_live_vcan PROPERTIES

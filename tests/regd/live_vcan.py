@@ -34,7 +34,7 @@ INSIDE = r"""
 set -u
 cd "$1"
 candump -L vcan1 > rec.log 2> candump.err & CD=$!
-"$REGD" --config live.ini --estimates-out est.jsonl 2> regd.err & R=$!
+"$REGD" --allow-root --config live.ini --estimates-out est.jsonl 2> regd.err & R=$!
 i=0; until grep -q 'regd: info: running' regd.err; do
   i=$((i+1)); [ $i -gt 200 ] && { echo "regd did not start"; cat regd.err; exit 1; }; sleep 0.05; done
 canplayer -t -g 2 -I part1.log
@@ -44,7 +44,7 @@ canplayer -t -g 2 -I part2.log
 sleep 1.5
 kill -USR1 $R; sleep 0.3
 kill -TERM $R; wait $R; echo "regd exit $?" >> regd.err
-"$REGD" --config live.ini 2> regd2.err & R=$!
+"$REGD" --allow-root --config live.ini 2> regd2.err & R=$!
 i=0; until grep -q 'regd: info: running' regd2.err; do
   i=$((i+1)); [ $i -gt 200 ] && break; sleep 0.05; done
 sleep 0.3; kill -TERM $R; wait $R; echo "regd exit $?" >> regd2.err

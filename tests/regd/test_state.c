@@ -414,6 +414,68 @@ START_TEST(failed_save_keeps_the_old_file)
 }
 END_TEST
 
+/* A link planted at <path>.tmp is never followed: the save fails, its
+ * target and the link stay as they were, the old state file too. */
+START_TEST(planted_symlink_at_the_temporary_file_is_not_followed)
+{
+    char tmp[600], victim[600];
+    FILE *fp;
+    struct stat st;
+    const size_t size = save_reference();
+    (void)snprintf(tmp, sizeof tmp, "%s.tmp", g_state);
+    (void)snprintf(victim, sizeof victim, "%s/victim", g_dir);
+    fp = fopen(victim, "w");
+    ck_assert_ptr_nonnull(fp);
+    (void)fputs("keep", fp);
+    ck_assert_int_eq(fclose(fp), 0);
+    ck_assert_int_eq(symlink(victim, tmp), 0);
+    ck_assert_int_eq(regd_persist_save(&g_d, g_state), -1);
+    ck_assert_int_eq(lstat(tmp, &st), 0);
+    ck_assert(S_ISLNK(st.st_mode));
+    ck_assert_int_eq(stat(victim, &st), 0);
+    ck_assert_int_eq((int)st.st_size, 4);
+    ck_assert_uint_eq(read_file(), size);
+    (void)unlink(tmp);
+    (void)unlink(victim);
+}
+END_TEST
+
+/* A FIFO (or device node) at the state path is never replaced, never
+ * blocks the load, and is not a cold start: the caller must not start. */
+START_TEST(fifo_at_the_state_path_is_unusable_and_kept)
+{
+    struct stat st;
+    unsigned n = 99u;
+    ck_assert_int_eq(mkfifo(g_state, 0600), 0);
+    init_daemon(&g_cfg_a);
+    ck_assert_int_eq(regd_state_probe(g_state, g_why, sizeof g_why), -1);
+    ck_assert_ptr_nonnull(strstr(g_why, "is a FIFO, not a regular file"));
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_UNUSABLE);
+    ck_assert_uint_eq(n, 0u);
+    ck_assert_int_eq(regd_persist_save(&g_d, g_state), -1);
+    ck_assert_int_eq(lstat(g_state, &st), 0);
+    ck_assert(S_ISFIFO(st.st_mode));
+}
+END_TEST
+
+START_TEST(second_lock_on_one_state_file_is_refused)
+{
+    char lock[600];
+    int a, b;
+    a = regd_state_lock(g_state, g_why, sizeof g_why);
+    ck_assert_int_ge(a, 0);
+    b = regd_state_lock(g_state, g_why, sizeof g_why);
+    ck_assert_int_eq(b, -2);
+    ck_assert_ptr_nonnull(strstr(g_why, "in use by another regd"));
+    ck_assert_int_eq(close(a), 0);
+    b = regd_state_lock(g_state, g_why, sizeof g_why);
+    ck_assert_int_ge(b, 0);
+    ck_assert_int_eq(close(b), 0);
+    (void)snprintf(lock, sizeof lock, "%s.lock", g_state);
+    (void)unlink(lock);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("regd_state");
@@ -434,6 +496,9 @@ static Suite *suite(void)
     tcase_add_test(tc, new_radar_is_not_in_the_file);
     tcase_add_test(tc, leftover_temporary_file_is_harmless);
     tcase_add_test(tc, failed_save_keeps_the_old_file);
+    tcase_add_test(tc, planted_symlink_at_the_temporary_file_is_not_followed);
+    tcase_add_test(tc, fifo_at_the_state_path_is_unusable_and_kept);
+    tcase_add_test(tc, second_lock_on_one_state_file_is_refused);
     suite_add_tcase(s, tc);
     return s;
 }

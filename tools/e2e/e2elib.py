@@ -161,7 +161,8 @@ def write_ini(simdir: Path, path: Path, *, compare: Sequence[str] = COMPARE,
 def regd_argv(build: Build, ini: Path, *, estimates: str | None = "est.jsonl",
               state: str | None = None, stats: bool = True, extra: Sequence[str] = ()
               ) -> list[str]:
-    argv = [str(build.regd), "-c", str(ini)]
+    # The guest runs everything as root; regd refuses that unless told (issue 9).
+    argv = [str(build.regd), "--allow-root", "-c", str(ini)]
     if estimates:
         argv += ["-e", estimates]
     if state:

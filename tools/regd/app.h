@@ -22,6 +22,7 @@ typedef struct regd_options {
     int use_syslog;            /**< --syslog */
     int verbosity;             /**< -q: -1, default 0, -v: 1 */
     int check_config;          /**< --check-config */
+    int allow_root;            /**< --allow-root: run live as root (refused otherwise) */
 } regd_options;
 
 typedef struct regd_app {
@@ -40,8 +41,9 @@ typedef struct regd_app {
 void regd_app_apply_log_level(const regd_app *app);
 
 /** The state path in force: --no-state, --state, or [regd] state_file
- *  (relative paths are taken in $STATE_DIRECTORY when systemd sets it). */
-void regd_app_state_path(const regd_app *app, const regd_config *cfg, char *out, size_t size);
+ *  (relative paths are taken in $STATE_DIRECTORY when systemd sets it).
+ *  0, or -1 when it does not fit `size` with room for ".lock" (out = ""). */
+int regd_app_state_path(const regd_app *app, const regd_config *cfg, char *out, size_t size);
 
 /** Act on SIGHUP (reload) and SIGUSR1 (status line). Returns 1 when SIGTERM
  *  or SIGINT asked to stop, 0 otherwise. */

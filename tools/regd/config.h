@@ -20,7 +20,7 @@
 #define REGD_MAX_EST (1 + REGD_MAX_COMPARE)       /**< estimators per radar, primary first */
 #define REGD_IFNAME_SIZE 16                       /**< 15 characters + NUL (IFNAMSIZ; live.c checks) */
 #define REGD_MAX_INPUTS 4                         /**< [can] input interfaces (live.c checks the driver takes them) */
-#define REGD_PATH_SIZE 512
+#define REGD_PATH_SIZE 4096                       /**< Linux PATH_MAX: a longer path is refused, never cut */
 #define REGD_NAME_SIZE 32
 #define REGD_ERR_SIZE 8192                        /**< error text buffer a caller passes */
 

@@ -21,20 +21,28 @@ void regd_app_apply_log_level(const regd_app *app)
     regd_log_set_level((regd_log_level)lvl);
 }
 
-void regd_app_state_path(const regd_app *app, const regd_config *cfg, char *out, size_t size)
+int regd_app_state_path(const regd_app *app, const regd_config *cfg, char *out, size_t size)
 {
     const char *p = app->opt.state_path != NULL ? app->opt.state_path : cfg->state_file;
     const char *dir = getenv("STATE_DIRECTORY");
+    int n = 0;
     if (app->opt.no_state || p == NULL || p[0] == '\0') {
         out[0] = '\0';
+        return 0;
     } else if (p[0] != '/' && app->opt.state_path == NULL && dir != NULL && dir[0] != '\0') {
         /* systemd's StateDirectory= may list several, colon-separated: use the first. */
         const char *colon = strchr(dir, ':');
-        const int n = colon != NULL ? (int)(colon - dir) : (int)strlen(dir);
-        (void)snprintf(out, size, "%.*s/%s", n, dir, p);
+        const int len = colon != NULL ? (int)(colon - dir) : (int)strlen(dir);
+        n = snprintf(out, size, "%.*s/%s", len, dir, p);
     } else {
-        (void)snprintf(out, size, "%s", p);
+        n = snprintf(out, size, "%s", p);
     }
+    /* Room for ".lock" too: a path that does not fit is refused, never cut. */
+    if (n < 0 || (size_t)n + 6u > size) {
+        out[0] = '\0';
+        return -1;
+    }
+    return 0;
 }
 
 void regd_app_reload(regd_app *app)
@@ -57,7 +65,17 @@ void regd_app_reload(regd_app *app)
         app->cfg[next].fd != app->cfg[app->cur].fd) {
         regd_warn("reload: [can] interfaces and fd take effect at the next start only");
     }
-    regd_app_state_path(app, &app->cfg[next], path, sizeof path);
+    if (regd_app_state_path(app, &app->cfg[next], path, sizeof path) != 0) {
+        regd_error("reload failed: the state path is too long; still running on the old one");
+        return;
+    }
+    if (strcmp(path, app->d.state_path) != 0) {
+        /* The lock and the start-up checks hold for the path in use. */
+        regd_warn("reload: the state file (%s) takes effect at the next start only; still saving "
+                  "to %s",
+                  path[0] ? path : "none", app->d.state_path[0] ? app->d.state_path : "none");
+        (void)snprintf(path, sizeof path, "%s", app->d.state_path);
+    }
     if (regd_daemon_reload(&app->d, &app->cfg[next], path) != 0) {
         regd_error("reload failed: the radreg core refused the new configuration; still running "
                    "on the old one");

@@ -31,8 +31,16 @@ int regd_persist_save(const regd_daemon *d, const char *path)
 
 int regd_persist_hook(void *ctx, const regd_daemon *d, const char *path)
 {
-    (void)ctx;
-    return regd_persist_save(d, path);
+    regd_persist_status *st = (regd_persist_status *)ctx;
+    const int rc = regd_persist_save(d, path);
+    if (st != NULL) {
+        st->failures += rc != 0 ? 1u : 0u;
+        if (d->stopping) { /* regd_daemon_stop's save: the last one */
+            st->final_done = 1;
+            st->final_failed = rc != 0;
+        }
+    }
+    return rc;
 }
 
 static void append(char *buf, size_t size, const char *fmt, ...) REGD_PRINTF(3, 4);

@@ -26,7 +26,16 @@ int regd_persist_save(const regd_daemon *d, const char *path);
 regd_state_result regd_persist_load(regd_daemon *d, const char *path, char *why, size_t why_size,
                                     unsigned *n_restored);
 
-/** The save hook (regd_save_hook): regd_persist_save(d, path). */
+/** What the save hook saw (its ctx, may be NULL): the application exits
+ *  non-zero when the final save (the one at stop) failed. */
+typedef struct regd_persist_status {
+    unsigned long failures; /**< saves that failed (each logged by state.c) */
+    int final_done;         /**< the save at stop was attempted */
+    int final_failed;       /**< ... and failed */
+} regd_persist_status;
+
+/** The save hook (regd_save_hook): regd_persist_save(d, path); ctx, when
+ *  not NULL, is a regd_persist_status it updates. */
 int regd_persist_hook(void *ctx, const regd_daemon *d, const char *path);
 
 #endif /* REGD_PERSIST_H */

@@ -75,6 +75,7 @@ typedef struct regd_counters {
     uint64_t heartbeats;           /**< heartbeat bursts sent */
     uint64_t saves;                /**< state files written */
     uint64_t clock_resets;         /**< mission clock resets followed (REGD_CLOCK_RESET_PLOTS) */
+    uint64_t estimates_write_errors; /**< --estimates-out writes that failed (lines lost; main.c) */
 } regd_counters;
 
 enum { REGD_T_HEARTBEAT, REGD_T_BIAS, REGD_T_SAVE, REGD_T_EXPIRE, REGD_T_COUNT };

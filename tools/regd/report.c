@@ -148,7 +148,8 @@ static void status_counters(const regd_daemon *d, char *buf, size_t size, size_t
     append(buf, size, len,
            " frames_read=%llu frames_done=%llu plots=%llu accepted=%llu corrected=%llu "
            "ignored=%llu unconfigured=%llu rx_time_backwards=%llu corr_unrepresentable=%llu "
-           "bias_unrepresentable=%llu updates=%llu heartbeats=%llu saves=%llu clock_resets=%llu",
+           "bias_unrepresentable=%llu updates=%llu heartbeats=%llu saves=%llu clock_resets=%llu "
+           "estimates_write_errors=%llu",
            (unsigned long long)d->n.frames_read, (unsigned long long)d->n.frames_done,
            (unsigned long long)d->n.plots, (unsigned long long)d->n.plots_accepted,
            (unsigned long long)d->n.corrected, (unsigned long long)d->n.ignored,
@@ -156,7 +157,8 @@ static void status_counters(const regd_daemon *d, char *buf, size_t size, size_t
            (unsigned long long)d->n.corr_unrepresentable,
            (unsigned long long)d->n.bias_unrepresentable,
            (unsigned long long)d->n.estimate_updates, (unsigned long long)d->n.heartbeats,
-           (unsigned long long)d->n.saves, (unsigned long long)d->n.clock_resets);
+           (unsigned long long)d->n.saves, (unsigned long long)d->n.clock_resets,
+           (unsigned long long)d->n.estimates_write_errors);
 }
 
 static void status_radars(const regd_daemon *d, char *buf, size_t size, size_t *len)

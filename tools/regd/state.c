@@ -8,6 +8,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -142,21 +143,86 @@ static size_t encode(const regd_state_record *rec, unsigned n)
     return total + 4u;
 }
 
+/* What a stat says the node is, for messages. */
+static const char *node_kind(mode_t m)
+{
+    return S_ISDIR(m)    ? "a directory"
+           : S_ISCHR(m)  ? "a character device"
+           : S_ISBLK(m)  ? "a block device"
+           : S_ISFIFO(m) ? "a FIFO"
+           : S_ISSOCK(m) ? "a socket"
+           : S_ISLNK(m)  ? "a symbolic link"
+                         : "not a regular file";
+}
+
+/* The save replaces `path` by rename: only a regular file (or nothing) may
+ * be there. A device node, FIFO, directory or symbolic link is left alone. */
+static int check_target(const char *path)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0) {
+        if (errno == ENOENT) {
+            return 0;
+        }
+        regd_error("state file %s: %s: not saved", path, strerror(errno));
+        return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        regd_error("state file %s: is %s, not a regular file: not replaced, not saved", path,
+                   node_kind(st.st_mode));
+        return -1;
+    }
+    return 0;
+}
+
+/* Create <path>.tmp exclusively, never through a link. A regular file of
+ * ours already there is the leftover of a save that was interrupted (kill
+ * -9, power loss): removed and created again. Anything else (a symbolic
+ * link, a file of another user, a hard link) is refused: not followed. */
+static int open_temp(const char *tmp)
+{
+    const int flags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+    struct stat st;
+    int fd = open(tmp, flags, 0600);
+    if (fd < 0 && errno == EEXIST && lstat(tmp, &st) == 0 && S_ISREG(st.st_mode) &&
+        st.st_nlink == 1u && st.st_uid == geteuid() && unlink(tmp) == 0) {
+        fd = open(tmp, flags, 0600);
+    }
+    if (fd < 0) {
+        if (errno == EEXIST && lstat(tmp, &st) == 0) {
+            regd_error("state file %s: already exists and is %s%s: not followed, not saved "
+                       "(remove it)",
+                       tmp, S_ISREG(st.st_mode) ? "a file regd did not leave" : node_kind(st.st_mode),
+                       S_ISREG(st.st_mode) ? " (other owner or hard-linked)" : "");
+        } else {
+            regd_error("state file %s: cannot create: %s", tmp, strerror(errno));
+        }
+    }
+    return fd;
+}
+
 int regd_state_write(const char *path, const regd_state_record *rec, unsigned n_rec)
 {
-    char tmp[REGD_PATH_SIZE + 8];
+    char tmp[REGD_PATH_SIZE];
     char dir[REGD_PATH_SIZE];
     size_t total;
     int fd, dfd;
     if (path == NULL || path[0] == '\0' || n_rec > MAX_RECORDS || (rec == NULL && n_rec > 0u)) {
         return -1;
     }
+    if (strlen(path) + sizeof REGD_STATE_TMP_SUFFIX > sizeof tmp) {
+        regd_error("state file %.64s...: path too long (at most %u characters)", path,
+                   (unsigned)REGD_STATE_PATH_MAX);
+        return -1;
+    }
+    if (check_target(path) != 0) {
+        return -1;
+    }
     total = encode(rec, n_rec);
 
-    (void)snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    (void)snprintf(tmp, sizeof tmp, "%s" REGD_STATE_TMP_SUFFIX, path);
+    fd = open_temp(tmp);
     if (fd < 0) {
-        regd_error("state file %s: cannot create: %s", tmp, strerror(errno));
         return -1;
     }
     if (write_all(fd, g_buf, total) != 0 || fsync(fd) != 0) {
@@ -183,6 +249,103 @@ int regd_state_write(const char *path, const regd_state_record *rec, unsigned n_
     }
     regd_debug("state saved to %s (%u estimators, %zu bytes)", path, (unsigned)n_rec, total);
     return 0;
+}
+
+/* ---- start-up checks and the instance lock ------------------------------------------ */
+
+/* Open `path` for reading without blocking (a FIFO) and without following a
+ * link, and check it is a regular file. The fd, -1 with errno ENOENT when
+ * there is none, or -2 (why set: it is unusable). */
+static int open_existing(const char *path, char *why, size_t why_size)
+{
+    struct stat st;
+    int fd;
+    memset(&st, 0, sizeof st);
+    if (strlen(path) > REGD_STATE_PATH_MAX) {
+        (void)snprintf(why, why_size, "state file %.64s...: path too long (at most %u characters)",
+                       path, (unsigned)REGD_STATE_PATH_MAX);
+        return -2;
+    }
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) {
+        const int e = errno;
+        if (e == ENOENT) {
+            return -1;
+        }
+        if (e == ELOOP && lstat(path, &st) == 0 && S_ISLNK(st.st_mode)) {
+            (void)snprintf(why, why_size,
+                           "state file %s: is a symbolic link (the save would replace the link): "
+                           "give the real path",
+                           path);
+        } else if (e == EACCES || e == EPERM || e == EIO) {
+            (void)snprintf(why, why_size,
+                           "state file %s: exists but cannot be read: %s (regd would overwrite "
+                           "the saved state): fix it or give --no-state",
+                           path, strerror(e));
+        } else {
+            (void)snprintf(why, why_size, "state file %s: cannot be used: %s", path, strerror(e));
+        }
+        return -2;
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        (void)snprintf(why, why_size, "state file %s: is %s, not a regular file%s", path,
+                       node_kind(st.st_mode), " (no state file: --no-state)");
+        (void)close(fd);
+        return -2;
+    }
+    return fd;
+}
+
+int regd_state_probe(const char *path, char *why, size_t why_size)
+{
+    const int fd = open_existing(path, why, why_size);
+    if (fd == -2) {
+        return -1;
+    }
+    if (fd >= 0) {
+        (void)close(fd);
+    }
+    why[0] = '\0';
+    return 0;
+}
+
+int regd_state_lock(const char *path, char *why, size_t why_size)
+{
+    char lock[REGD_PATH_SIZE];
+    struct stat st;
+    int fd;
+    if (strlen(path) + sizeof REGD_STATE_LOCK_SUFFIX > sizeof lock) {
+        (void)snprintf(why, why_size, "state file %.64s...: path too long (at most %u characters)",
+                       path, (unsigned)REGD_STATE_PATH_MAX);
+        return -1;
+    }
+    (void)snprintf(lock, sizeof lock, "%s" REGD_STATE_LOCK_SUFFIX, path);
+    fd = open(lock, O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0600);
+    if (fd < 0) {
+        (void)snprintf(why, why_size, "state lock %s: cannot open: %s", lock, strerror(errno));
+        return -1;
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        (void)snprintf(why, why_size, "state lock %s: is %s, not a regular file", lock,
+                       node_kind(st.st_mode));
+        (void)close(fd);
+        return -1;
+    }
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        const int e = errno;
+        (void)close(fd);
+        if (e == EWOULDBLOCK) {
+            (void)snprintf(why, why_size,
+                           "state file %s: in use by another regd (it holds the lock %s): not "
+                           "started",
+                           path, lock);
+            return -2;
+        }
+        (void)snprintf(why, why_size, "state lock %s: cannot lock: %s", lock, strerror(e));
+        return -1;
+    }
+    why[0] = '\0';
+    return fd; /* held until the process exits (or the fd is closed) */
 }
 
 /* ---- load ------------------------------------------------------------------------ */
@@ -218,15 +381,16 @@ static regd_state_result reject(char *why, size_t size, const char *fmt, ...)
 static long read_image(const char *path, char *why, size_t why_size, regd_state_result *res)
 {
     size_t got = 0;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    int fd = open_existing(path, why, why_size);
+    if (fd == -1) {
+        (void)snprintf(why, why_size, "no state file %s: cold start", path);
+        regd_info("%s", why);
+        *res = REGD_STATE_ABSENT;
+        return -1;
+    }
     if (fd < 0) {
-        if (errno == ENOENT) {
-            (void)snprintf(why, why_size, "no state file %s: cold start", path);
-            regd_info("%s", why);
-            *res = REGD_STATE_ABSENT;
-            return -1;
-        }
-        *res = reject(why, why_size, "state file %s: cannot open: %s", path, strerror(errno));
+        regd_error("%s", why);
+        *res = REGD_STATE_UNUSABLE;
         return -1;
     }
     for (;;) {
@@ -234,10 +398,13 @@ static long read_image(const char *path, char *why, size_t why_size, regd_state_
         if (n < 0 && errno == EINTR) {
             continue;
         }
-        if (n < 0) {
+        if (n < 0) { /* EIO: the file is there, unread; never overwritten */
             const int e = errno;
             (void)close(fd);
-            *res = reject(why, why_size, "state file %s: read error: %s", path, strerror(e));
+            (void)snprintf(why, why_size, "state file %s: read error: %s (regd would overwrite "
+                           "the saved state): fix it or give --no-state", path, strerror(e));
+            regd_error("%s", why);
+            *res = REGD_STATE_UNUSABLE;
             return -1;
         }
         got += (size_t)n;

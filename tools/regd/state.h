@@ -27,8 +27,13 @@
  *    16   .  the rr_estimator, as in memory (same build only: checked above)
  *   trailer: CRC-32 (IEEE 802.3, as zlib's crc32) of every byte before it.
  *
- * Written to "<path>.tmp", fsync'd, renamed over <path>, and the directory
- * fsync'd: a reader sees the old file or the new one, never a part.
+ * Written to "<path>.tmp" (created with O_EXCL | O_NOFOLLOW, mode 0600: a
+ * planted link is never followed; a leftover regular file of an interrupted
+ * save is removed first), fsync'd, renamed over <path>, and the directory
+ * fsync'd: a reader sees the old file or the new one, never a part. <path>
+ * must be a regular file or absent: a device node, FIFO, directory or
+ * symbolic link there is never replaced. "<path>.lock" holds an flock
+ * taken by regd_state_lock: one regd per state file.
  */
 #ifndef REGD_STATE_H
 #define REGD_STATE_H
@@ -43,6 +48,10 @@
 #define REGD_STATE_HEADER_SIZE 64u
 #define REGD_STATE_RECORD_HEADER 16u
 #define REGD_STATE_MAX_RECORDS (RR_MAX_RADARS * REGD_MAX_EST)
+#define REGD_STATE_TMP_SUFFIX ".tmp"
+#define REGD_STATE_LOCK_SUFFIX ".lock"
+/** Longest state path: room for the suffixes in a REGD_PATH_SIZE buffer. */
+#define REGD_STATE_PATH_MAX (REGD_PATH_SIZE - 1 - (sizeof REGD_STATE_LOCK_SUFFIX - 1))
 
 /** One record: an estimator state and what it belongs to. */
 typedef struct regd_state_record {
@@ -56,7 +65,10 @@ typedef struct regd_state_record {
 typedef enum regd_state_result {
     REGD_STATE_RESTORED = 0, /**< the file was valid (its records are returned) */
     REGD_STATE_ABSENT = 1,   /**< no state file: cold start */
-    REGD_STATE_REJECTED = 2  /**< the file is unusable (why says why): cold start */
+    REGD_STATE_REJECTED = 2, /**< the file is unusable (why says why): cold start */
+    REGD_STATE_UNUSABLE = 3  /**< there is something regd must not overwrite: not a
+                                  regular file, a symbolic link, or a file it cannot
+                                  read (EACCES, EIO). why says what; do not start */
 } regd_state_result;
 
 /** Write n records to `path` (atomically). 0, or -1 (logged). */
@@ -67,10 +79,28 @@ int regd_state_write(const char *path, const regd_state_record *rec, unsigned n)
  * and kind in range, rr_estimator_check) before any is returned. rec must
  * hold REGD_STATE_MAX_RECORDS; *n receives the number read. On
  * REGD_STATE_ABSENT or REGD_STATE_REJECTED, `why` (size > 0) receives one
- * line ending in ": cold start" (also logged) and *n is 0.
+ * line ending in ": cold start" (also logged) and *n is 0. On
+ * REGD_STATE_UNUSABLE (not a regular file, a link, unreadable) `why` says
+ * what, the caller must not start (the save would destroy it), *n is 0.
  */
 regd_state_result regd_state_read(const char *path, regd_state_record *rec, unsigned *n, char *why,
                                   size_t why_size);
+
+/**
+ * Start-up check of a state path, before anything is written: 0 if it is
+ * absent or a readable regular file; -1 (why: one line) if it is a device
+ * node, FIFO, directory, symbolic link, unreadable or too long. Never
+ * blocks (O_NONBLOCK) and never creates anything.
+ */
+int regd_state_probe(const char *path, char *why, size_t why_size);
+
+/**
+ * Take the instance lock: flock(LOCK_EX | LOCK_NB) on "<path>.lock"
+ * (created 0600, never through a link). Returns the lock's fd (keep it
+ * open: the lock lasts while it is open), -2 when another process holds it,
+ * -1 on another error; why receives one line on failure.
+ */
+int regd_state_lock(const char *path, char *why, size_t why_size);
 
 /** CRC-32 (IEEE, reflected, init and final xor 0xFFFFFFFF) of n bytes. */
 uint32_t regd_crc32(const void *data, size_t n);
