@@ -437,6 +437,20 @@ static const bad_case bad_cases[] = {
      "18: expected '[section]' or 'key = value', found 'this line has no equals sign'"},
     {"[output\n", "18: section header without ']'"},
     {"[regd]\n", "18: [regd]: section given twice (first on line 1)"},
+    /* issue 9: numbers are decimal with nothing after them; tiny periods refused */
+    {"[pairing]\nmax_gap_s = 0x10\n", "19: [pairing] max_gap_s: '0x10' is not a number"},
+    {"[pairing]\nmax_gap_s = 0x1p3\n", "19: [pairing] max_gap_s: '0x1p3' is not a number"},
+    {"[pairing]\nmax_gap_s = inf\n", "19: [pairing] max_gap_s: 'inf' is not a number"},
+    {"[pairing]\nmax_gap_s = nan\n", "19: [pairing] max_gap_s: 'nan' is not a number"},
+    {"[pairing]\nmax_gap_s = 2s\n", "19: [pairing] max_gap_s: '2s' is not a number"},
+    {"[pairing]\nmax_gap_s = 1e-400\n", "19: [pairing] max_gap_s: '1e-400' is not a number"},
+    {"[pairing]\nmax_gap_s = 1e\n", "19: [pairing] max_gap_s: '1e' is not a number"},
+    {"[radar.3]\nsite = 0x10, 0, 0\nnoise_r = 1\nnoise_az = 0.01\nnoise_el = 0.01\n",
+     "19: [radar.3] site: '0x10, 0, 0' is not three numbers x, y, z (metres)"},
+    {"part_gap_ms = 0.0001\n", "18: [can] part_gap_ms: 0.0001 is out of range (0.001 .. 10000 ms; 0: no limit)"},
+    {"[status]\nstale_after_s = 1e-7\n", "19: [status] stale_after_s: 1e-7 is out of range (0.001 .. 86400 s)"},
+    {"[output]\nbias_period_s = 0.001\n",
+     "19: [output] bias_period_s: 0.001 is out of range (0.01 .. 3600 s)"},
 };
 
 START_TEST(bad_file_gives_the_exact_message)
@@ -538,7 +552,7 @@ START_TEST(errors_are_all_reported_in_line_order)
                                "[output]\n"
                                "bogus = 1\n",
                                &g_cfg),
-                     expect("19: [status] stale_after_s: 0 is out of range (> 0 .. 86400 s)|"
+                     expect("19: [status] stale_after_s: 0 is out of range (0.001 .. 86400 s)|"
                             "21: [pairing] gate_chi2: 'x' is not a number|"
                             "23: [output] bogus: unknown key"));
 }
@@ -553,6 +567,69 @@ START_TEST(line_too_long)
     (void)snprintf(text, sizeof text, "%sname = %s\n", base, longval);
     ck_assert_int_eq(regd_config_load(&g_cfg, write_file(text), g_err, sizeof g_err), -1);
     ck_assert_str_eq(g_err, expect("18: line too long (at most 197 characters)"));
+}
+END_TEST
+
+/* Write n bytes (NULs included) and load them. */
+static const char *load_bytes(const char *text, size_t n)
+{
+    FILE *fp;
+    (void)snprintf(g_path, sizeof g_path, "%s/regd.ini", g_dir);
+    fp = fopen(g_path, "wb");
+    ck_assert_ptr_nonnull(fp);
+    ck_assert_uint_eq(fwrite(text, 1, n, fp), n);
+    ck_assert_int_eq(fclose(fp), 0);
+    if (regd_config_load(&g_cfg, g_path, g_err, sizeof g_err) == 0) {
+        return "";
+    }
+    return g_err;
+}
+
+/* issue 9: "main_radar = 2<NUL>garbage" was read as 2. */
+START_TEST(nul_in_a_value_is_an_error)
+{
+    static char text[4096];
+    size_t n = (size_t)snprintf(text, sizeof text, "[regd]\nmain_radar = 2");
+    text[n++] = '\0';
+    n += (size_t)snprintf(text + n, sizeof text - n, "garbage\n%s", base + 22);
+    ck_assert_str_eq(load_bytes(text, n), expect("2: NUL byte in the line (not a text file?)"));
+}
+END_TEST
+
+/* issue 9: a comment line with a NUL, longer than the reader's buffer, had
+ * its tail parsed as a key (here: one that would make radar 1 the main). */
+START_TEST(nul_comment_line_cannot_hide_a_key)
+{
+    static char text[8192];
+    size_t n = 0;
+    n += (size_t)snprintf(text + n, sizeof text - n, "%s[output]\n", base);
+    text[n++] = ';';
+    text[n++] = '\0';
+    memset(text + n, 'x', 1100u);
+    n += 1100u;
+    n += (size_t)snprintf(text + n, sizeof text - n, "\nheartbeat = off\n");
+    ck_assert_str_eq(load_bytes(text, n), expect("19: NUL byte in the line (not a text file?)"));
+    /* the same line without the NUL: too long, never split */
+    text[strlen(base) + 9u + 1u] = 'x';
+    ck_assert_str_eq(load_bytes(text, n), expect("19: line too long (at most 197 characters)"));
+}
+END_TEST
+
+/* issue 9: save_period_s = 0.000001 passed and made regd save forever;
+ * smaller values rounded to 0 (saving off). 0 is off, tiny is an error. */
+START_TEST(save_period_has_a_floor)
+{
+    static char text[4096];
+    (void)snprintf(text, sizeof text, "[regd]\nsave_period_s = 1e-6\n%s", base + 7);
+    ck_assert_str_ne(load_bytes(text, strlen(text)), "");
+    ck_assert_str_eq(g_err, expect("2: [regd] save_period_s: 1e-6 is out of range (0.01 .. 86400 s; "
+                                   "0: only at stop)"));
+    (void)snprintf(text, sizeof text, "[regd]\nsave_period_s = 0\n%s", base + 7);
+    ck_assert_str_eq(load_bytes(text, strlen(text)), "");
+    ck_assert_int_eq((int)g_cfg.save_period_us, 0);
+    (void)snprintf(text, sizeof text, "[regd]\nsave_period_s = 0.01\n%s", base + 7);
+    ck_assert_str_eq(load_bytes(text, strlen(text)), "");
+    ck_assert_int_eq((int)g_cfg.save_period_us, 10000);
 }
 END_TEST
 
@@ -784,6 +861,9 @@ static Suite *suite(void)
     tcase_add_test(tc, one_radar_is_not_enough);
     tcase_add_test(tc, errors_are_all_reported_in_line_order);
     tcase_add_test(tc, line_too_long);
+    tcase_add_test(tc, nul_in_a_value_is_an_error);
+    tcase_add_test(tc, nul_comment_line_cannot_hide_a_key);
+    tcase_add_test(tc, save_period_has_a_floor);
     tcase_add_test(tc, unreadable_file);
     suite_add_tcase(s, tc);
     return s;

@@ -317,3 +317,15 @@ def test_estimates_write_error_is_reported_when_it_happens(paper: Path, tmp_path
     final = re.search(r"est\.jsonl: (\d+) write errors, (\d+) bytes of estimates lost", p.stderr)
     assert final is not None and int(final.group(1)) >= n  # the exit's flush may add one
     assert est.stat().st_size <= 4096
+
+
+# ---- root ---------------------------------------------------------------------------------
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="runs only as root")
+def test_live_as_root_is_refused_unless_allowed(d: Path) -> None:
+    p = run("-c", d / "regd.ini", "--no-state")
+    assert p.returncode == EX_NOPERM, p.stderr
+    errs = errors(p)
+    assert len(errs) == 1 and "refusing to run as root" in errs[0] and "--allow-root" in errs[0]
+    # replay and --check-config only touch the files named (checked above)
+    assert run("-c", d / "regd.ini", "--check-config").returncode == EX_OK

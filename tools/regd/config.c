@@ -104,7 +104,6 @@ static void load_regd(loader *ld, regd_config *cfg, int *have_main)
     for (i = 0; i < ld->n_ent; ++i) {
         const entry *e = &ld->ent[i];
         unsigned long u;
-        double v;
         if (!in_section(e, "regd")) {
             continue;
         }
@@ -122,9 +121,8 @@ static void load_regd(loader *ld, regd_config *cfg, int *have_main)
                 cfg_copy_str(cfg->state_file, sizeof cfg->state_file, e->value);
             }
         } else if (strcmp(e->key, "save_period_s") == 0) {
-            if (cfg_parse_range(ld, e, 0.0, 86400.0, 0, "s; 0: only at stop", &v) == 0) {
-                cfg->save_period_us = (int64_t)(v * 1e6 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_SAVE_PERIOD_S, 86400.0, 1e6, 1,
+                                   "s; 0: only at stop", &cfg->save_period_us);
         } else if (strcmp(e->key, "log_level") == 0) {
             regd_log_level lvl;
             if (regd_log_level_from_name(e->value, &lvl) != 0) {
@@ -441,7 +439,6 @@ static void load_can(loader *ld, regd_config *cfg)
     int have_input = 0;
     for (i = 0; i < ld->n_ent; ++i) {
         const entry *e = &ld->ent[i];
-        double v;
         unsigned long u;
         if (!in_section(e, "can")) {
             continue;
@@ -459,9 +456,8 @@ static void load_can(loader *ld, regd_config *cfg)
         } else if (strcmp(e->key, "restart_on_bus_off") == 0) {
             (void)cfg_parse_bool(ld, e, &cfg->restart_on_bus_off);
         } else if (strcmp(e->key, "part_gap_ms") == 0) {
-            if (cfg_parse_range(ld, e, 0.0, 10000.0, 0, "ms; 0: no limit", &v) == 0) {
-                cfg->part_gap_us = (int64_t)(v * 1e3 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_PART_GAP_MS, 10000.0, 1e3, 1,
+                                   "ms; 0: no limit", &cfg->part_gap_us);
         } else if (strcmp(e->key, "rcvbuf_kib") == 0) {
             if (cfg_parse_uint(ld, e, 0ul, 65536ul, &u) == 0) {
                 cfg->rcvbuf_bytes = (int32_t)(u * 1024ul);
@@ -508,14 +504,12 @@ static void load_output(loader *ld, regd_config *cfg)
     unsigned i;
     for (i = 0; i < ld->n_ent; ++i) {
         const entry *e = &ld->ent[i];
-        double v;
         if (!in_section(e, "output")) {
             continue;
         }
         if (strcmp(e->key, "bias_period_s") == 0) {
-            if (cfg_parse_range(ld, e, 0.01, 3600.0, 0, "s", &v) == 0) {
-                cfg->bias_period_us = (int64_t)(v * 1e6 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_BIAS_PERIOD_S, 3600.0, 1e6, 0, "s",
+                                   &cfg->bias_period_us);
         } else if (strcmp(e->key, "corrected_plots") == 0) {
             (void)cfg_parse_bool(ld, e, &cfg->corrected_plots);
         } else if (strcmp(e->key, "corrected_frames") == 0) {
@@ -574,9 +568,8 @@ static void load_status(loader *ld, regd_config *cfg)
                 inv = e;
             }
         } else if (strcmp(e->key, "stale_after_s") == 0) {
-            if (cfg_parse_range(ld, e, 0.0, 86400.0, 1, "s", &v) == 0) {
-                cfg->stale_after_us = (int64_t)(v * 1e6 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_STALE_AFTER_S, 86400.0, 1e6, 0, "s",
+                                   &cfg->stale_after_us);
         } else {
             unknown_key(ld, e);
         }

@@ -119,21 +119,51 @@ char *cfg_trim(char *s)
  * without a reason: too long, a section header without ']', a line that is
  * neither a comment, a header nor "key = value".
  */
+/* One line into ld->buf, counted in bytes (not with fgets and strlen, which
+ * a NUL would cut short: the tail of such a line would be read as the next
+ * line). 0 at the end of the file, 1 for a line; *too_long when it did not
+ * fit (the rest is consumed, never read as another line), *nul when it held
+ * a NUL byte. */
+static int read_line(loader *ld, int *too_long, int *nul)
+{
+    size_t n = 0;
+    int c, any = 0;
+    *too_long = 0;
+    *nul = 0;
+    while ((c = getc(ld->fp)) != EOF) {
+        any = 1;
+        if (c == '\0') {
+            *nul = 1;
+        }
+        if (n < sizeof ld->buf - 1u) {
+            ld->buf[n++] = (char)c;
+        } else {
+            *too_long = 1;
+        }
+        if (c == '\n') {
+            break;
+        }
+    }
+    ld->buf[n] = '\0';
+    return any;
+}
+
 static char *cfg_line_reader(char *str, int num, void *stream)
 {
     loader *ld = (loader *)stream;
     size_t len;
     char *s;
-    if (fgets(ld->buf, (int)sizeof ld->buf, ld->fp) == NULL) {
+    int too_long, nul;
+    if (!read_line(ld, &too_long, &nul)) {
         return NULL;
     }
     ld->line++;
-    len = strlen(ld->buf);
-    if (len == sizeof ld->buf - 1u && ld->buf[len - 1u] != '\n') {
-        int c;
-        do {
-            c = fgetc(ld->fp);
-        } while (c != EOF && c != '\n');
+    if (nul) {
+        cfg_add_error(ld, ld->line, "NUL byte in the line (not a text file?)");
+        (void)snprintf(str, (size_t)num, ";\n");
+        return str;
+    }
+    if (too_long) {
         cfg_add_error(ld, ld->line, "line too long (at most %d characters)", num - 3);
         (void)snprintf(str, (size_t)num, ";\n");
         return str;

@@ -26,6 +26,11 @@
 #define KEY_SIZE 64
 #define VALUE_SIZE 256
 #define LINE_SIZE 1024
+/* Shortest periods: regd's timers never spin, a value never rounds to 0. */
+#define REGD_MIN_SAVE_PERIOD_S 0.01
+#define REGD_MIN_BIAS_PERIOD_S 0.01
+#define REGD_MIN_STALE_AFTER_S 0.001
+#define REGD_MIN_PART_GAP_MS 0.001
 #define INIH_SECTION_MAX 49
 #define INIH_NAME_MAX 49
 
@@ -83,6 +88,12 @@ int cfg_parse_uint(loader *ld, const entry *e, unsigned long lo, unsigned long h
                    unsigned long *out);
 int cfg_parse_range(loader *ld, const entry *e, double lo, double hi, int lo_open,
                     const char *unit, double *out);
+/** 1 if s is a decimal number and nothing else (no hex, inf, nan, blanks). */
+int cfg_is_decimal(const char *s);
+/** A period in [lo, hi] units (or 0 when zero_off: off), to microseconds.
+ *  lo keeps a non-zero value from rounding to 0 and a timer from spinning. */
+int cfg_parse_period(loader *ld, const entry *e, double lo, double hi, double us_per_unit,
+                     int zero_off, const char *unit, int64_t *out_us);
 int cfg_parse_bool(loader *ld, const entry *e, uint8_t *out);
 int cfg_split_list(loader *ld, const entry *e, char *buf, size_t size, char **items,
                    int max_items);

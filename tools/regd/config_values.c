@@ -18,13 +18,52 @@ double cfg_deg_to_rad(double v)
 
 /* ---- value parsers: 0 on success, -1 after reporting ----------------------- */
 
+/* A decimal number and nothing else: [+-] digits [. digits] [e [+-] digits],
+ * at least one digit before the exponent. strtod alone would also take
+ * "0x10", hex floats, "inf", "nan" and leading blanks. */
+int cfg_is_decimal(const char *s)
+{
+    const char *p = s;
+    int digits = 0;
+    if (*p == '+' || *p == '-') {
+        ++p;
+    }
+    while (*p >= '0' && *p <= '9') {
+        ++p;
+        ++digits;
+    }
+    if (*p == '.') {
+        ++p;
+        while (*p >= '0' && *p <= '9') {
+            ++p;
+            ++digits;
+        }
+    }
+    if (digits == 0) {
+        return 0;
+    }
+    if (*p == 'e' || *p == 'E') {
+        ++p;
+        if (*p == '+' || *p == '-') {
+            ++p;
+        }
+        if (*p < '0' || *p > '9') {
+            return 0;
+        }
+        while (*p >= '0' && *p <= '9') {
+            ++p;
+        }
+    }
+    return *p == '\0';
+}
+
 int cfg_parse_double(loader *ld, const entry *e, double *out)
 {
     char *end;
     double v;
     errno = 0;
     v = strtod(e->value, &end);
-    if (e->value[0] == '\0' || end == e->value || *end != '\0' || errno == ERANGE ||
+    if (!cfg_is_decimal(e->value) || end == e->value || *end != '\0' || errno == ERANGE ||
         !isfinite(v)) {
         cfg_key_error(ld, e, "'%s' is not a number", e->value);
         return -1;
@@ -70,6 +109,25 @@ int cfg_parse_range(loader *ld, const entry *e, double lo, double hi, int lo_ope
         return -1;
     }
     *out = v;
+    return 0;
+}
+
+int cfg_parse_period(loader *ld, const entry *e, double lo, double hi, double us_per_unit,
+                     int zero_off, const char *unit, int64_t *out_us)
+{
+    double v;
+    if (cfg_parse_double(ld, e, &v) != 0) {
+        return -1;
+    }
+    if (zero_off && v == 0.0) {
+        *out_us = 0;
+        return 0;
+    }
+    if (!(v >= lo) || !(v <= hi)) {
+        cfg_key_error(ld, e, "%s is out of range (%g .. %g %s)", e->value, lo, hi, unit);
+        return -1;
+    }
+    *out_us = (int64_t)(v * us_per_unit + 0.5);
     return 0;
 }
 
@@ -143,7 +201,7 @@ int cfg_parse_vec3(loader *ld, const entry *e, rr_vec3 *out)
     for (i = 0; i < 3; ++i) {
         errno = 0;
         v[i] = strtod(items[i], &end);
-        if (end == items[i] || *end != '\0' || errno == ERANGE || !isfinite(v[i])) {
+        if (!cfg_is_decimal(items[i]) || end == items[i] || *end != '\0' || errno == ERANGE || !isfinite(v[i])) {
             cfg_key_error(ld, e, "'%s' is not three numbers x, y, z (metres)", e->value);
             return -1;
         }
