@@ -8,7 +8,9 @@
 # call the binary directly, e.g.
 #   build-fuzz/tests/fuzz/fuzz_candump -max_total_time=3600 /tmp/corpus tests/fuzz/corpus/candump
 # The seed corpora in corpus/ are written by make_seeds.py and (fuzz_pairing)
-# make_pairing_seeds.py.
+# make_pairing_seeds.py; fuzz_regd_config's and fuzz_regd_state's by
+# make_regd_seeds.py (regd's example configuration, hostile variants, state
+# files written by regd).
 if(NOT RADREG_FUZZ)
     return()
 endif()
@@ -47,3 +49,20 @@ radreg_fuzz_target(fuzz_candump ${_can}/codec.c ${_can}/candump.c)
 # The core with UBSan: any signed overflow in time arithmetic aborts.
 radreg_fuzz_target(fuzz_pairing ${RADREG_CORE_SOURCES})
 target_link_libraries(fuzz_pairing PRIVATE m)
+
+# regd's configuration loader (INI) and state-file loader (CRC recomputed),
+# with the core (instrumented) and libinih (not: its code is not ours).
+if(RADREG_BUILD_DAEMON)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(FUZZ_INIH REQUIRED IMPORTED_TARGET inih)
+    set(_regd ${PROJECT_SOURCE_DIR}/tools/regd)
+    radreg_fuzz_target(fuzz_regd_config ${RADREG_CORE_SOURCES} ${_regd}/config.c
+        ${_regd}/config_ini.c ${_regd}/config_values.c ${_regd}/config_params.c
+        ${_regd}/config_hash.c ${_regd}/log.c ${_can}/codec.c)
+    target_include_directories(fuzz_regd_config PRIVATE ${_regd})
+    target_link_libraries(fuzz_regd_config PRIVATE PkgConfig::FUZZ_INIH m)
+    radreg_fuzz_target(fuzz_regd_state ${RADREG_CORE_SOURCES} ${_regd}/state.c
+        ${_regd}/log.c ${_regd}/stats.c)
+    target_include_directories(fuzz_regd_state PRIVATE ${_regd})
+    target_link_libraries(fuzz_regd_state PRIVATE m)
+endif()

@@ -17,6 +17,7 @@ void cfg_add_error(loader *ld, unsigned line, const char *fmt, ...)
 {
     va_list ap;
     error_line *e;
+    char *p;
     int n;
     if (ld->n_err >= MAX_ERRORS) {
         ld->dropped_errors++;
@@ -35,6 +36,13 @@ void cfg_add_error(loader *ld, unsigned line, const char *fmt, ...)
     va_start(ap, fmt);
     (void)vsnprintf(e->text + n, sizeof e->text - (size_t)n, fmt, ap);
     va_end(ap);
+    /* One line per error, whatever the file holds: control bytes quoted
+     * from it (CR, form feed, escape sequences) become '?'. */
+    for (p = e->text; *p != '\0'; ++p) {
+        if ((unsigned char)*p < 0x20u || (unsigned char)*p == 0x7Fu) {
+            *p = '?';
+        }
+    }
 }
 
 /* An error about one key: "[section] key: message". */
@@ -158,6 +166,9 @@ static char *cfg_line_reader(char *str, int num, void *stream)
         return NULL;
     }
     ld->line++;
+    if (ld->line == 1u && memcmp(ld->buf, "\xEF\xBB\xBF", 3) == 0) { /* a UTF-8 BOM */
+        memmove(ld->buf, ld->buf + 3, strlen(ld->buf + 3) + 1u);
+    }
     if (nul) {
         cfg_add_error(ld, ld->line, "NUL byte in the line (not a text file?)");
         (void)snprintf(str, (size_t)num, ";\n");
