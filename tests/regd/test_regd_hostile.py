@@ -186,7 +186,7 @@ def paper(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _stamp(line: bytes, shift_us: int) -> bytes:
-    m = re.match(rb"\((\d+)\.(\d{6})\)(.*)", line)
+    m = re.match(rb"\((\d+)\.(\d{6})\)(.*)", line, re.S)
     if not m:
         return line
     t = int(m.group(1)) * 1_000_000 + int(m.group(2)) + shift_us
