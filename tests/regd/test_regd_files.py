@@ -158,6 +158,14 @@ def test_outputs_must_be_regular_files(d: Path, opt: str, kind: str) -> None:
     assert (after.st_mode, after.st_ino) == (before.st_mode, before.st_ino)
 
 
+def test_outputs_may_be_discarded_into_dev_null(d: Path) -> None:
+    before = os.stat("/dev/null")
+    p = replay(d, "--no-state", "-o", "/dev/null", "-e", "/dev/null")
+    assert p.returncode == EX_OK, p.stderr
+    after = os.stat("/dev/null")
+    assert (after.st_mode, after.st_rdev) == (before.st_mode, before.st_rdev)
+
+
 def test_symlinked_state_file_is_refused(d: Path) -> None:
     real = d / "real.bin"
     assert replay(d, "--state", real).returncode == EX_OK

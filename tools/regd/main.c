@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sysexits.h>
 #include <unistd.h>
 
@@ -52,9 +53,15 @@ static const char *node_kind(mode_t m)
                          : "not a regular file";
 }
 
+/* /dev/null (character device 1, 3): an output may be discarded there. */
+static int is_null_device(const struct stat *st)
+{
+    return S_ISCHR(st->st_mode) && major(st->st_rdev) == 1u && minor(st->st_rdev) == 3u;
+}
+
 /*
- * An output file (--estimates-out, --replay-out): a regular file or a new
- * path. Opened without O_TRUNC and without blocking (a FIFO with no reader
+ * An output file (--estimates-out, --replay-out): a regular file, a new
+ * path, or the null device (discarded). Opened without O_TRUNC and without blocking (a FIFO with no reader
  * fails at once, ENXIO), checked with fstat, and only then emptied: a device
  * node, FIFO or directory is refused and left as it was. The fd, or -1
  * (logged).
@@ -72,6 +79,9 @@ static int open_output_fd(const char *opt, const char *path)
             regd_error("%s %s: cannot create: %s", opt, path, strerror(errno));
         }
         return -1;
+    }
+    if (fstat(fd, &st) == 0 && is_null_device(&st)) {
+        return fd; /* discarded: nothing to replace, nothing to block */
     }
     if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
         regd_error("%s %s: is %s, not a regular file: refused (left as it is)", opt, path,
@@ -198,6 +208,7 @@ typedef struct path_id {
     const char *path;
     int is_input;
     int exists;
+    int null_dev;
     dev_t dev;
     ino_t ino;
     char name[PATH_MAX]; /* a new file: its directory's real path + its name */
@@ -216,6 +227,7 @@ static void identify(path_id *id, const char *what, const char *path, int is_inp
     id->is_input = is_input;
     if (strcmp(path, "-") != 0 && stat(path, &st) == 0) {
         id->exists = 1;
+        id->null_dev = is_null_device(&st);
         id->dev = st.st_dev;
         id->ino = st.st_ino;
         return;
@@ -239,7 +251,9 @@ static int same_id(const path_id *a, const path_id *b)
         return strcmp(a->path, b->path) == 0 && !a->is_input && !b->is_input;
     }
     if (a->exists && b->exists) {
-        return a->dev == b->dev && a->ino == b->ino;
+        /* two outputs may both discard into /dev/null */
+        const int both_discard = a->null_dev && b->null_dev && !a->is_input && !b->is_input;
+        return a->dev == b->dev && a->ino == b->ino && !both_discard;
     }
     return !a->exists && !b->exists && strcmp(a->name, b->name) == 0;
 }
