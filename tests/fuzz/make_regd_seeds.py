@@ -73,7 +73,7 @@ def configs() -> dict[str, bytes]:
         "hex.ini": m.replace(b"site = 0, 0, 0", b"site = 0x10, 0, 0"),
         "inf.ini": m.replace(b"noise_r = 100", b"noise_r = inf"),
         "nul_value.ini": m.replace(b"main_radar = 2", b"main_radar = 2\0garbage"),
-        "nul_comment.ini": m + b";\0" + b"x" * 1100 + b"\nheartbeat = off\n",
+        "nul_comment.ini": m + b"[output]\n;\0" + b"x" * 1021 + b"heartbeat = off\n",
         "long_line.ini": m + b"name = " + b"y" * 1500 + b"\n",
         "duplicate.ini": m + b"input = vcan1\n",
         "tiny_period.ini": m.replace(b"[regd]\n", b"[regd]\nsave_period_s = 0.000001\n"),

@@ -605,9 +605,9 @@ START_TEST(nul_comment_line_cannot_hide_a_key)
     n += (size_t)snprintf(text + n, sizeof text - n, "%s[output]\n", base);
     text[n++] = ';';
     text[n++] = '\0';
-    memset(text + n, 'x', 1100u);
-    n += 1100u;
-    n += (size_t)snprintf(text + n, sizeof text - n, "\nheartbeat = off\n");
+    memset(text + n, 'x', 1021u); /* with ";\0": the 1023 bytes fgets read at once */
+    n += 1021u;
+    n += (size_t)snprintf(text + n, sizeof text - n, "heartbeat = off\n");
     ck_assert_str_eq(load_bytes(text, n), expect("19: NUL byte in the line (not a text file?)"));
     /* the same line without the NUL: too long, never split */
     text[strlen(base) + 9u + 1u] = 'x';

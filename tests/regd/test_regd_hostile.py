@@ -77,7 +77,8 @@ def hostile_configs() -> dict[str, bytes | None]:
         "binary": bytes(rnd.randrange(256) for _ in range(4096)),
         "binary_after_valid": m + bytes(rnd.randrange(256) for _ in range(512)),
         "nul_value": m.replace(b"main_radar = 2", b"main_radar = 2\0garbage"),
-        "nul_comment_long": m + b";\0" + b"x" * 1100 + b"\n[output]\nheartbeat = off\n",
+        # the tail past the old reader's 1023 bytes was read as a key
+        "nul_comment_long": m + b"[output]\n;\0" + b"x" * 1021 + b"heartbeat = off\n",
         "long_line": m + b"name = " + b"y" * 5000 + b"\n",
         "long_comment": m + b"; " + b"z" * 100_000 + b"\n",
         "long_section": m + b"[" + b"s" * 300 + b"]\n",
