@@ -264,6 +264,7 @@ def test_state_file_key_too_long_is_refused(d: Path) -> None:
     ("--state", "{ini}",),
     ("--state", "{log}",),
     ("-o", "-", "-e", "-"),
+    ("-o", "-", "--stats"),
 ])
 def test_paths_are_pairwise_distinct(d: Path, args: tuple[str, ...]) -> None:
     subs = {"ini": str(d / "regd.ini"), "log": str(d / "in.log"), "state": str(d / "st.bin")}
@@ -274,7 +275,7 @@ def test_paths_are_pairwise_distinct(d: Path, args: tuple[str, ...]) -> None:
     p = replay(d, *argv, cwd=d)
     assert p.returncode == EX_USAGE, p.stderr
     errs = errors(p)
-    assert len(errs) == 1 and "are the same file" in errs[0], p.stderr
+    assert len(errs) == 1 and ("are the same file" in errs[0] or "--stats" in errs[0]), p.stderr
     assert {f: (d / f).read_bytes() for f in before} == before
     assert not (d / "F").exists()
 

@@ -355,6 +355,10 @@ static int parse_options(int argc, char **argv, regd_options *o)
     if (o->no_state && o->state_path != NULL) {
         return usage_error("--state and --no-state exclude each other");
     }
+    if (o->stats && ((o->replay_out != NULL && strcmp(o->replay_out, "-") == 0) ||
+                     (o->estimates_out != NULL && strcmp(o->estimates_out, "-") == 0))) {
+        return usage_error("--stats prints on standard output, where an output ('-') already goes");
+    }
     if (o->state_path != NULL && strlen(o->state_path) > REGD_STATE_PATH_MAX) {
         (void)snprintf(g_text, sizeof g_text, "--state: path too long (%zu characters, at most %u)",
                        strlen(o->state_path), (unsigned)REGD_STATE_PATH_MAX);
