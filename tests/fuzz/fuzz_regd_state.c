@@ -11,7 +11,9 @@
  *  - a restored file has at most REGD_STATE_MAX_RECORDS records, each with
  *    radar < RR_MAX_RADARS, its kind, and passing rr_estimator_check;
  *  - a restored estimator can be read and take a sample without a
- *    sanitizer report, and its estimate is finite or reported as not ready.
+ *    sanitizer report (whether a hostile but check-passing state gives a
+ *    finite estimate is the core's rr_estimator_check's concern, not
+ *    asserted here).
  */
 #define _DEFAULT_SOURCE 1
 
