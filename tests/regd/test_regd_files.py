@@ -338,3 +338,28 @@ def test_live_as_root_is_refused_unless_allowed(d: Path) -> None:
     assert len(errs) == 1 and "refusing to run as root" in errs[0] and "--allow-root" in errs[0]
     # replay and --check-config only touch the files named (checked above)
     assert run("-c", d / "regd.ini", "--check-config").returncode == EX_OK
+
+
+def _wait_for(stream: object, text: str) -> None:
+    line = stream.readline()  # type: ignore[attr-defined]
+    while text not in line:
+        assert line, f"regd stopped before '{text}'"
+        line = stream.readline()  # type: ignore[attr-defined]
+
+
+def test_reload_keeps_the_locked_state_path(d: Path) -> None:
+    a, b = d / "a.bin", d / "b.bin"
+    ini = d / "reload.ini"
+    ini.write_text(INI.replace("[regd]\n", f"[regd]\nstate_file = {a}\n"))
+    proc = subprocess.Popen([REGD, "-c", str(ini), "-r", "-"], stdin=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stdin is not None and proc.stderr is not None
+    _wait_for(proc.stderr, "replaying")
+    ini.write_text(INI.replace("[regd]\n", f"[regd]\nstate_file = {b}\n"))
+    proc.send_signal(signal.SIGHUP)
+    _wait_for(proc.stderr, "takes effect at the next start only; still saving to")
+    proc.stdin.write(LOG)
+    proc.stdin.close()
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=60) == EX_OK, rest
+    assert a.exists() and not b.exists()
