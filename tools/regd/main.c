@@ -458,8 +458,7 @@ int main(int argc, char **argv)
         (void)printf("%s: ok\n", app->opt.config_path);
         return EX_OK;
     }
-    if (app->opt.replay_path == NULL && geteuid() == 0 &&
-        !app->opt.allow_root) {
+    if (app->opt.replay_path == NULL && geteuid() == 0 && !app->opt.allow_root) {
         /* regd needs no privilege (CAN_RAW needs none; systemd runs it as a
          * DynamicUser): as root a mistake costs the whole machine. */
         regd_error("refusing to run as root (regd needs no privilege: run it as an ordinary "
