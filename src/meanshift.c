@@ -849,7 +849,7 @@ rr_status rr_ms_core_check(const rr_ms_core *c, const rr_ms_view *a,
     if (c->magic != MS_MAGIC || p->window > a->cap || c->n > p->window ||
         c->head >= p->window || c->count < c->n ||
         (c->n < p->window && c->head != c->n) ||
-        c->iterations > p->max_iterations ||
+        c->iterations > p->max_iterations || !rr_time_ok(c->t_latest) ||
         !rr_sph_finite(&c->x) || !rr_sph_finite(&c->slope) || !rr_sph_finite(&c->value) ||
         !rr_sph_positive(&c->h) ||
         !rr_sph_finite(&c->std_error) || !RR_FINITE(c->quality) ||
@@ -870,7 +870,7 @@ rr_status rr_ms_core_check(const rr_ms_core *c, const rr_ms_view *a,
     for (i = 0; i < c->n; ++i) {
         /* The scaled copy must be the raw sample times g (same rounding). */
         if (!RR_FINITE(a->r[i]) || !RR_FINITE(a->az[i]) || !RR_FINITE(a->el[i]) ||
-            a->t[i] > c->t_latest || a->zr[i] != a->r[i] * g[0] ||
+            a->t[i] > c->t_latest || !rr_time_ok(a->t[i]) || a->zr[i] != a->r[i] * g[0] ||
             a->zaz[i] != a->az[i] * g[1] || a->zel[i] != a->el[i] * g[2]) {
             return RR_E_STATE;
         }

@@ -27,6 +27,7 @@ static regd_config g_cfg_a, g_cfg_b;
 static regd_daemon g_d;
 static rr_estimator g_saved[REGD_MAX_EST];
 static uint8_t g_file[4u << 20];
+static regd_state_record g_rec_buf[REGD_STATE_MAX_RECORDS];
 
 /* Radars 1 and 2 (main 2); primary IGMSR, comparisons MSR and KF. */
 static const char cfg_text[] = "[regd]\nmain_radar = 2\n"
@@ -476,6 +477,28 @@ START_TEST(second_lock_on_one_state_file_is_refused)
 }
 END_TEST
 
+/* fuzz_regd_state found it: a window sample time of INT64_MIN (a file
+ * written by someone, CRC and all) passed rr_estimator_check, and the next
+ * push overflowed (now - t) in the mean-shift kernel. The core's check now
+ * bounds every stored time (rr_time_ok): the file is rejected, cold start. */
+START_TEST(window_time_beyond_the_time_limit_is_rejected)
+{
+    regd_state_record rec;
+    unsigned n = 99u;
+    memset(&rec, 0, sizeof rec);
+    make_state(&g_cfg_a, RR_EST_IGMSR, 20u, &rec.est);
+    ck_assert_int_eq(rr_estimator_check(&rec.est), RR_OK);
+    rec.radar = 1u;
+    rec.kind = (uint8_t)RR_EST_IGMSR;
+    rec.est.u.igmsr.t[0] = INT64_MIN;
+    ck_assert_int_eq(rr_estimator_check(&rec.est), RR_E_STATE);
+    ck_assert_int_eq(regd_state_write(g_state, &rec, 1u), 0);
+    ck_assert_int_eq(regd_state_read(g_state, g_rec_buf, &n, g_why, sizeof g_why), REGD_STATE_REJECTED);
+    ck_assert_uint_eq(n, 0u);
+    ck_assert_ptr_nonnull(strstr(g_why, "fails rr_estimator_check"));
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("regd_state");
@@ -499,6 +522,7 @@ static Suite *suite(void)
     tcase_add_test(tc, planted_symlink_at_the_temporary_file_is_not_followed);
     tcase_add_test(tc, fifo_at_the_state_path_is_unusable_and_kept);
     tcase_add_test(tc, second_lock_on_one_state_file_is_refused);
+    tcase_add_test(tc, window_time_beyond_the_time_limit_is_rejected);
     suite_add_tcase(s, tc);
     return s;
 }
