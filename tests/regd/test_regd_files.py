@@ -15,6 +15,7 @@ import re
 import resource
 import shutil
 import signal
+import stat
 import subprocess
 import sys
 import tempfile
@@ -117,10 +118,22 @@ def test_failed_final_save_exits_non_zero(d: Path) -> None:
 
 # ---- only regular files -----------------------------------------------------------
 
+def private_device(d: Path, name: str, major: int, minor: int) -> Path:
+    """A character device node of our own (the same device as /dev/null or
+    /dev/zero): a regd that replaced it, as the old one did, must not take
+    the machine's /dev/null with it."""
+    node = d / name
+    try:
+        os.mknod(node, 0o666 | stat.S_IFCHR, os.makedev(major, minor))
+    except PermissionError:
+        pytest.skip("cannot make a device node here (not root, or no CAP_MKNOD)")
+    return node
+
+
 @pytest.mark.parametrize("kind", ["device", "fifo", "directory"])
 def test_state_must_be_a_regular_file(d: Path, kind: str) -> None:
     if kind == "device":
-        node = Path("/dev/null")
+        node = private_device(d, "null", 1, 3)
     elif kind == "fifo":
         node = d / "fifo"
         os.mkfifo(node)
@@ -142,7 +155,7 @@ def test_state_must_be_a_regular_file(d: Path, kind: str) -> None:
 @pytest.mark.parametrize("kind", ["device", "fifo", "directory"])
 def test_outputs_must_be_regular_files(d: Path, opt: str, kind: str) -> None:
     if kind == "device":
-        node = Path("/dev/zero")
+        node = private_device(d, "zero", 1, 5)
     elif kind == "fifo":
         node = d / "fifo"
         os.mkfifo(node)
@@ -159,10 +172,11 @@ def test_outputs_must_be_regular_files(d: Path, opt: str, kind: str) -> None:
 
 
 def test_outputs_may_be_discarded_into_dev_null(d: Path) -> None:
-    before = os.stat("/dev/null")
-    p = replay(d, "--no-state", "-o", "/dev/null", "-e", "/dev/null")
+    null = private_device(d, "null", 1, 3)
+    before = os.stat(null)
+    p = replay(d, "--no-state", "-o", null, "-e", null)
     assert p.returncode == EX_OK, p.stderr
-    after = os.stat("/dev/null")
+    after = os.stat(null)
     assert (after.st_mode, after.st_rdev) == (before.st_mode, before.st_rdev)
 
 
