@@ -180,6 +180,18 @@ def test_outputs_may_be_discarded_into_dev_null(d: Path) -> None:
     assert (after.st_mode, after.st_rdev) == (before.st_mode, before.st_rdev)
 
 
+@pytest.mark.parametrize("kind", ["fifo", "directory"])
+def test_config_must_be_a_regular_file(d: Path, kind: str) -> None:
+    node = d / "cfg"
+    if kind == "fifo":
+        os.mkfifo(node)
+    else:
+        node.mkdir()
+    p = run("-c", node, "--check-config", timeout=20)  # a FIFO must not block
+    assert p.returncode == 78, p.stderr
+    assert f"regd: error: {node}: not a regular file (a {'FIFO' if kind == 'fifo' else 'directory'})" in p.stderr
+
+
 def test_symlinked_state_file_is_refused(d: Path) -> None:
     real = d / "real.bin"
     assert replay(d, "--state", real).returncode == EX_OK

@@ -20,6 +20,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "config_internal.h"
 #include "radreg/can_codec.h"
@@ -608,8 +611,10 @@ int regd_config_load(regd_config *cfg, const char *path, char *err, size_t err_s
     loader *ld = &g_ld;
     rr_vec3 sites[RR_MAX_RADARS];
     rr_sph noises[RR_MAX_RADARS];
-    int have_main;
+    int have_main, fd;
     unsigned n_radars, i;
+    struct stat st;
+    memset(&st, 0, sizeof st);
     memset(ld, 0, sizeof *ld);
     memset(sites, 0, sizeof sites);
     for (i = 0; i < RR_MAX_RADARS; ++i) {
@@ -618,9 +623,25 @@ int regd_config_load(regd_config *cfg, const char *path, char *err, size_t err_s
     ld->path = path;
     set_defaults(cfg);
     cfg_copy_str(cfg->path, sizeof cfg->path, path);
-    ld->fp = fopen(path, "r");
+    /* O_NONBLOCK: a FIFO given as the file must not block the start-up. */
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        cfg_add_error(ld, 0u, "cannot open: %s", strerror(errno));
+        cfg_format_errors(ld, err, err_size);
+        return -1;
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        cfg_add_error(ld, 0u, "not a regular file (%s)",
+                      S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO"
+                                                          : "a device or socket");
+        (void)close(fd);
+        cfg_format_errors(ld, err, err_size);
+        return -1;
+    }
+    ld->fp = fdopen(fd, "r");
     if (ld->fp == NULL) {
         cfg_add_error(ld, 0u, "cannot open: %s", strerror(errno));
+        (void)close(fd);
         cfg_format_errors(ld, err, err_size);
         return -1;
     }
