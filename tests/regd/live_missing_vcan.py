@@ -53,7 +53,7 @@ ip link show vcan1 > /dev/null 2>&1 && { echo "vcan1 exists already"; exit 1; }
 i=0; until grep -q listening notify.log 2> /dev/null; do
   i=$((i+1)); [ $i -gt 200 ] && { echo "no notify listener"; exit 1; }; sleep 0.05; done
 candump -L vcan0 > rec.log 2> candump.err & CD=$!
-NOTIFY_SOCKET=/run/regd-notify.sock "$REGD" --config live.ini 2> regd.err & R=$!
+NOTIFY_SOCKET=/run/regd-notify.sock "$REGD" --allow-root --config live.ini 2> regd.err & R=$!
 i=0; until grep -q 'regd: info: running' regd.err; do
   i=$((i+1)); [ $i -gt 200 ] && { echo "regd did not start"; cat regd.err; exit 1; }; sleep 0.05; done
 sleep 2.5

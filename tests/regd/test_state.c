@@ -27,6 +27,7 @@ static regd_config g_cfg_a, g_cfg_b;
 static regd_daemon g_d;
 static rr_estimator g_saved[REGD_MAX_EST];
 static uint8_t g_file[4u << 20];
+static regd_state_record g_rec_buf[REGD_STATE_MAX_RECORDS];
 
 /* Radars 1 and 2 (main 2); primary IGMSR, comparisons MSR and KF. */
 static const char cfg_text[] = "[regd]\nmain_radar = 2\n"
@@ -414,6 +415,90 @@ START_TEST(failed_save_keeps_the_old_file)
 }
 END_TEST
 
+/* A link planted at <path>.tmp is never followed: the save fails, its
+ * target and the link stay as they were, the old state file too. */
+START_TEST(planted_symlink_at_the_temporary_file_is_not_followed)
+{
+    char tmp[600], victim[600];
+    FILE *fp;
+    struct stat st;
+    const size_t size = save_reference();
+    (void)snprintf(tmp, sizeof tmp, "%s.tmp", g_state);
+    (void)snprintf(victim, sizeof victim, "%s/victim", g_dir);
+    fp = fopen(victim, "w");
+    ck_assert_ptr_nonnull(fp);
+    (void)fputs("keep", fp);
+    ck_assert_int_eq(fclose(fp), 0);
+    ck_assert_int_eq(symlink(victim, tmp), 0);
+    ck_assert_int_eq(regd_persist_save(&g_d, g_state), -1);
+    ck_assert_int_eq(lstat(tmp, &st), 0);
+    ck_assert(S_ISLNK(st.st_mode));
+    ck_assert_int_eq(stat(victim, &st), 0);
+    ck_assert_int_eq((int)st.st_size, 4);
+    ck_assert_uint_eq(read_file(), size);
+    (void)unlink(tmp);
+    (void)unlink(victim);
+}
+END_TEST
+
+/* A FIFO (or device node) at the state path is never replaced, never
+ * blocks the load, and is not a cold start: the caller must not start. */
+START_TEST(fifo_at_the_state_path_is_unusable_and_kept)
+{
+    struct stat st;
+    unsigned n = 99u;
+    ck_assert_int_eq(mkfifo(g_state, 0600), 0);
+    init_daemon(&g_cfg_a);
+    ck_assert_int_eq(regd_state_probe(g_state, g_why, sizeof g_why), -1);
+    ck_assert_ptr_nonnull(strstr(g_why, "is a FIFO, not a regular file"));
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_UNUSABLE);
+    ck_assert_uint_eq(n, 0u);
+    ck_assert_int_eq(regd_persist_save(&g_d, g_state), -1);
+    ck_assert_int_eq(lstat(g_state, &st), 0);
+    ck_assert(S_ISFIFO(st.st_mode));
+}
+END_TEST
+
+START_TEST(second_lock_on_one_state_file_is_refused)
+{
+    char lock[600];
+    int a, b;
+    a = regd_state_lock(g_state, g_why, sizeof g_why);
+    ck_assert_int_ge(a, 0);
+    b = regd_state_lock(g_state, g_why, sizeof g_why);
+    ck_assert_int_eq(b, -2);
+    ck_assert_ptr_nonnull(strstr(g_why, "in use by another regd"));
+    ck_assert_int_eq(close(a), 0);
+    b = regd_state_lock(g_state, g_why, sizeof g_why);
+    ck_assert_int_ge(b, 0);
+    ck_assert_int_eq(close(b), 0);
+    (void)snprintf(lock, sizeof lock, "%s.lock", g_state);
+    (void)unlink(lock);
+}
+END_TEST
+
+/* fuzz_regd_state found it: a window sample time of INT64_MIN (a file
+ * written by someone, CRC and all) passed rr_estimator_check, and the next
+ * push overflowed (now - t) in the mean-shift kernel. The core's check now
+ * bounds every stored time (rr_time_ok): the file is rejected, cold start. */
+START_TEST(window_time_beyond_the_time_limit_is_rejected)
+{
+    regd_state_record rec;
+    unsigned n = 99u;
+    memset(&rec, 0, sizeof rec);
+    make_state(&g_cfg_a, RR_EST_IGMSR, 20u, &rec.est);
+    ck_assert_int_eq(rr_estimator_check(&rec.est), RR_OK);
+    rec.radar = 1u;
+    rec.kind = (uint8_t)RR_EST_IGMSR;
+    rec.est.u.igmsr.t[0] = INT64_MIN;
+    ck_assert_int_eq(rr_estimator_check(&rec.est), RR_E_STATE);
+    ck_assert_int_eq(regd_state_write(g_state, &rec, 1u), 0);
+    ck_assert_int_eq(regd_state_read(g_state, g_rec_buf, &n, g_why, sizeof g_why), REGD_STATE_REJECTED);
+    ck_assert_uint_eq(n, 0u);
+    ck_assert_ptr_nonnull(strstr(g_why, "fails rr_estimator_check"));
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("regd_state");
@@ -434,6 +519,10 @@ static Suite *suite(void)
     tcase_add_test(tc, new_radar_is_not_in_the_file);
     tcase_add_test(tc, leftover_temporary_file_is_harmless);
     tcase_add_test(tc, failed_save_keeps_the_old_file);
+    tcase_add_test(tc, planted_symlink_at_the_temporary_file_is_not_followed);
+    tcase_add_test(tc, fifo_at_the_state_path_is_unusable_and_kept);
+    tcase_add_test(tc, second_lock_on_one_state_file_is_refused);
+    tcase_add_test(tc, window_time_beyond_the_time_limit_is_rejected);
     suite_add_tcase(s, tc);
     return s;
 }

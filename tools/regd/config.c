@@ -20,6 +20,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "config_internal.h"
 #include "radreg/can_codec.h"
@@ -130,7 +133,6 @@ static void load_regd(loader *ld, regd_config *cfg, int *have_main)
     for (i = 0; i < ld->n_ent; ++i) {
         const entry *e = &ld->ent[i];
         unsigned long u;
-        double v;
         if (!in_section(e, "regd")) {
             continue;
         }
@@ -154,9 +156,8 @@ static void load_regd(loader *ld, regd_config *cfg, int *have_main)
                 cfg_copy_str(cfg->estimates_file, sizeof cfg->estimates_file, e->value);
             }
         } else if (strcmp(e->key, "save_period_s") == 0) {
-            if (cfg_parse_range(ld, e, 0.0, 86400.0, 0, "s; 0: only at stop", &v) == 0) {
-                cfg->save_period_us = (int64_t)(v * 1e6 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_SAVE_PERIOD_S, 86400.0, 1e6, 1,
+                                   "s; 0: only at stop", &cfg->save_period_us);
         } else if (strcmp(e->key, "log_level") == 0) {
             regd_log_level lvl;
             if (regd_log_level_from_name(e->value, &lvl) != 0) {
@@ -473,7 +474,6 @@ static void load_can(loader *ld, regd_config *cfg)
     int have_input = 0;
     for (i = 0; i < ld->n_ent; ++i) {
         const entry *e = &ld->ent[i];
-        double v;
         unsigned long u;
         if (!in_section(e, "can")) {
             continue;
@@ -491,9 +491,8 @@ static void load_can(loader *ld, regd_config *cfg)
         } else if (strcmp(e->key, "restart_on_bus_off") == 0) {
             (void)cfg_parse_bool(ld, e, &cfg->restart_on_bus_off);
         } else if (strcmp(e->key, "part_gap_ms") == 0) {
-            if (cfg_parse_range(ld, e, 0.0, 10000.0, 0, "ms; 0: no limit", &v) == 0) {
-                cfg->part_gap_us = (int64_t)(v * 1e3 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_PART_GAP_MS, 10000.0, 1e3, 1,
+                                   "ms; 0: no limit", &cfg->part_gap_us);
         } else if (strcmp(e->key, "rcvbuf_kib") == 0) {
             if (cfg_parse_uint(ld, e, 0ul, 65536ul, &u) == 0) {
                 cfg->rcvbuf_bytes = (int32_t)(u * 1024ul);
@@ -540,14 +539,12 @@ static void load_output(loader *ld, regd_config *cfg)
     unsigned i;
     for (i = 0; i < ld->n_ent; ++i) {
         const entry *e = &ld->ent[i];
-        double v;
         if (!in_section(e, "output")) {
             continue;
         }
         if (strcmp(e->key, "bias_period_s") == 0) {
-            if (cfg_parse_range(ld, e, 0.01, 3600.0, 0, "s", &v) == 0) {
-                cfg->bias_period_us = (int64_t)(v * 1e6 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_BIAS_PERIOD_S, 3600.0, 1e6, 0, "s",
+                                   &cfg->bias_period_us);
         } else if (strcmp(e->key, "corrected_plots") == 0) {
             (void)cfg_parse_bool(ld, e, &cfg->corrected_plots);
         } else if (strcmp(e->key, "corrected_frames") == 0) {
@@ -606,13 +603,10 @@ static void load_status(loader *ld, regd_config *cfg)
                 inv = e;
             }
         } else if (strcmp(e->key, "stale_after_s") == 0) {
-            if (cfg_parse_range(ld, e, 0.0, 86400.0, 1, "s", &v) == 0) {
-                cfg->stale_after_us = (int64_t)(v * 1e6 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, REGD_MIN_STALE_AFTER_S, 86400.0, 1e6, 0, "s",
+                                   &cfg->stale_after_us);
         } else if (strcmp(e->key, "no_sample_warn_s") == 0) { /* regd's own: 0 turns it off */
-            if (cfg_parse_range(ld, e, 0.0, 86400.0, 0, "s", &v) == 0) {
-                cfg->no_sample_warn_us = (int64_t)(v * 1e6 + 0.5);
-            }
+            (void)cfg_parse_period(ld, e, 1.0, 86400.0, 1e6, 1, "s", &cfg->no_sample_warn_us);
         } else {
             unknown_key(ld, e);
         }
@@ -653,8 +647,10 @@ int regd_config_load(regd_config *cfg, const char *path, char *err, size_t err_s
     loader *ld = &g_ld;
     rr_vec3 sites[RR_MAX_RADARS];
     rr_sph noises[RR_MAX_RADARS];
-    int have_main;
+    int have_main, fd;
     unsigned n_radars, i;
+    struct stat st;
+    memset(&st, 0, sizeof st);
     memset(ld, 0, sizeof *ld);
     memset(sites, 0, sizeof sites);
     for (i = 0; i < RR_MAX_RADARS; ++i) {
@@ -663,9 +659,25 @@ int regd_config_load(regd_config *cfg, const char *path, char *err, size_t err_s
     ld->path = path;
     set_defaults(cfg);
     cfg_copy_str(cfg->path, sizeof cfg->path, path);
-    ld->fp = fopen(path, "r");
+    /* O_NONBLOCK: a FIFO given as the file must not block the start-up. */
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        cfg_add_error(ld, 0u, "cannot open: %s", strerror(errno));
+        cfg_format_errors(ld, err, err_size);
+        return -1;
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        cfg_add_error(ld, 0u, "not a regular file (%s)",
+                      S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO"
+                                                          : "a device or socket");
+        (void)close(fd);
+        cfg_format_errors(ld, err, err_size);
+        return -1;
+    }
+    ld->fp = fdopen(fd, "r");
     if (ld->fp == NULL) {
         cfg_add_error(ld, 0u, "cannot open: %s", strerror(errno));
+        (void)close(fd);
         cfg_format_errors(ld, err, err_size);
         return -1;
     }

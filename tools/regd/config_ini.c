@@ -17,6 +17,7 @@ void cfg_add_error(loader *ld, unsigned line, const char *fmt, ...)
 {
     va_list ap;
     error_line *e;
+    char *p;
     int n;
     if (ld->n_err >= MAX_ERRORS) {
         ld->dropped_errors++;
@@ -35,6 +36,13 @@ void cfg_add_error(loader *ld, unsigned line, const char *fmt, ...)
     va_start(ap, fmt);
     (void)vsnprintf(e->text + n, sizeof e->text - (size_t)n, fmt, ap);
     va_end(ap);
+    /* One line per error, whatever the file holds: control bytes quoted
+     * from it (CR, form feed, escape sequences) become '?'. */
+    for (p = e->text; *p != '\0'; ++p) {
+        if ((unsigned char)*p < 0x20u || (unsigned char)*p == 0x7Fu) {
+            *p = '?';
+        }
+    }
 }
 
 /* An error about one key: "[section] key: message". */
@@ -119,21 +127,54 @@ char *cfg_trim(char *s)
  * without a reason: too long, a section header without ']', a line that is
  * neither a comment, a header nor "key = value".
  */
+/* One line into ld->buf, counted in bytes (not with fgets and strlen, which
+ * a NUL would cut short: the tail of such a line would be read as the next
+ * line). 0 at the end of the file, 1 for a line; *too_long when it did not
+ * fit (the rest is consumed, never read as another line), *nul when it held
+ * a NUL byte. */
+static int read_line(loader *ld, int *too_long, int *nul)
+{
+    size_t n = 0;
+    int c, any = 0;
+    *too_long = 0;
+    *nul = 0;
+    while ((c = getc(ld->fp)) != EOF) {
+        any = 1;
+        if (c == '\0') {
+            *nul = 1;
+        }
+        if (n < sizeof ld->buf - 1u) {
+            ld->buf[n++] = (char)c;
+        } else {
+            *too_long = 1;
+        }
+        if (c == '\n') {
+            break;
+        }
+    }
+    ld->buf[n] = '\0';
+    return any;
+}
+
 static char *cfg_line_reader(char *str, int num, void *stream)
 {
     loader *ld = (loader *)stream;
     size_t len;
     char *s;
-    if (fgets(ld->buf, (int)sizeof ld->buf, ld->fp) == NULL) {
+    int too_long, nul;
+    if (!read_line(ld, &too_long, &nul)) {
         return NULL;
     }
     ld->line++;
-    len = strlen(ld->buf);
-    if (len == sizeof ld->buf - 1u && ld->buf[len - 1u] != '\n') {
-        int c;
-        do {
-            c = fgetc(ld->fp);
-        } while (c != EOF && c != '\n');
+    if (ld->line == 1u && memcmp(ld->buf, "\xEF\xBB\xBF", 3) == 0) { /* a UTF-8 BOM */
+        memmove(ld->buf, ld->buf + 3, strlen(ld->buf + 3) + 1u);
+    }
+    if (nul) {
+        cfg_add_error(ld, ld->line, "NUL byte in the line (not a text file?)");
+        (void)snprintf(str, (size_t)num, ";\n");
+        return str;
+    }
+    if (too_long) {
         cfg_add_error(ld, ld->line, "line too long (at most %d characters)", num - 3);
         (void)snprintf(str, (size_t)num, ";\n");
         return str;

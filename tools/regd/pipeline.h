@@ -80,6 +80,7 @@ typedef struct regd_counters {
     uint64_t clock_backs;          /**< receive clock went back > REGD_CLOCK_BACK_US: followed */
     uint64_t clock_jumps;          /**< radar clock jumps taken (RR_TIME_JUMP verdicts) */
     uint64_t clock_returns;        /**< radar clocks taken back (RR_TIME_RETURN verdicts) */
+    uint64_t estimates_write_errors; /**< --estimates-out writes that failed (lines lost; main.c) */
 } regd_counters;
 
 enum { REGD_T_HEARTBEAT, REGD_T_BIAS, REGD_T_SAVE, REGD_T_EXPIRE, REGD_T_COUNT };
