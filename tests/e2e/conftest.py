@@ -52,7 +52,7 @@ class Profile:
     speed: float
     many_speed: float
     durations: tuple[tuple[str, float], ...]
-    acc_tol: float   # accuracy points, bus vs in-process (tests/e2e/test_e2e.py)
+    acc_tol: float   # accuracy points, the bad run vs the clean run (test_reliability.py)
 
     def duration(self, key: str) -> float:
         return dict(self.durations)[key]

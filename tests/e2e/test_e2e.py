@@ -13,18 +13,27 @@ What is compared with what:
   the bus timing, not the plot timestamps, and the pairing engine orders by
   plot timestamps, so the samples are the same and so must the estimates be.
 - The Bias frames recorded from the bus, scored by the evaluator (clock
-  "corrplot"), against the in-process scores: accuracy within ACC_TOL points
-  per axis for every estimator. They cannot be equal: regd publishes every
-  bias_period_s of its own (wall) clock, so the bus carries a sample-and-hold
-  of the estimate, 100 x 0.05 s = 5 s of mission time per publication,
-  placed at the newest corrected plot's timestamp; the in-process series
-  changes at every sample. On the suite's durations that costs at most 0.55
-  points (measured on this machine, all estimators and axes); the tolerance
-  (conftest.Profile.acc_tol) of 1.0 point leaves room for the guest's
-  scheduling without hiding a real loss (a lost tenth of the samples, or
-  estimates published late by a few scans, cost more). The sanitized builds'
-  runs are half as long, so their first, fast-changing minutes weigh twice as
-  much: 2.0 points there (measured up to 1.5).
+  "corrplot"), against the in-process series sample-and-held at exactly the
+  bus's publication points: regd publishes every bias_period_s of its own
+  (wall) clock, so the bus carries a sample-and-hold of the estimate whose
+  hold points (which sample count, at which plot time) depend on how the
+  guest schedules regd against the injector, i.e. on the machine's load
+  (the same run scored 94.77 % on the bus against 93.69 % in-process under
+  load, within 0.55 points when quiet). Each Bias frame says where it holds:
+  its page 1 sample count n and the corrected-plot clock t it was published
+  at. The reference is the in-process estimate after n samples, held from t,
+  for every frame on the bus; bus and reference then differ only by the
+  frame's quantisation (0.01 m, 0.0001 degree), which bounds the accuracy
+  difference by 100 * half a step / the scoring threshold per axis
+  (e2elib.accuracy_quantisation_points: about 0.005 points), whatever the load.
+  How much the sample-and-hold itself cost against the in-process series at
+  every sample is printed as a figure, not asserted: it is the scheduling's.
+- That the bus is timely, which the hold points alone do not show: every
+  Bias frame carries the estimate regd had when it sent it, i.e. its sample
+  count lies between the engine's count after the plot of the last corrected
+  plot before it in the recording and the count before the next one's plot
+  (e2elib.bus_timeliness; by position in the recording, no clock). An
+  estimate published late, or a lost sample, fails it.
 - The same Bias frames one by one: each is the in-process estimate after the
   sample count its page 1 carries, to the frame's resolution (exact, no
   timing involved).
@@ -39,7 +48,7 @@ from typing import Any
 import pytest
 
 import e2elib as E
-from conftest import REPO, SCENARIOS, Suite
+from conftest import REPO, SCENARIOS, Suite, note
 
 JSON_REL_TOL = 1e-9    # relative, JSON vs in-process (same samples, same code)
 
@@ -157,26 +166,60 @@ def test_bus_estimates_equal_in_process(suite: Suite, build: str, key: str) -> N
 
 @scenarios
 def test_bus_accuracy_matches_in_process(suite: Suite, build: str, key: str) -> None:
+    """The bus's estimates, scored as `radsim evaluate --from-log` scores
+    them, equal the in-process series held at the bus's own publication
+    points (same sample counts, same plot times) to within the Bias frame's
+    quantisation, for every estimator and axis (module docstring)."""
     job = suite.job(build, key)
-    tol = job.info["acc_tol"]
     ip = inproc(suite, build, key)
-    bus = E.score_recording(job.dir / "rec.log", job.simdir)
-    assert sorted(bus) == sorted(ip.scores), "registered radars differ"
+    pub = E.published_bias(job.dir / "rec.log", job.simdir)
+    held, missing = E.held_in_process(pub, ip.series)
+    assert missing == 0, f"{missing} published estimates with a sample count the in-process " \
+                         f"run never had"
+    bus = E.score_pub(pub, job.simdir)
+    ref = E.score_pub(held, job.simdir)
+    assert sorted(bus) == sorted(ip.scores) == sorted(ref), "registered radars differ"
+    worst_q = worst_hold = 0.0
     for rid in ip.scores:
         assert sorted(bus[rid]) == sorted(E.KINDS), f"radar {rid}: estimators on the bus"
+        quant = E.accuracy_quantisation_points(job.simdir, rid)
         for kind in E.KINDS:
             a_bus = bus[rid][kind]["accuracy"]
+            a_ref = ref[rid][kind]["accuracy"]
             a_ip = ip.scores[rid][kind]["accuracy"]
             for axis, name in enumerate(("range", "azimuth", "elevation")):
                 if math.isnan(a_ip[axis]):
                     # the run is shorter than this estimator's window (IGMSR-T's
                     # 512 samples in the halved sanitizer runs): not scored, either way
-                    assert math.isnan(a_bus[axis]), (rid, kind, name)
+                    assert math.isnan(a_bus[axis]) and math.isnan(a_ref[axis]), (rid, kind, name)
                     continue
-                assert math.isfinite(a_bus[axis]), (rid, kind, name)
-                assert abs(a_bus[axis] - a_ip[axis]) <= tol, (
-                    f"radar {rid} {kind} {name}: bus {a_bus[axis]:.2f} %, in-process "
-                    f"{a_ip[axis]:.2f} %")
+                assert math.isfinite(a_bus[axis]) and math.isfinite(a_ref[axis]), (
+                    rid, kind, name)
+                d = abs(a_bus[axis] - a_ref[axis])
+                assert d <= quant[axis] + 1e-9, (
+                    f"radar {rid} {kind} {name}: bus {a_bus[axis]:.4f} %, in-process held at "
+                    f"the bus's publication points {a_ref[axis]:.4f} % (quantisation allows "
+                    f"{quant[axis]:.4f}); in-process at every sample {a_ip[axis]:.4f} %")
+                worst_q = max(worst_q, d)
+                worst_hold = max(worst_hold, abs(a_bus[axis] - a_ip[axis]))
+    note(build, f"bus accuracy ({key})", f"bus = in-process held at the bus's points within "
+         f"{worst_q:.4f} points; the hold itself (this run's publication points, scheduling-"
+         f"dependent) moved accuracy by up to {worst_hold:.2f} points from the every-sample "
+         f"series")
+
+
+@scenarios
+def test_bus_estimates_are_current(suite: Suite, build: str, key: str) -> None:
+    """Each Bias frame carries the estimate regd had when it sent it: its
+    sample count is the pairing engine's count at regd's position in the
+    stream, located by the corrected plots around it in the recording
+    (e2elib.bus_timeliness). Count-based: the same whatever the load."""
+    job = suite.job(build, key)
+    counts = E.engine_counts(job.simdir)
+    t = E.bus_timeliness(recording(job.dir).frames, counts)
+    assert t.unplaced == 0, f"{t.unplaced} corrected plots match no plot of the run"
+    assert t.checked >= 50 * len(E.KINDS) * len(counts.final), t
+    assert t.wrong == 0, f"{t.wrong} of {t.checked} Bias frames not current: {t.bad}"
 
 
 @scenarios

@@ -196,7 +196,9 @@ def test_link_down_up_survived_and_reported(suite: Suite, build: str) -> None:
     """vcan0 (regd's input) goes down for two seconds while plots flow and comes
     back: regd keeps running, says so in its log, sends Degraded heartbeats on
     its output bus (vcan1) during the outage and Running after it, and
-    corrects the plots that come after the outage."""
+    corrects the plots that come after the outage. The heartbeat states are
+    checked by their order against the link changes, not by time windows
+    (a loaded guest stretches regd's reaction, not the order)."""
     res = guest_ok(suite, build, "link")
     job = suite.job(build, "link")
     assert res["procs"]["regd"]["rc"] == 0
@@ -206,15 +208,41 @@ def test_link_down_up_survived_and_reported(suite: Suite, build: str) -> None:
     lines = _stderr(job.dir)
     assert any("vcan0: link down" in ln for ln in lines), lines[-10:]
     assert any("vcan0: link up again" in ln for ln in lines), lines[-10:]
-    inj = res["inject"]["inj"]
-    assert inj["failed"] > 0, "no send failed while the link was down: was it down?"
+    pieces = [res["inject"][i] for i in job.info["injections"]]
+    inj = {k: sum(int(x[k]) for x in pieces) for k in ("sent", "failed", "frames")}
+    assert inj["frames"] == len(E.read_log(job.simdir / "plots.log"))
+    # the pieces sent while the link was down (jobs.link_fault): every send fails
+    for k in range(job.info["faults"]):
+        down = pieces[2 * k + 1]
+        assert down["sent"] == 0 and down["failed"] == down["frames"] > 0, (k, down)
     assert inj["sent"] + inj["failed"] == inj["frames"]
+    # Every phase lasted until regd had logged the change and sent a heartbeat
+    # after it (jobs.link_fault): count-based, so that none is empty however
+    # slowly the guest runs.
+    waits = _steps(res, "wait_log") + _steps(res, "wait_status")
+    assert waits and all(w["reached"] for w in waits), waits
     bursts = E.heartbeats(recording(job.dir).frames)
-    # regd learns of the link change through netlink: allow it 0.3 s
-    during = [b for b in bursts if _us(t_down) + 300_000 < b.t_us < _us(t_up)]
-    assert during and all(b.states == {2} for b in during), [(b.t_us, b.state) for b in during]
-    after = [b for b in bursts[:-1] if b.t_us > _us(t_up) + 1_500_000]
-    assert after and all(b.states == {1} for b in after), [(b.t_us, b.state) for b in after]
+    # By order, not by time: the heartbeats (all but the final Stopping one)
+    # go Running, then per outage Degraded then Running again; each Degraded
+    # run starts after its link went down, and Running resumes only after the
+    # link came back up.
+    body = bursts[:-1]
+    runs: list[tuple[str, list[E.Burst]]] = []
+    for b in body:
+        st = "degraded" if b.states == {2} else "running" if b.states <= {0, 1} else b.state
+        if runs and runs[-1][0] == st:
+            runs[-1][1].append(b)
+        else:
+            runs.append((st, [b]))
+    pattern = [st for st, _ in runs]
+    assert pattern == ["running"] + ["degraded", "running"] * job.info["faults"], (
+        pattern, [(b.t_us, b.state) for b in body])
+    for k in range(job.info["faults"]):
+        deg, back = runs[1 + 2 * k][1], runs[2 + 2 * k][1]
+        assert deg[0].t_us > _us(links[2 * k]["t"]), (k, deg[0].t_us, links[2 * k])
+        assert back[0].t_us > _us(links[2 * k + 1]["t"]), (k, back[0].t_us, links[2 * k + 1])
+    during = runs[1][1]
+    after = runs[2][1]
     # accounting: what the injector sent is what regd read, plus what the
     # kernel dropped as the link went down (frames queued for a device that
     # stopped: netif_rx backlog drops)
@@ -254,7 +282,7 @@ def test_link_down_up_survived_and_reported(suite: Suite, build: str) -> None:
 def test_restart_warm_starts(suite: Suite, build: str) -> None:
     """SIGTERM mid-scenario, started again at once: the second regd restores
     every estimator from the state file, its first estimate continues the
-    saved one (its sample count goes on from the saved count, and its error
+    saved one (its sample count goes on from the saved count by one, and its error
     against the truth is within 3 standard errors of the error before the
     stop, plus how far the truth moved while no regd ran), and the first Bias
     frame it publishes is Valid. A cold start would instead begin from one
@@ -276,8 +304,10 @@ def test_restart_warm_starts(suite: Suite, build: str) -> None:
             assert d[k] == last[kind][k], (kind, k)
     first = next(d for d in after if d["event"] == "update" and d["estimator"] == "igmsr")
     prev = last["igmsr"]
-    assert prev["samples"] < first["samples"] <= prev["samples"] + 20, (prev["samples"],
-                                                                       first["samples"])
+    # regd writes one update line per accepted sample, so the restored count
+    # goes on by exactly one, however long no regd ran (how many plots the
+    # gap cost depends on the machine's load, not on the code)
+    assert first["samples"] == prev["samples"] + 1, (prev["samples"], first["samples"])
     keys = (("bias_range_m", "std_range_m"), ("bias_azimuth_rad", "std_azimuth_rad"),
             ("bias_elevation_rad", "std_elevation_rad"))
     tb = E.truth_at(job.simdir, 1, prev["t_us"])
@@ -348,10 +378,11 @@ def test_damaged_state_file_cold_start(suite: Suite, build: str) -> None:
 
 def test_kill9_never_leaves_a_half_written_state(suite: Suite, build: str,
                                                  tmp_path: Path) -> None:
-    """regd saving every 0.05 s, killed with SIGKILL at random moments: after
-    every kill the state file is a complete one that regd restores in full
-    (checked by loading a copy of each on the host), and each new run
-    warm-starts from what the killed one left."""
+    """regd saving every 0.05 s, killed with SIGKILL at random moments (after
+    it is running and has saved once: jobs.kill9): after every kill the state
+    file is a complete one that regd restores in full (checked by loading a
+    copy of each on the host), and each new run warm-starts from what the
+    killed one left."""
     res = guest_ok(suite, build, "kill9")
     job = suite.job(build, "kill9")
     cycles = _steps(res, "kill9")[0]["cycles"]
@@ -359,16 +390,14 @@ def test_kill9_never_leaves_a_half_written_state(suite: Suite, build: str,
     b = next(x for x in suite.builds if x.name == build)
     snaps = job.dir / "snaps"
     checked = during_write = warm = 0
-    seen_state = False
     for k, c in enumerate(cycles):
         assert c["rc"] == -9, c
+        # each kill came min_s..max_s after regd said it was running (it had
+        # read the state file) and had replaced the state file once
+        # (jobs.kill9): event-based, so every cycle has a state file to check
+        assert c["ready"] and c["saved"], (k, c)
         during_write += int(c["tmp_left"])
-        if not c["state"]:
-            # only before the first save ever completed (a run killed before
-            # its first save_period): once there, a state file never vanishes
-            assert not seen_state, f"cycle {k}: the state file is gone"
-            continue
-        seen_state = True
+        assert c["state"], f"cycle {k}: no state file after the kill"
         copy = tmp_path / f"state{k}.bin"
         shutil.copyfile(snaps / f"state{k}.bin", copy)
         r = subprocess.run([str(b.regd), "-c", str(job.info["ini"]), "-r", "/dev/null",
@@ -378,14 +407,12 @@ def test_kill9_never_leaves_a_half_written_state(suite: Suite, build: str,
         assert "restored 6 of 6 estimators" in r.stderr, (k, r.stderr)
         checked += 1
         if k + 1 < len(cycles):
-            # the next run loaded what this kill left (unless it was killed
-            # itself before it got as far as reading the state file)
+            # the next run loaded what this kill left
             nxt = [ln for ln in E.regd_log_lines(snaps / f"run{k + 1}.stderr")
                    if "state file" in ln]
-            if nxt:
-                warm += 1
-                assert "restored 6 of 6" in nxt[0], (k + 1, nxt)
-    assert checked >= len(cycles) - 2 and warm >= 2, (checked, warm)
+            assert nxt and "restored 6 of 6" in nxt[0], (k + 1, nxt)
+            warm += 1
+    assert checked == len(cycles) and warm == len(cycles) - 1, (checked, warm)
     note(build, "kill -9", f"{len(cycles)} kills, {checked} state files checked complete, "
          f"{warm} runs warm-started from a killed run's file, {during_write} kills while a save "
          f"was being written (STATE.tmp present)")

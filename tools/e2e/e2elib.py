@@ -915,6 +915,180 @@ def bus_vs_series(bias: Sequence[BiasPub], series: Mapping[int, Mapping[str, Any
     return out
 
 
+# --------------------------------------------------------------------------
+# The bus at its own publication points: load-independent comparisons
+# --------------------------------------------------------------------------
+#
+# regd publishes Bias frames every bias_period_s of its own wall clock (live
+# mode), so which estimates reach the bus, and at which plot time, depends on
+# how the guest schedules regd against the injector: the bus carries a
+# sample-and-hold of the estimate whose hold points move with the machine's
+# load. The comparisons below take those points from the recording itself
+# (each Bias frame's page 1 sample count, and the corrected-plot clock it was
+# published at), so that they depend on the code alone.
+
+
+def published_bias(rec: Path, simdir: Path, kinds: Sequence[str] = KINDS
+                   ) -> dict[tuple[int, str], Any]:
+    """The Bias estimates of a recording per (radar, estimator), each at its
+    corrected-plot clock (radsim.published.Published: what `radsim evaluate
+    --from-log` scores)."""
+    from radsim import evaluate as ev
+
+    run = ev.load_run(simdir)
+    dec = ev.decode_bias_log(rec, run, None, "auto")
+    if dec.clock != "corrplot":
+        raise ValueError(f"{rec}: no corrected plots to take the plot clock from")
+    return {k: v for k, v in dec.published.items() if k[1] in kinds}
+
+
+def held_in_process(pub: Mapping[tuple[int, str], Any], series: Mapping[int, Mapping[str, Any]]
+                    ) -> tuple[dict[tuple[int, str], Any], int]:
+    """The in-process series sample-and-held at exactly the bus's publication
+    points: for each published estimate (plot clock t, sample count n, status)
+    the in-process estimate after n samples, at t. Returns it and the number
+    of publications whose n the in-process series never had (left out)."""
+    from radsim.published import Published
+
+    out: dict[tuple[int, str], Any] = {}
+    missing = 0
+    for (rid, kind), p in pub.items():
+        s = series.get(rid, {}).get(kind)
+        if s is None:
+            continue
+        by_n = {int(c): s.x[i] for i, c in enumerate(s.count)}
+        h = Published()
+        for t, n, st in zip(p.t_us, p.count, p.status):
+            ref = by_n.get(int(n))
+            if ref is None:
+                missing += 1
+                continue
+            h.t_us.append(int(t))
+            h.x.append((float(ref[0]), float(ref[1]), float(ref[2])))
+            h.count.append(int(n))
+            h.status.append(st)
+        out[(rid, kind)] = h
+    return out, missing
+
+
+def score_pub(pub: Mapping[tuple[int, str], Any], simdir: Path
+              ) -> dict[int, dict[str, dict[str, Any]]]:
+    """Score published estimates (per (radar, estimator)) against the truth,
+    as `radsim evaluate --from-log` does."""
+    from radsim import evaluate as ev
+
+    run = ev.load_run(simdir)
+    scores, _series = ev.score_published(run, pub, {})
+    return scores
+
+
+def accuracy_quantisation_points(simdir: Path, rid: int) -> tuple[float, float, float]:
+    """How far (accuracy points, per axis) quantising every estimate to the
+    Bias frame's resolution can move radar rid's accuracy, for any series.
+
+    The paper's accuracy is a mean over time steps with |b| >= thr (thr =
+    max of the two radars' noise, radsim.scoring) of max(0, 100 (1 - |e - b| /
+    |b|)); that term moves by at most 100 |de| / |b| <= 100 |de| / thr when the
+    estimate e moves by de, and quantisation moves it by at most half a step
+    (BIAS_HALF_STEP). So two series at the same instants, one the other
+    quantised, score within 100 * half step / thr of each other."""
+    from radsim import evaluate as ev
+
+    run = ev.load_run(simdir)
+    thr = [max(float(a), float(b)) for a, b in zip(run.sigma(rid), run.sigma(run.main))]
+    return tuple(100.0 * BIAS_HALF_STEP[a] / thr[a] for a in range(3))  # type: ignore
+
+
+@dataclass
+class EngineCounts:
+    """The pairing engine's sample count per registered radar after each plot
+    push, in bus order (what regd's estimators hold once it has processed that
+    plot), and after the final flush (regd's stop)."""
+
+    index: dict[tuple[int, int], int]          # (radar, plot time us) -> push position
+    after: list[dict[int, int]]                # after[i][radar]: samples after push i
+    final: dict[int, int]                      # after the flush
+
+
+def engine_counts(simdir: Path) -> EngineCounts:
+    """Every plot of the simulated run through one libradreg pairing engine
+    (as radsim.inprocess.pair_samples, the in-process evaluation), counting
+    the SAMPLE events per registered radar after each push."""
+    from radsim import core
+    from radsim import evaluate as ev
+
+    run = ev.load_run(simdir)
+    radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]),
+                                            tuple(run.sigma(int(r["id"]))))
+              for r in run.scenario["radars"]}
+    eng = core.PairingEngine(radars, run.main, "igmsr")
+    cur = {j: 0 for j in run.registered}
+
+    def take(evs: list[Any]) -> None:
+        for e in evs:
+            if e.kind == core.PAIR_SAMPLE and e.radar in cur:
+                cur[e.radar] += 1
+
+    p = run.plots
+    out = EngineCounts({}, [], {})
+    for rid, trk, t, r, az, el, q in zip(p["radar"], p["track"], p["time_us"], p["range_m"],
+                                         p["azimuth_rad"], p["elevation_rad"], p["quality"]):
+        _st, evs = eng.push(int(rid), int(trk), int(t), (float(r), float(az), float(el)), int(q))
+        take(evs)
+        out.index[(int(rid), int(t))] = len(out.after)
+        out.after.append(dict(cur))
+    take(eng.flush())
+    out.final = dict(cur)
+    return out
+
+
+@dataclass
+class Timeliness:
+    checked: int = 0
+    wrong: int = 0             # Bias frames whose sample count is outside the bounds
+    bad: list[str] = field(default_factory=list)   # the first few of them
+    unplaced: int = 0          # corrected plots that match no plot of the run
+
+
+def bus_timeliness(frames: Sequence[Frame], counts: EngineCounts) -> Timeliness:
+    """Every Bias frame carries the estimate of the moment regd published it:
+    its sample count n lies between the engine's count after the plot of the
+    last corrected plot before it (regd sends a plot's correction, then feeds
+    that plot's samples to the estimators, then may publish) and the count
+    just before the plot of the next corrected plot (main-radar plots, which
+    get no correction, may come in between; after the last one, the count
+    after the final flush). Exact, by position in the recording: no clock
+    involved. Every estimator here accepts every sample (estimator count =
+    engine sample count), which test_bus_estimates_equal_in_process checks
+    through the values."""
+    out = decode_output(frames)
+    corr = sorted(out.corr, key=lambda c: c.index)
+    pos = []
+    res = Timeliness()
+    for c in corr:
+        i = counts.index.get((c.radar, c.t_us))
+        if i is None:
+            res.unplaced += 1
+            continue
+        pos.append((c.index, i))
+    k = 0
+    for b in sorted(out.bias, key=lambda x: x.index):
+        if b.radar not in counts.final:
+            continue
+        while k < len(pos) and pos[k][0] < b.index:
+            k += 1
+        lo = counts.after[pos[k - 1][1]][b.radar] if k > 0 else 0
+        hi = counts.after[pos[k][1] - 1][b.radar] if k < len(pos) and pos[k][1] > 0 else (
+            0 if k < len(pos) else counts.final[b.radar])
+        res.checked += 1
+        if not lo <= b.samples <= hi:
+            res.wrong += 1
+            if len(res.bad) < 5:
+                res.bad.append(f"radar {b.radar} {b.estimator} (frame {b.index}): {b.samples} "
+                               f"samples published where regd had {lo}..{hi}")
+    return res
+
+
 def json_lines(path: Path) -> list[dict[str, Any]]:
     if not path.exists():
         return []

@@ -48,19 +48,28 @@ inject      replay log (candump -L) with radsim.canio.replay: [speed] (none:
             as fast as possible), [first, last] frame slice, [channel],
             [background: true] (then "wait" for it)
 wait        join a background injection
-sleep       s seconds
+sleep       s seconds, [since: label]: until s seconds after that step ended
 link        ip link set iface up|down
+wait_log    wait until text has appeared [count] times (default 1) in a
+            process's stderr; timeout
+wait_status SIGUSR1 the process until its status line's integer field key
+            has grown by [more] (default 1) since the step began; timeout
 wait_rx     SIGUSR1 the process until its status line says rx >= count (or
-            the sum of sent frames of the injections in "sent"), or rx has
-            not moved for idle_s (1.5 s: the rest was dropped); timeout
+            the sum of sent frames of the injections in "sent"); timeout.
+            [idle_s]: also stop once rx has not moved for idle_s (only where
+            the kernel may drop frames: overload, link faults; a loaded
+            guest can stall regd for seconds, so a clean job waits for the
+            count)
 signal      send sig (TERM, INT, KILL, USR1, HUP) to a process
 wait_exit   wait for a process to exit (timeout); records the exit status
 stop        SIGINT a recorder and wait for it
 rss         record VmRSS / VmHWM of a process under label
 copy        copy src to dst (missing src: recorded as missing)
 sysctl      set name (e.g. net.core.rmem_max) to value
-kill9       cycles of: start argv, run a random time in [min_s, max_s], SIGKILL;
-            after each, snapshot the state file (state) into snap_dir
+kill9       cycles of: start argv, [ready: wait for that text in its stderr],
+            [saved: wait until it has replaced the state file once], run a
+            random time in [min_s, max_s], SIGKILL; after each, snapshot the
+            state file (state) into snap_dir
 """
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -270,6 +279,15 @@ class Job:
         return {"alive": th.is_alive()}
 
     def op_sleep(self, s: dict[str, Any]) -> dict[str, Any]:
+        if s.get("since"):
+            # until s seconds after the end of the step labelled `since`
+            # (nothing left if the steps in between took longer)
+            t_mark = max(st["t_end"] for st in self.result["steps"]
+                         if st.get("label") == s["since"])
+            left = t_mark + float(s["s"]) - now()
+            if left > 0:
+                time.sleep(left)
+            return {"slept": max(left, 0.0)}
         time.sleep(float(s["s"]))
         return {}
 
@@ -289,8 +307,8 @@ class Job:
         want = int(s.get("count", 0)) + sum(int(self.inject[i].get("sent", 0))
                                             for i in s.get("sent", []))
         p = self.procs[pid_id]
-        deadline = now() + float(s.get("timeout", 20))
-        idle = float(s.get("idle_s", 1.5))
+        deadline = now() + float(s.get("timeout", 300))  # a hang's ceiling, not a measure
+        idle = float(s["idle_s"]) if s.get("idle_s") is not None else None
         got: int | None = None
         polls = 0
         last_change = now()
@@ -303,9 +321,46 @@ class Job:
                 got, last_change = cur, now()
             if got is not None and got >= want:
                 break
-            if now() - last_change >= idle:
+            if idle is not None and now() - last_change >= idle:
                 break  # regd has read all it will ever read (the rest was dropped)
         return {"want": want, "rx": got, "polls": polls, "reached": got is not None and got >= want}
+
+    def op_wait_log(self, s: dict[str, Any]) -> dict[str, Any]:
+        pid_id, text = s["id"], s["text"].encode()
+        want = int(s.get("count", 1))
+        deadline = now() + float(s.get("timeout", 30))
+        n = 0
+        while now() < deadline:
+            n = (self.dir / f"{pid_id}.stderr").read_bytes().count(text)
+            if n >= want or self.procs[pid_id].poll() is not None:
+                break
+            time.sleep(0.02)
+        return {"count": n, "reached": n >= want}
+
+    def _status_field(self, pid_id: str, key: str) -> int | None:
+        text = (self.dir / f"{pid_id}.stderr").read_text(errors="replace")
+        m = re.findall(r"status: state=.*\b" + re.escape(key) + r"=(\d+)", text)
+        return int(m[-1]) if m else None
+
+    def op_wait_status(self, s: dict[str, Any]) -> dict[str, Any]:
+        """Count-based waiting on regd's own counters (its SIGUSR1 status line)."""
+        pid_id, key = s["id"], s["key"]
+        p = self.procs[pid_id]
+        deadline = now() + float(s.get("timeout", 30))
+        start: int | None = None
+        cur: int | None = None
+        polls = 0
+        while now() < deadline and p.poll() is None:
+            os.kill(p.pid, signal.SIGUSR1)
+            polls += 1
+            time.sleep(0.05)
+            cur = self._status_field(pid_id, key)
+            if start is None:
+                start = cur
+            elif cur is not None and cur >= start + int(s.get("more", 1)):
+                break
+        reached = start is not None and cur is not None and cur >= start + int(s.get("more", 1))
+        return {"start": start, "value": cur, "polls": polls, "reached": reached}
 
     def op_signal(self, s: dict[str, Any]) -> dict[str, Any]:
         p = self.procs[s["id"]]
@@ -374,6 +429,15 @@ class Job:
         path.write_text(str(int(s["value"])))
         return {"before": before, "after": int(path.read_text().split()[0])}
 
+    @staticmethod
+    def _file_id(path: Path) -> tuple[int, int] | None:
+        """(inode, mtime ns) of a file: a save (write then rename) changes it."""
+        try:
+            st = path.stat()
+        except OSError:
+            return None
+        return (st.st_ino, st.st_mtime_ns)
+
     def op_kill9(self, s: dict[str, Any]) -> dict[str, Any]:
         rng = random.Random(int(s.get("seed", 1)))
         state = self.path(s["state"])
@@ -385,14 +449,37 @@ class Job:
         for k in range(int(s["count"])):
             err = open(snap / f"run{k}.stderr", "wb")
             t0 = now()
+            before = self._file_id(state)
             p = subprocess.Popen(s["argv"], cwd=self.path(s.get("cwd", ".")),
                                  stdout=subprocess.DEVNULL, stderr=err, env=env)
+            # The random moment counts from events, not from the start: a
+            # loaded guest may take longer than max_s to start regd or to
+            # complete its first save (count-based, load-independent).
+            deadline = now() + float(s.get("timeout", 60))
+            ready = saved = None
+            if s.get("ready"):
+                ready = False
+                while now() < deadline and p.poll() is None:
+                    if s["ready"].encode() in (snap / f"run{k}.stderr").read_bytes():
+                        ready = True
+                        break
+                    time.sleep(0.01)
+            if s.get("saved"):
+                saved = False
+                while now() < deadline and p.poll() is None:
+                    cur = self._file_id(state)
+                    if cur is not None and cur != before:
+                        saved = True
+                        break
+                    time.sleep(0.005)
+            t_armed = now()
             time.sleep(rng.uniform(float(s["min_s"]), float(s["max_s"])))
             p.kill()
             rc = p.wait()
             err.close()
             tmp = Path(str(state) + ".tmp")
-            c: dict[str, Any] = {"run_s": now() - t0, "rc": rc, "tmp_left": tmp.exists(),
+            c: dict[str, Any] = {"run_s": now() - t0, "armed_s": t_armed - t0, "rc": rc,
+                                 "ready": ready, "saved": saved, "tmp_left": tmp.exists(),
                                  "state": state.exists()}
             if state.exists():
                 shutil.copyfile(state, snap / f"state{k}.bin")
@@ -406,7 +493,8 @@ class Job:
         ops: dict[str, Callable[[dict[str, Any]], dict[str, Any]]] = {
             "regd": self.op_regd, "record": self.op_record, "inject": self.op_inject,
             "wait": self.op_wait, "sleep": self.op_sleep, "link": self.op_link,
-            "wait_rx": self.op_wait_rx, "signal": self.op_signal, "wait_exit": self.op_wait_exit,
+            "wait_rx": self.op_wait_rx, "wait_log": self.op_wait_log,
+            "wait_status": self.op_wait_status, "signal": self.op_signal, "wait_exit": self.op_wait_exit,
             "stop": self.op_stop, "rss": self.op_rss, "copy": self.op_copy, "kill9": self.op_kill9,
             "sysctl": self.op_sysctl,
         }

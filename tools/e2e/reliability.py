@@ -93,7 +93,8 @@ def link_figures(res: dict[str, Any], job: J.Job) -> dict[str, Any]:
             "down_s": t_up - t_down, "degraded_bursts": len(degraded),
             "first_corrected_s": (min(corr_after) - _us(t_up)) / 1e6 if corr_after else None,
             "first_running_s": (min(running) - _us(t_up)) / 1e6 if running else None})
-    inj = res["inject"]["inj"]
+    pieces = [res["inject"][i] for i in job.info["injections"]]
+    inj = {k: sum(int(x[k]) for x in pieces) for k in ("sent", "failed")}
     final = bursts[-1].counters
     out.update(sent=inj["sent"], failed=inj["failed"], rx=final["RxFrames"],
                softnet=res["after"]["softnet_drops"] - res["before"]["softnet_drops"],
@@ -267,14 +268,13 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
     rs = fig["restart"]
     w("## Restart (SIGTERM, warm start)")
     w("")
-    w("paper.toml flows at 100 x the whole time; regd is stopped with SIGTERM (it saves its")
-    w("state) and started again at once with the same state file, every 2 s of wall time.")
-    w("While no regd runs, the radars' plots are lost (at 100 x, 100 s of mission time per")
-    w("second of wall time): the restored window then holds older samples than an")
-    w("uninterrupted one, so the error right after a restart also carries the lag over the")
-    w("mission time missed (the paper's biases drift by up to 0.24 m/s in range).")
+    w("paper.toml is injected at 100 x in consecutive pieces of 200 s of mission time; regd")
+    w("reads each piece in full, is stopped with SIGTERM (it saves its state) and started")
+    w("again at once with the same state file, and the next piece flows as soon as it is")
+    w("running (tools/e2e/jobs.py restart). No plot falls into the gap, so what the new regd")
+    w("computes does not depend on how long this machine took to stop and start it.")
     w("")
-    w("| restart | SIGTERM to exit | start to running | no regd (SIGTERM to running) = mission time missed | start to first Valid Bias | start to first corrected plot | estimators restored | IGMSR range error before -> after |")
+    w("| restart | SIGTERM to exit | start to running | no regd (SIGTERM to running) | start to first Valid Bias | start to first corrected plot | estimators restored | IGMSR range error before -> after |")
     w("|---|---|---|---|---|---|---|---|")
     for i, r in enumerate(rs["restarts"], 1):
         eb, ea = r["error_before"], r["error_after"]
@@ -282,8 +282,7 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
             f"{eb[0]:.1f} m ({eb[1]} samples, std {eb[2]:.1f} m) -> {ea[0]:.1f} m ({ea[1]})")
         fv = "none" if r["first_valid_bias_s"] is None else _ms(r["first_valid_bias_s"])
         fc = "none" if r["first_corrected_s"] is None else _ms(r["first_corrected_s"])
-        w(f"| {i} | {_ms(r['stop_s'])} | {_ms(r['start_to_running_s'])} | {_ms(r['gap_s'])} = "
-          f"{r['gap_s'] * SPEED:.0f} s | "
+        w(f"| {i} | {_ms(r['stop_s'])} | {_ms(r['start_to_running_s'])} | {_ms(r['gap_s'])} | "
           f"{fv} | {fc} | {r['restored']} of 6 | {err} |")
     w("")
     fv = [r["first_valid_bias_s"] for r in rs["restarts"] if r["first_valid_bias_s"] is not None]
@@ -297,7 +296,10 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
     w("## kill -9")
     w("")
     w(f"regd saving its state every 0.05 s while paper.toml flows, killed with SIGKILL at a "
-      f"random moment {k9['kills']} times (each run starts from what the last one left).")
+      f"random moment {k9['kills']} times (each run starts from what the last one left); the "
+      f"moment is drawn after regd says it is running and has completed one save of its own "
+      f"(tools/e2e/jobs.py kill9), so a slow start cannot turn a cycle into a kill before "
+      f"the state was read or written.")
     w("")
     w(f"- State files complete and restored in full afterwards: {k9['complete']}; damaged: "
       f"{k9['damaged']}; runs killed before their first save: {k9['no_file_yet']}.")
