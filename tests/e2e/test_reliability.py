@@ -280,11 +280,12 @@ def test_link_down_up_survived_and_reported(suite: Suite, build: str) -> None:
 
 
 def test_restart_warm_starts(suite: Suite, build: str) -> None:
-    """SIGTERM mid-scenario, started again at once: the second regd restores
-    every estimator from the state file, its first estimate continues the
-    saved one (its sample count goes on from the saved count by one, and its error
+    """SIGTERM mid-scenario (once regd has read the first piece of the log:
+    jobs.restart), started again at once: the second regd restores every
+    estimator from the state file, its first estimate continues the saved
+    one (its sample count goes on from the saved count by one, and its error
     against the truth is within 3 standard errors of the error before the
-    stop, plus how far the truth moved while no regd ran), and the first Bias
+    stop, plus how far the truth moved between the two samples), and the first Bias
     frame it publishes is Valid. A cold start would instead begin from one
     sample: an error of the order of the sample noise (141 m, 0.42 degree)."""
     res = guest_ok(suite, build, "restart")

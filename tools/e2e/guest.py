@@ -77,6 +77,24 @@ ROOT = Path(__file__).resolve().parents[2]
 _STATUS_RX = re.compile(r"status: state=\S+ rx=(\d+)")
 
 
+# vcan delivers a frame through netif_rx() into the backlog of the CPU that
+# sent it, and each CPU's backlog is processed on its own: a sender that the
+# scheduler moves to another CPU between two frames can have the second
+# delivered first, more often the more the (virtual) CPUs are preempted, i.e.
+# under load (seen: two many.toml FD plots swapped, TimeBackwards 2 on clean
+# input). A real bus has one order; so each sender stays on one CPU: the
+# injectors on INJECT_CPU, every regd on REGD_CPU (its own frames keep their
+# order too: corrected plots, Bias pages and heartbeats are compared by order).
+CPUS = sorted(os.sched_getaffinity(0))
+INJECT_CPU = CPUS[0]
+REGD_CPU = CPUS[1 % len(CPUS)]
+
+
+def pin(pid: int, cpu: int) -> None:
+    """Keep a thread (pid 0: the calling one) or process on one CPU."""
+    os.sched_setaffinity(pid, {cpu})
+
+
 def _scratch_root() -> str:
     """A directory in the guest's memory if there is one (the VM's /dev/shm)."""
     return "/dev/shm" if os.access("/dev/shm", os.W_OK) else tempfile.gettempdir()
@@ -197,6 +215,7 @@ class Job:
         p = subprocess.Popen(s["argv"], cwd=self.path(s.get("cwd", ".")), stdout=out, stderr=err,
                              env=env)
         self.procs[pid_id] = p
+        pin(p.pid, REGD_CPU)  # before it has opened its sockets: see INJECT_CPU
         info = self.proc_info(pid_id)
         info.update(argv=s["argv"], pid=p.pid, t_start=t0)
         ready = s.get("ready")
@@ -244,7 +263,9 @@ class Job:
         from radsim.canio import open_bus, replay
 
         rec = self.inject[inj_id]
+        was = os.sched_getaffinity(0)
         try:
+            pin(0, INJECT_CPU)  # this thread: see INJECT_CPU
             t0 = now()
             frames = self.frames(s["log"])[s.get("first", 0):s.get("last")]
             rec["load_s"] = now() - t0
@@ -261,6 +282,9 @@ class Job:
                        fps=(st.sent / st.wall_s) if st.wall_s > 0 else None)
         except Exception as e:  # reported in the results; the tests fail on it
             rec["exception"] = "".join(traceback.format_exception(e))
+        finally:
+            os.sched_setaffinity(0, was)  # a foreground injection runs in the main thread
+        rec["cpu"] = INJECT_CPU
 
     def op_inject(self, s: dict[str, Any]) -> dict[str, Any]:
         inj_id = s.get("id", f"inject{len(self.inject)}")
