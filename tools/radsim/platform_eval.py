@@ -156,3 +156,67 @@ def summary(results: Sequence[ExtendedResult], rid: int = 1) -> dict[str, Any]:
             "truth": float(results[0].truth[rid][i]),
         }
     return out
+
+
+def trace_parameters(scenario: Path, seed: int, params: ev.Params, every_s: float = 60.0
+                     ) -> list[tuple[float, int, Any, Any]]:
+    """The model's guarded parameters and the primary's estimate of every
+    registered radar sampled every `every_s` seconds of scenario time while
+    the plots are pushed: (s from the first plot, radar, core.PlatformValue,
+    rr_estimate or None). What docs/extended-model.md's trace quotes."""
+    from . import core
+    from .codec import dbc_path
+    from .scenario import load_scenario, with_overrides
+    from .sim import simulate
+
+    sc = with_overrides(load_scenario(scenario), seed=seed)
+    path = dbc_path(None)
+    run = ev.run_from_sim(simulate(sc, codec=cached_codec(str(path))), path)
+    radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]),
+                                            tuple(run.sigma(int(r["id"]))))
+              for r in run.scenario["radars"]}
+    eng = core.PairingEngine(radars, run.main, "igmsr", engine=params.get(ev.PAIRING, {}),
+                             estimator=params.get("igmsr", {}))
+    p = run.plots
+    out: list[tuple[float, int, Any, Any]] = []
+    t0 = int(p["time_us"][0]) if len(p["time_us"]) else 0
+    nxt = 0.0
+    for rid, trk, t, r, az, el, q in zip(p["radar"], p["track"], p["time_us"], p["range_m"],
+                                         p["azimuth_rad"], p["elevation_rad"], p["quality"]):
+        eng.push(int(rid), int(trk), int(t), (float(r), float(az), float(el)), int(q))
+        if (int(t) - t0) / 1e6 >= nxt:
+            for j in run.registered:
+                out.append((nxt, j, eng.platform(j), eng.estimate(j)))
+            nxt += every_s
+    return out
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(
+        prog="python -m radsim.platform_eval",
+        description="Trace the extended model's parameters over one seed (every extension "
+                    "on unless --groups), e.g. scenarios/platform.toml --seed 1000 --groups site")
+    ap.add_argument("scenario", type=Path)
+    ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--every", type=float, default=60.0, help="seconds between lines (60)")
+    ap.add_argument("--groups", default="site,tilt,clock", help="comma list of site,tilt,clock")
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="extra pairing.platform_* keys, e.g. platform_min_significance=2")
+    a = ap.parse_args(argv)
+    groups = {f"platform_{g}": 1.0 for g in a.groups.split(",") if g}
+    params = with_model({}, {k: groups.get(k, 0.0) for k in GROUP_KEYS})
+    for kv in a.param:
+        k, _, v = kv.partition("=")
+        params[ev.PAIRING][k] = float(v)
+    for t, j, pv, est in trace_parameters(a.scenario, a.seed, params, a.every):
+        vals = " ".join(f"{v:.4g}±{s:.3g}({st[0]})" for v, s, st in
+                        zip(pv.value, pv.std_error, pv.status) if st != "off")
+        b = "-" if est is None else " ".join(f"{x:.5g}" for x in est.value)
+        print(f"{t:7.0f} radar {j}: {vals} | primary {b}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())
