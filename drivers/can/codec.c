@@ -24,7 +24,8 @@ RR_STATIC_ASSERT(RR_CAN_HB_PAGE_COUNT <= 16, hb_page_fits_4_bits);
 RR_STATIC_ASSERT(RR_CAN_EST_MAX < 8u, estimator_fits_3_bits);
 RR_STATIC_ASSERT(RR_CAN_BIAS_RESET < 4, bias_status_fits_2_bits);
 RR_STATIC_ASSERT(RR_CAN_HB_STOPPING < 8, hb_state_fits_3_bits);
-RR_STATIC_ASSERT(RR_CAN_KIND_COUNT == 8, kind_count);
+RR_STATIC_ASSERT(RR_CAN_KIND_COUNT == 9, kind_count);
+RR_STATIC_ASSERT(RR_CAN_PLATFORM_PAGE_COUNT <= 16, platform_page_fits_4_bits);
 RR_STATIC_ASSERT(-RR_CAN_E_IO == RR_CAN_STATUS_COUNT - 1, status_count);
 RR_STATIC_ASSERT(RR_CAN_ID_HEARTBEAT <= RR_CAN_SFF_MASK, ids_are_standard);
 
@@ -66,6 +67,25 @@ static const rr_sig SIG_BIAS_ELEVATION = {46, 18, 1, -131072, 131071, RR_CAN_C(0
 static const rr_sig SIG_BIAS_ESTIMATOR = {8, 3, 0, 0, RR_CAN_EST_MAX, RR_CAN_C(1.0)};
 static const rr_sig SIG_BIAS_QUALITY = {11, 10, 0, 0, 1000, RR_CAN_C(0.001)};
 static const rr_sig SIG_BIAS_SAMPLES = {32, 32, 0, 0, 0xFFFFFFFFll, RR_CAN_C(1.0)};
+/* Platform_R<n>: page, counter, status, then one (value, standard error) pair
+ * per page, each of 24 bits */
+static const rr_sig SIG_PL_PAGE = {0, 4, 0, 0, RR_CAN_PLATFORM_PAGE_COUNT - 1, RR_CAN_C(1.0)};
+static const rr_sig SIG_PL_COUNTER = {4, 4, 0, 0, 15, RR_CAN_C(1.0)};
+static const rr_sig SIG_PL_STATUS = {8, 2, 0, 0, 3, RR_CAN_C(1.0)};
+static const rr_sig SIG_PL_VALUE[RR_CAN_PLATFORM_PAGE_COUNT] = {
+    {16, 24, 1, -8388608, 8388607, RR_CAN_C(0.01)},
+    {16, 24, 1, -8388608, 8388607, RR_CAN_C(0.01)},
+    {16, 24, 1, -8388608, 8388607, RR_CAN_C(0.01)},
+    {16, 24, 1, -8388608, 8388607, RR_CAN_C(1e-5 * RR_RAD_PER_DEG)},
+    {16, 24, 1, -8388608, 8388607, RR_CAN_C(1e-5 * RR_RAD_PER_DEG)},
+    {16, 24, 1, -8388608, 8388607, RR_CAN_C(1e-4)}};
+static const rr_sig SIG_PL_SE[RR_CAN_PLATFORM_PAGE_COUNT] = {
+    {40, 24, 0, 0, 16777215, RR_CAN_C(0.01)},
+    {40, 24, 0, 0, 16777215, RR_CAN_C(0.01)},
+    {40, 24, 0, 0, 16777215, RR_CAN_C(0.01)},
+    {40, 24, 0, 0, 16777215, RR_CAN_C(1e-5 * RR_RAD_PER_DEG)},
+    {40, 24, 0, 0, 16777215, RR_CAN_C(1e-5 * RR_RAD_PER_DEG)},
+    {40, 24, 0, 0, 16777215, RR_CAN_C(1e-4)}};
 /* Heartbeat */
 static const rr_sig SIG_HB_PAGE = {0, 4, 0, 0, RR_CAN_HB_PAGE_COUNT - 1, RR_CAN_C(1.0)};
 static const rr_sig SIG_HB_STATE = {4, 3, 0, 0, RR_CAN_HB_STOPPING, RR_CAN_C(1.0)};
@@ -92,6 +112,7 @@ static const rr_msg_info MSGS[RR_CAN_KIND_COUNT] = {
     {RR_CAN_ID_CORR_PLOT_FD, RR_CAN_PLOTFD_LEN, 1, 1, "CorrPlotFD"},
     {RR_CAN_ID_BIAS, RR_CAN_CLASSIC_LEN, 0, 1, "Bias"},
     {RR_CAN_ID_HEARTBEAT, RR_CAN_CLASSIC_LEN, 0, 0, "Heartbeat"},
+    {RR_CAN_ID_PLATFORM, RR_CAN_CLASSIC_LEN, 0, 1, "Platform"},
 };
 
 /* ---- Bit access (little-endian / Intel bit numbering, as in the DBC) ----------- */
@@ -698,6 +719,68 @@ int rr_can_bias_unpack(const rr_can_frame *src, rr_can_bias *dst)
         return st;
     }
     *dst = b;
+    return (int)src->len;
+}
+
+/* ---- Platform ----------------------------------------------------------------------- */
+int rr_can_platform_pack(const rr_can_platform *src, rr_can_frame *dst)
+{
+    rr_can_frame f;
+    int st;
+    if (src == NULL || dst == NULL || src->radar >= RR_CAN_RADARS) {
+        return RR_CAN_E_ARG;
+    }
+    if (src->page >= RR_CAN_PLATFORM_PAGE_COUNT) {
+        return RR_CAN_E_MUX;
+    }
+    frame_init(&f, RR_CAN_KIND_PLATFORM, src->radar);
+    st = put_int(f.data, &SIG_PL_PAGE, 0, src->page);
+    if (st == RR_CAN_OK) {
+        st = put_int(f.data, &SIG_PL_COUNTER, 0, src->counter);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_int(f.data, &SIG_PL_STATUS, 0, src->status);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_phys(f.data, &SIG_PL_VALUE[src->page], 0, src->value);
+    }
+    if (st == RR_CAN_OK) {
+        st = put_phys(f.data, &SIG_PL_SE[src->page], 0, src->std_error);
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = f;
+    return (int)f.len;
+}
+
+int rr_can_platform_unpack(const rr_can_frame *src, rr_can_platform *dst)
+{
+    rr_can_platform p;
+    int64_t raw = 0;
+    int st;
+    if (src == NULL || dst == NULL) {
+        return RR_CAN_E_ARG;
+    }
+    memset(&p, 0, sizeof(p));
+    st = check_frame(src, RR_CAN_KIND_PLATFORM, &p.radar);
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    if (get_int(src->data, &SIG_PL_PAGE, 0, &raw) != RR_CAN_OK) {
+        return RR_CAN_E_MUX;
+    }
+    p.page = (uint8_t)raw;
+    p.counter = (uint8_t)get_raw(src->data, &SIG_PL_COUNTER, 0);
+    p.status = (uint8_t)get_raw(src->data, &SIG_PL_STATUS, 0);
+    st = get_phys(src->data, &SIG_PL_VALUE[p.page], 0, &p.value);
+    if (st == RR_CAN_OK) {
+        st = get_phys(src->data, &SIG_PL_SE[p.page], 0, &p.std_error);
+    }
+    if (st != RR_CAN_OK) {
+        return st;
+    }
+    *dst = p;
     return (int)src->len;
 }
 

@@ -86,6 +86,7 @@ typedef double rr_can_real;
 #define RR_CAN_ID_CORR_PLOT_B 0x188u
 #define RR_CAN_ID_CORR_PLOT_FD 0x190u
 #define RR_CAN_ID_BIAS 0x200u
+#define RR_CAN_ID_PLATFORM 0x210u /**< Platform_R<n>: the extended platform model (issue 13) */
 #define RR_CAN_ID_HEARTBEAT 0x700u
 
 /** Signal limits that are not plain bit widths (see the DBC). */
@@ -135,9 +136,10 @@ typedef enum rr_can_kind {
     RR_CAN_KIND_CORR_PLOT_B = 4,
     RR_CAN_KIND_CORR_PLOT_FD = 5,
     RR_CAN_KIND_BIAS = 6,
-    RR_CAN_KIND_HEARTBEAT = 7
+    RR_CAN_KIND_HEARTBEAT = 7,
+    RR_CAN_KIND_PLATFORM = 8
 } rr_can_kind;
-#define RR_CAN_KIND_COUNT 8
+#define RR_CAN_KIND_COUNT 9
 
 /** Plot streams: radar plots and the daemon's corrected plots. */
 typedef enum rr_can_stream {
@@ -242,6 +244,47 @@ typedef struct rr_can_bias {
     uint8_t counter;           /**< 0..15, same in both pages of one estimate */
     uint8_t status;            /**< rr_can_bias_status, 0..3 */
 } rr_can_bias;
+
+/** Platform_R<n> pages (the multiplexor `Page`): one parameter of the
+ *  extended platform model each, in radreg/platform.h's order
+ *  (RR_PLATFORM_SITE_X .. RR_PLATFORM_CLOCK_S). */
+typedef enum rr_can_platform_page {
+    RR_CAN_PLATFORM_SITE_X = 0, /**< SiteX, SiteXStdErr: metres, res 0.01 m */
+    RR_CAN_PLATFORM_SITE_Y = 1, /**< SiteY, SiteYStdErr */
+    RR_CAN_PLATFORM_SITE_Z = 2, /**< SiteZ, SiteZStdErr */
+    RR_CAN_PLATFORM_PITCH = 3,  /**< Pitch, PitchStdErr: radians here, degrees on the bus, res 1e-5 degree */
+    RR_CAN_PLATFORM_ROLL = 4,   /**< Roll, RollStdErr */
+    RR_CAN_PLATFORM_CLOCK = 5   /**< Clock, ClockStdErr: seconds, res 1e-4 s */
+} rr_can_platform_page;
+#define RR_CAN_PLATFORM_PAGE_COUNT 6
+
+/** Platform_R<n> `ParamStatus` value table (radreg/platform.h's rr_param_status). */
+typedef enum rr_can_param_status {
+    RR_CAN_PARAM_OFF = 0,
+    RR_CAN_PARAM_UNOBSERVABLE = 1,
+    RR_CAN_PARAM_ESTIMATED = 2,
+    RR_CAN_PARAM_ZERO = 3
+} rr_can_param_status;
+
+/** Largest value and standard error each page carries (SI units of the C
+ *  API; the value's range is symmetric but for one step: -max-step .. max). */
+#define RR_CAN_PLATFORM_SITE_MAX_M 83886.07
+#define RR_CAN_PLATFORM_SITE_SE_MAX_M 167772.15
+#define RR_CAN_PLATFORM_TILT_MAX_DEG 83.88607
+#define RR_CAN_PLATFORM_TILT_SE_MAX_DEG 167.77215
+#define RR_CAN_PLATFORM_CLOCK_MAX_S 838.8607
+#define RR_CAN_PLATFORM_CLOCK_SE_MAX_S 1677.7215
+
+/** Platform_R<n>: one parameter of radar `radar`'s extended platform model
+ *  relative to the main radar. */
+typedef struct rr_can_platform {
+    rr_can_real value;      /**< metres (pages 0..2), radians (3, 4), seconds (5) */
+    rr_can_real std_error;  /**< same unit, >= 0 */
+    uint8_t radar;          /**< radar id 0..7 */
+    uint8_t page;           /**< rr_can_platform_page, 0..5 */
+    uint8_t counter;        /**< 0..15, same in the six pages of one publication */
+    uint8_t status;         /**< rr_can_param_status, 0..3 */
+} rr_can_platform;
 
 /** Heartbeat: one page. Only the fields of `page` are packed; unpack sets the
  *  others to zero. */
@@ -351,6 +394,19 @@ int rr_can_bias_unpack(const rr_can_frame *src, rr_can_bias *dst);
 int rr_can_bias_quantised(const rr_can_bias *src, rr_can_bias *dst);
 int rr_can_heartbeat_pack(const rr_can_heartbeat *src, rr_can_frame *dst);
 int rr_can_heartbeat_unpack(const rr_can_frame *src, rr_can_heartbeat *dst);
+
+/**
+ * Platform_R<n> (cantools-style): pack returns the payload length (8) or a
+ * negative rr_can_status, *dst written only on success: RR_CAN_E_ARG (NULL,
+ * radar > 7), RR_CAN_E_MUX (page > 5), RR_CAN_E_RANGE (counter > 15,
+ * status > 3, the value or the standard error outside its signal's range,
+ * a negative standard error), RR_CAN_E_NONFINITE. unpack returns the length
+ * or RR_CAN_E_ID / E_FLAGS / E_DLC (the frame checks of every unpack),
+ * RR_CAN_E_MUX for page 6..15; every raw value of the other signals is
+ * valid. O(1), no allocation.
+ */
+int rr_can_platform_pack(const rr_can_platform *src, rr_can_frame *dst);
+int rr_can_platform_unpack(const rr_can_frame *src, rr_can_platform *dst);
 
 /* ---- Plot assembler ------------------------------------------------------
  * Joins PlotA/PlotB (and CorrPlotA/CorrPlotB) parts into whole plots. One slot

@@ -839,7 +839,7 @@ END_TEST
 START_TEST(test_classify_all_ids)
 {
     static const uint32_t base[RR_CAN_KIND_COUNT] = {0x100, 0x108, 0x110, 0x180,
-                                                     0x188, 0x190, 0x200, 0x700};
+                                                     0x188, 0x190, 0x200, 0x700, 0x210};
     rr_can_frame f;
     uint8_t radar = 99;
     uint32_t id;
@@ -855,7 +855,7 @@ START_TEST(test_classify_all_ids)
         }
         ck_assert_int_eq(rr_can_msg_len(k), (k == RR_CAN_KIND_PLOT_FD || k == RR_CAN_KIND_CORR_PLOT_FD) ? 16 : 8);
     }
-    /* every other standard id is unknown: exactly 7*8 + 1 ids are known */
+    /* every other standard id is unknown: exactly 8*8 + 1 ids are known */
     for (id = 0; id <= 0x7FF; id++) {
         f.id = id;
         if (rr_can_classify(&f, NULL) >= 0) {
@@ -864,7 +864,7 @@ START_TEST(test_classify_all_ids)
             ck_assert_int_eq(rr_can_classify(&f, &radar), RR_CAN_E_ID);
         }
     }
-    ck_assert_uint_eq(known, 57);
+    ck_assert_uint_eq(known, 65);
     f.id = 0x100;
     f.flags = RR_CAN_FLAG_EFF;
     ck_assert_int_eq(rr_can_classify(&f, &radar), RR_CAN_E_ID);
@@ -898,6 +898,82 @@ START_TEST(test_status_strings)
     ck_assert_str_eq(rr_can_status_str(-RR_CAN_STATUS_COUNT), "unknown status");
     ck_assert_str_eq(rr_can_status_str(1), "unknown status");
     ck_assert_str_eq(rr_can_status_str(RR_CAN_OK), "ok");
+}
+END_TEST
+
+/* ---- Platform_R<n> (issue 13) ----------------------------------------------------- */
+
+START_TEST(test_platform_roundtrip_and_range_checks)
+{
+    static const double max_value[RR_CAN_PLATFORM_PAGE_COUNT] = {
+        RR_CAN_PLATFORM_SITE_MAX_M, RR_CAN_PLATFORM_SITE_MAX_M, RR_CAN_PLATFORM_SITE_MAX_M,
+        RR_CAN_PLATFORM_TILT_MAX_DEG * 3.14159265358979323846 / 180.0,
+        RR_CAN_PLATFORM_TILT_MAX_DEG * 3.14159265358979323846 / 180.0,
+        RR_CAN_PLATFORM_CLOCK_MAX_S};
+    static const double step[RR_CAN_PLATFORM_PAGE_COUNT] = {
+        0.01, 0.01, 0.01, 1e-5 * 3.14159265358979323846 / 180.0,
+        1e-5 * 3.14159265358979323846 / 180.0, 1e-4};
+    rr_can_platform p, out;
+    rr_can_frame f;
+    uint8_t page;
+    for (page = 0; page < RR_CAN_PLATFORM_PAGE_COUNT; page++) {
+        memset(&p, 0, sizeof p);
+        p.radar = 5;
+        p.page = page;
+        p.counter = 9;
+        p.status = RR_CAN_PARAM_ESTIMATED;
+        p.value = (rr_can_real)(-0.37 * max_value[page]);
+        p.std_error = (rr_can_real)(0.011 * max_value[page]);
+        ck_assert_int_eq(rr_can_platform_pack(&p, &f), 8);
+        ck_assert_uint_eq(f.id, 0x215);
+        ck_assert_int_eq(rr_can_platform_unpack(&f, &out), 8);
+        ck_assert_uint_eq(out.radar, 5);
+        ck_assert_uint_eq(out.page, page);
+        ck_assert_uint_eq(out.counter, 9);
+        ck_assert_uint_eq(out.status, RR_CAN_PARAM_ESTIMATED);
+        ck_assert(fabs((double)out.value - (double)p.value) <= step[page]);
+        ck_assert(fabs((double)out.std_error - (double)p.std_error) <= step[page]);
+        /* beyond the range by two steps, a negative standard error, NaN */
+        p.value = (rr_can_real)(max_value[page] + 2.0 * step[page]);
+        ck_assert_int_eq(rr_can_platform_pack(&p, &f), RR_CAN_E_RANGE);
+        p.value = 0;
+        p.std_error = (rr_can_real)(-2.0 * step[page]);
+        ck_assert_int_eq(rr_can_platform_pack(&p, &f), RR_CAN_E_RANGE);
+        p.std_error = (rr_can_real)NAN;
+        ck_assert_int_eq(rr_can_platform_pack(&p, &f), RR_CAN_E_NONFINITE);
+    }
+    memset(&p, 0, sizeof p);
+    p.page = RR_CAN_PLATFORM_PAGE_COUNT;
+    ck_assert_int_eq(rr_can_platform_pack(&p, &f), RR_CAN_E_MUX);
+    p.page = 0;
+    p.counter = 16;
+    ck_assert_int_eq(rr_can_platform_pack(&p, &f), RR_CAN_E_RANGE);
+    p.counter = 0;
+    p.status = 4;
+    ck_assert_int_eq(rr_can_platform_pack(&p, &f), RR_CAN_E_RANGE);
+    p.status = 0;
+    p.radar = 8;
+    ck_assert_int_eq(rr_can_platform_pack(&p, &f), RR_CAN_E_ARG);
+    ck_assert_int_eq(rr_can_platform_pack(NULL, &f), RR_CAN_E_ARG);
+    p.radar = 0;
+    ck_assert_int_eq(rr_can_platform_pack(&p, &f), 8);
+    /* undefined pages 6..15 */
+    f.data[0] = (uint8_t)((f.data[0] & 0xF0u) | 6u);
+    ck_assert_int_eq(rr_can_platform_unpack(&f, &out), RR_CAN_E_MUX);
+    f.data[0] = (uint8_t)(f.data[0] | 15u);
+    ck_assert_int_eq(rr_can_platform_unpack(&f, &out), RR_CAN_E_MUX);
+    /* wrong length, a Bias frame, FD flag */
+    f.data[0] = (uint8_t)(f.data[0] & 0xF0u);
+    f.len = 7;
+    ck_assert_int_eq(rr_can_platform_unpack(&f, &out), RR_CAN_E_DLC);
+    f.len = 8;
+    f.id = 0x200;
+    ck_assert_int_eq(rr_can_platform_unpack(&f, &out), RR_CAN_E_ID);
+    f.id = 0x210;
+    f.flags = RR_CAN_FLAG_FD;
+    ck_assert_int_eq(rr_can_platform_unpack(&f, &out), RR_CAN_E_FLAGS);
+    ck_assert_int_eq(rr_can_platform_unpack(NULL, &out), RR_CAN_E_ARG);
+    ck_assert_str_eq(rr_can_kind_name(RR_CAN_KIND_PLATFORM), "Platform");
 }
 END_TEST
 
@@ -938,6 +1014,7 @@ static Suite *suite(void)
     suite_add_tcase(s, tc);
     tc = tcase_create("tables");
     tcase_add_test(tc, test_classify_all_ids);
+    tcase_add_test(tc, test_platform_roundtrip_and_range_checks);
     tcase_add_test(tc, test_status_strings);
     suite_add_tcase(s, tc);
     return s;

@@ -31,6 +31,7 @@ LAYOUTS = [
     ("CorrPlotB", 0x188, 8, False),
     ("CorrPlotFD", 0x190, 16, True),
     ("Bias", 0x200, 8, False),
+    ("Platform", 0x210, 8, False),  # issue 13: the extended platform model
 ]
 
 
@@ -76,7 +77,7 @@ def test_senders(db: Any) -> None:
     for n in range(8):
         for prefix in ("PlotA", "PlotB", "PlotFD"):
             assert db.get_message_by_name(f"{prefix}_R{n}").senders == [f"Radar{n}"]
-        for prefix in ("CorrPlotA", "CorrPlotB", "CorrPlotFD", "Bias"):
+        for prefix in ("CorrPlotA", "CorrPlotB", "CorrPlotFD", "Bias", "Platform"):
             assert db.get_message_by_name(f"{prefix}_R{n}").senders == ["Regd"]
 
 

@@ -42,6 +42,7 @@ typedef union any_msg {
     rr_can_plot p;
     rr_can_bias bias;
     rr_can_heartbeat hb;
+    rr_can_platform pl;
 } any_msg;
 
 static int hexval(int c)
@@ -110,7 +111,37 @@ static int parse_vec(char *line, vec *v)
 static int is_angle(const char *name)
 {
     return strcmp(name, "Azimuth") == 0 || strcmp(name, "Elevation") == 0 ||
-           strcmp(name, "BiasAzimuth") == 0 || strcmp(name, "BiasElevation") == 0;
+           strcmp(name, "BiasAzimuth") == 0 || strcmp(name, "BiasElevation") == 0 ||
+           strcmp(name, "Pitch") == 0 || strcmp(name, "PitchStdErr") == 0 ||
+           strcmp(name, "Roll") == 0 || strcmp(name, "RollStdErr") == 0;
+}
+
+/* Platform_R<n>: the page's value and standard error signals. */
+static const char *const PL_VALUES[] = {"SiteX", "SiteY", "SiteZ", "Pitch", "Roll", "Clock"};
+
+static int is_pl_value(const char *name)
+{
+    size_t i;
+    for (i = 0; i < sizeof(PL_VALUES) / sizeof(PL_VALUES[0]); i++) {
+        if (strcmp(name, PL_VALUES[i]) == 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int is_pl_std_error(const char *name)
+{
+    size_t i, n = strlen(name);
+    char base[32];
+    if (n < 7 || n - 6 >= sizeof(base) || strcmp(name + n - 6, "StdErr") != 0) {
+        return 0;
+    }
+    for (i = 0; i + 6 < n; i++) {
+        base[i] = name[i];
+    }
+    base[n - 6] = '\0';
+    return is_pl_value(base);
 }
 
 static const char *const HB_COUNTERS[] = {"RxFrames",      "UnknownId", "WrongDlc",
@@ -229,6 +260,21 @@ static int set_field(int kind, any_msg *m, const char *n, double x)
             return 0;
         }
         return 1;
+    case RR_CAN_KIND_PLATFORM:
+        if (strcmp(n, "Page") == 0 && fits(x, 255)) {
+            m->pl.page = (uint8_t)x;
+        } else if (strcmp(n, "Counter") == 0 && fits(x, 255)) {
+            m->pl.counter = (uint8_t)x;
+        } else if (strcmp(n, "ParamStatus") == 0 && fits(x, 255)) {
+            m->pl.status = (uint8_t)x;
+        } else if (is_pl_value(n)) {
+            m->pl.value = r;
+        } else if (is_pl_std_error(n)) {
+            m->pl.std_error = r;
+        } else {
+            return 0;
+        }
+        return 1;
     default:
         return 0;
     }
@@ -287,6 +333,14 @@ static double get_field(int kind, const any_msg *m, const char *n)
             : is_hb_counter(n)                  ? m->hb.count
                                                 : (double)NAN;
         break;
+    case RR_CAN_KIND_PLATFORM:
+        x = strcmp(n, "Page") == 0          ? m->pl.page
+            : strcmp(n, "Counter") == 0     ? m->pl.counter
+            : strcmp(n, "ParamStatus") == 0 ? m->pl.status
+            : is_pl_value(n)                ? m->pl.value
+            : is_pl_std_error(n)            ? m->pl.std_error
+                                            : (double)NAN;
+        break;
     default:
         break;
     }
@@ -312,6 +366,9 @@ static void set_radar(int kind, any_msg *m, uint8_t radar)
     case RR_CAN_KIND_BIAS:
         m->bias.radar = radar;
         break;
+    case RR_CAN_KIND_PLATFORM:
+        m->pl.radar = radar;
+        break;
     default:
         break;
     }
@@ -328,6 +385,7 @@ static int do_unpack(int kind, const rr_can_frame *f, any_msg *m)
     case RR_CAN_KIND_CORR_PLOT_FD: return rr_can_corrplot_fd_unpack(f, &m->p);
     case RR_CAN_KIND_BIAS: return rr_can_bias_unpack(f, &m->bias);
     case RR_CAN_KIND_HEARTBEAT: return rr_can_heartbeat_unpack(f, &m->hb);
+    case RR_CAN_KIND_PLATFORM: return rr_can_platform_unpack(f, &m->pl);
     default: return RR_CAN_E_ARG;
     }
 }
@@ -343,6 +401,7 @@ static int do_pack(int kind, const any_msg *m, rr_can_frame *f)
     case RR_CAN_KIND_CORR_PLOT_FD: return rr_can_corrplot_fd_pack(&m->p, f);
     case RR_CAN_KIND_BIAS: return rr_can_bias_pack(&m->bias, f);
     case RR_CAN_KIND_HEARTBEAT: return rr_can_heartbeat_pack(&m->hb, f);
+    case RR_CAN_KIND_PLATFORM: return rr_can_platform_pack(&m->pl, f);
     default: return RR_CAN_E_ARG;
     }
 }
