@@ -125,6 +125,19 @@ class Burst:
     pages: dict[int, dict[str, Any]]
 
 
+@dataclass
+class PlatformPage:
+    """One Platform_R<n> page (issue 13): one parameter of the extended model,
+    in DBC units (m, deg, s)."""
+    t_us: int
+    radar: int
+    counter: int
+    name: str          # SiteX .. Clock (the Page value)
+    status: str        # off, unobservable, estimated, zero
+    value: float
+    std_error: float
+
+
 class Decoder:
     def __init__(self, dbc: Path) -> None:
         self.db = cantools.database.load_file(str(dbc))
@@ -192,6 +205,11 @@ class Decoder:
                     assert sorted(burst.pages) == list(range(len(_HB_PAGES)))
                     yield "heartbeat", burst
                     burst = None
+            elif name.startswith("Platform_R"):
+                page = str(s["Page"])
+                yield "platform", PlatformPage(f.t_us, int(name[10:]), int(s["Counter"]), page,
+                                               str(s["ParamStatus"]).lower(), float(s[page]),
+                                               float(s[page + "StdErr"]))
             else:
                 raise AssertionError(f"regd published an unexpected frame {name}")
         assert not pending_bias and not pending_a and burst is None, "output ends mid-message"

@@ -744,6 +744,42 @@ def test_platform_model_switched_in_the_ini_reaches_the_json(tmp_path: Path) -> 
     assert off and all("platform" not in x for x in off)
 
 
+def test_platform_frames_follow_the_primary_bias_frames(tmp_path: Path, decoder: Decoder) -> None:
+    """tilt.toml with the tilt group on: after every primary Bias_R1 estimate
+    regd sends the six Platform_R1 pages in order with that estimate's
+    Counter; the last pitch and roll pages are estimated near the
+    scenario's 0.3 / -0.2 degree, the site and clock pages off. Model off:
+    no Platform frame at all."""
+    run = simulate(tmp_path / "tilt", "tilt.toml", "--duration", "900")
+    on = make_ini(run, "on.ini", overrides={"pairing": {"platform_tilt": 1}})
+    log_on, _, _ = replay(run, on, None, "on")
+    log_off, _, _ = replay(run, make_ini(run, "off.ini"), None, "off")
+    out = list(decoder.outputs(read_log(log_on)))
+    names = ["SiteX", "SiteY", "SiteZ", "Pitch", "Roll", "Clock"]
+    groups = 0
+    i = 0
+    while i < len(out):
+        kind, obj = out[i]
+        if kind == "bias" and obj.radar == 1 and obj.estimator == "igmsr":
+            pages = [o for k, o in out[i + 1:i + 7] if k == "platform"]
+            assert [p.name for p in pages] == names, f"after the estimate at {obj.t_us}"
+            assert all(p.radar == 1 and p.counter == obj.counter for p in pages)
+            last = {p.name: p for p in pages}
+            groups += 1
+            i += 7
+            continue
+        assert kind != "platform", "a Platform page that does not follow a primary estimate"
+        i += 1
+    assert groups > 100
+    for name in ("SiteX", "SiteY", "SiteZ", "Clock"):
+        assert last[name].status == "off" and last[name].value == 0.0
+    for name, truth in (("Pitch", 0.3), ("Roll", -0.2)):
+        assert last[name].status == "estimated"
+        assert 0.0 < last[name].std_error < 0.1
+        assert abs(last[name].value - truth) < 4 * last[name].std_error + 1e-3
+    assert all(k != "platform" for k, _ in decoder.outputs(read_log(log_off)))
+
+
 def _help_parameters() -> list[tuple[str, str]]:
     """(name, domain) of every row of regd --help's PARAMETERS section."""
     out = regd("--help").stdout

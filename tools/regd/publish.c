@@ -1,4 +1,5 @@
-/* regd pipeline, publishing (pipeline.h): Bias frames, the heartbeat burst,
+/* regd pipeline, publishing (pipeline.h): Bias frames (and the primary's
+ * Platform frames with the extended model on), the heartbeat burst,
  * corrected plots. */
 #define _DEFAULT_SOURCE 1 /* M_PI */
 #include <math.h>
@@ -118,6 +119,63 @@ static void apply_published(regd_daemon *d, uint8_t r, const rr_can_bias *b0, in
     c->applied_ok[r] = (uint8_t)(use ? 1u : 0u);
 }
 
+/* Error beyond its signal's range: sent saturated (PROTOCOL.md, section 5.1). */
+static double clamp_se(double se, double max)
+{
+    return se > max ? max : se;
+}
+
+/* The six Platform_R<n> pages of the primary's extended model, after its
+ * Bias pages and with their Counter, when the model is on for radar r. */
+static void publish_platform(regd_daemon *d, uint8_t r, uint8_t counter, int64_t t_us)
+{
+    static const double rad = M_PI / 180.0;
+    static const double se_max[RR_CAN_PLATFORM_PAGE_COUNT] = {
+        RR_CAN_PLATFORM_SITE_SE_MAX_M, RR_CAN_PLATFORM_SITE_SE_MAX_M,
+        RR_CAN_PLATFORM_SITE_SE_MAX_M, RR_CAN_PLATFORM_TILT_SE_MAX_DEG * rad,
+        RR_CAN_PLATFORM_TILT_SE_MAX_DEG * rad, RR_CAN_PLATFORM_CLOCK_SE_MAX_S};
+    rr_platform_estimate pe;
+    double value[RR_CAN_PLATFORM_PAGE_COUNT], se[RR_CAN_PLATFORM_PAGE_COUNT];
+    unsigned k;
+    if (!rr_platform_enabled(rr_pairing_platform_state(&d->core->bank.pairing, r)) ||
+        rr_pairing_platform(&d->core->bank.pairing, r, &pe) != RR_OK) {
+        return;
+    }
+    value[0] = (double)pe.value.site_offset.x;
+    value[1] = (double)pe.value.site_offset.y;
+    value[2] = (double)pe.value.site_offset.z;
+    value[3] = (double)pe.value.pitch;
+    value[4] = (double)pe.value.roll;
+    value[5] = (double)pe.value.clock;
+    se[0] = (double)pe.std_error.site_offset.x;
+    se[1] = (double)pe.std_error.site_offset.y;
+    se[2] = (double)pe.std_error.site_offset.z;
+    se[3] = (double)pe.std_error.pitch;
+    se[4] = (double)pe.std_error.roll;
+    se[5] = (double)pe.std_error.clock;
+    for (k = 0; k < RR_CAN_PLATFORM_PAGE_COUNT; ++k) {
+        rr_can_platform p;
+        rr_can_frame f;
+        memset(&p, 0, sizeof p);
+        p.radar = r;
+        p.page = (uint8_t)k;
+        p.counter = counter;
+        p.status = pe.status[k];
+        p.value = value[k];
+        p.std_error = clamp_se(se[k], se_max[k]);
+        if (rr_can_platform_pack(&p, &f) > 0) {
+            regd_send_frame(d, &f, t_us);
+        } else {
+            d->n.hb[RR_CAN_HB_TX_DROPS]++;
+            if (regd_first_time(d, LOG_BIAS_RANGE)) {
+                regd_warn("radar %u platform parameter %s (%g, standard error %g) is outside "
+                          "the Platform frame's range: page not published",
+                          (unsigned)r, rr_platform_param_name((int)k), value[k], se[k]);
+            }
+        }
+    }
+}
+
 static void publish_one(regd_daemon *d, uint8_t r, unsigned s, int64_t t_us)
 {
     const rr_estimator *est = regd_bank_estimator(&d->core->bank, r, s);
@@ -140,6 +198,9 @@ static void publish_one(regd_daemon *d, uint8_t r, unsigned s, int64_t t_us)
     }
     regd_send_frame(d, &f0, t_us);
     regd_send_frame(d, &f1, t_us);
+    if (s == 0u) {
+        publish_platform(d, r, b0.counter, t_us);
+    }
     d->bias_counter[r] = (uint8_t)((d->bias_counter[r] + 1u) & RR_CAN_COUNTER_MAX);
     d->n.bias_published++;
     if (s == 0u) {
