@@ -214,3 +214,37 @@ const rr_platform *rr_pairing_platform_state(const rr_pairing *e, uint8_t radar)
     }
     return &e->plat[radar];
 }
+
+static int same_sph(const rr_sph *a, const rr_sph *b)
+{
+    return a->r == b->r && a->az == b->az && a->el == b->el;
+}
+
+/* Field by field: padding bytes may differ between two equal configurations. */
+static int same_config(const rr_platform_config *a, const rr_platform_config *b)
+{
+    return a->groups == b->groups && same_sph(&a->noise, &b->noise) &&
+           same_sph(&a->bias_prior, &b->bias_prior) && same_sph(&a->bias_walk, &b->bias_walk) &&
+           a->prior_site_m == b->prior_site_m && a->prior_tilt_rad == b->prior_tilt_rad &&
+           a->prior_clock_s == b->prior_clock_s && a->max_se_ratio == b->max_se_ratio &&
+           a->min_samples == b->min_samples && a->min_significance == b->min_significance &&
+           a->gate_chi2 == b->gate_chi2 && a->kernel_scale == b->kernel_scale &&
+           a->min_cos_el == b->min_cos_el;
+}
+
+rr_status rr_pairing_set_platform(rr_pairing *e, uint8_t radar, const rr_platform *state)
+{
+    if (e == NULL || state == NULL || !registered(&e->cfg, radar) ||
+        rr_pairing_estimator(e, radar) == NULL) {
+        return RR_E_ARG;
+    }
+    if (rr_platform_check(state) != RR_OK) {
+        return RR_E_STATE;
+    }
+    if (!rr_platform_enabled(&e->plat[radar]) ||
+        !same_config(&state->cfg, &e->plat[radar].cfg)) {
+        return RR_E_CONFIG;
+    }
+    e->plat[radar] = *state;
+    return RR_OK;
+}

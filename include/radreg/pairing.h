@@ -401,6 +401,17 @@ rr_status rr_pairing_platform(const rr_pairing *e, uint8_t radar, rr_platform_es
  *  rr_pairing_estimator. O(1). */
 const rr_platform *rr_pairing_platform_state(const rr_pairing *e, uint8_t radar);
 
+/**
+ * Restore radar's extended-model state (one read back from a file, e.g.
+ * rr_pairing_platform_state saved by regd). The state must pass
+ * rr_platform_check and carry the configuration the engine holds for that
+ * radar, field by field (else RR_E_CONFIG: a state of another model is not
+ * mixed in); the model must be on for the radar. RR_E_ARG for NULL or a
+ * radar that is not registered, RR_E_STATE for a state that fails the
+ * check. On error the engine is unchanged. O(RR_PLATFORM_NSTATE^2).
+ */
+rr_status rr_pairing_set_platform(rr_pairing *e, uint8_t radar, const rr_platform *state);
+
 /** Counters since init. O(1). */
 const rr_pairing_stats *rr_pairing_get_stats(const rr_pairing *e);
 

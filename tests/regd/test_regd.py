@@ -780,6 +780,45 @@ def test_platform_frames_follow_the_primary_bias_frames(tmp_path: Path, decoder:
     assert all(k != "platform" for k, _ in decoder.outputs(read_log(log_off)))
 
 
+def test_state_file_keeps_the_platform_model(tmp_path: Path, decoder: Decoder) -> None:
+    """Warm restart with the extended model on (tilt.toml, tilt group): the
+    state saved after the first half carries the model; the restart on the
+    second half reports it restored, and its first Platform pages carry the
+    saved parameters (the last pages of the first run, to the resolution),
+    not the prior. A changed model configuration starts the model cold."""
+    run = simulate(tmp_path / "tilt", "tilt.toml", "--duration", "900")
+    frames = read_log(run / "plots.log")
+    half = len(frames) // 2
+    state = tmp_path / "state.bin"
+    ini = make_ini(run, "warm.ini", state_file=str(state),
+                   overrides={"pairing": {"platform_tilt": 1}})
+    out1, _, err1 = replay(run, ini, write_log(tmp_path / "first.log", frames[:half]), "w1")
+    assert state.exists(), err1
+
+    def platform_pages(log: Path) -> list[Any]:
+        return [p for k, p in decoder.outputs(read_log(log)) if k == "platform" and p.radar == 1]
+
+    last = {p.name: p for p in platform_pages(out1)[-6:]}
+    assert last["Pitch"].status == "estimated" and last["Roll"].status == "estimated"
+    out2, _, err2 = replay(run, ini, write_log(tmp_path / "rest.log", frames[half:]), "w2")
+    assert "radar 1 platform model: warm start" in err2, err2
+    first = {p.name: p for p in platform_pages(out2)[:6]}
+    for name in ("Pitch", "Roll"):
+        assert first[name].status == "estimated", (name, first[name])
+        # one publication later at most: within a few standard errors of the saved value
+        assert abs(first[name].value - last[name].value) < 2 * last[name].std_error + 2e-5
+        assert first[name].std_error <= last[name].std_error + 2e-5
+    # a cold restart (no state file) starts at the prior: unobservable
+    cold = make_ini(run, "cold.ini", overrides={"pairing": {"platform_tilt": 1}})
+    out3, _, _ = replay(run, cold, tmp_path / "rest.log", "w3")
+    assert platform_pages(out3)[3].status == "unobservable"
+    # a changed model configuration: the model is not restored
+    ini4 = make_ini(run, "warm4.ini", state_file=str(state),
+                    overrides={"pairing": {"platform_tilt": 1, "platform_prior_tilt_rad": 0.02}})
+    _, _, err4 = replay(run, ini4, tmp_path / "rest.log", "w4")
+    assert "radar 1 platform model: warm start" not in err4, err4
+
+
 def _help_parameters() -> list[tuple[str, str]]:
     """(name, domain) of every row of regd --help's PARAMETERS section."""
     out = regd("--help").stdout

@@ -236,10 +236,36 @@ START_TEST(other_format_version_is_rejected)
 {
     const size_t size = save_reference();
     (void)read_file();
-    put_u32(g_file + 8, 2u);
+    put_u32(g_file + 8, 3u);
     fix_crc(size);
     write_file(size);
-    expect_rejected("format version 2, this regd reads version 1");
+    expect_rejected("format version 3, this regd reads versions 1 to 2");
+    put_u32(g_file + 8, 0u);
+    fix_crc(size);
+    write_file(size);
+    expect_rejected("format version 0, this regd reads versions 1 to 2");
+}
+END_TEST
+
+/* Version 1 (before the platform records) is still read: the same records
+ * with the version field 1 and no platform records restore warm; a version 1
+ * header claiming platform records is corrupted. */
+START_TEST(version_1_file_is_still_read)
+{
+    const size_t size = save_reference();
+    unsigned n = 0u;
+    (void)read_file();
+    ck_assert_uint_eq(g_file[8], 2u);
+    put_u32(g_file + 8, 1u);
+    fix_crc(size);
+    write_file(size);
+    init_daemon(&g_cfg_a);
+    ck_assert_int_eq(regd_persist_load(&g_d, g_state, g_why, sizeof g_why, &n), REGD_STATE_RESTORED);
+    ck_assert_uint_eq(n, 3u);
+    put_u32(g_file + 44, 1u);
+    fix_crc(size);
+    write_file(size);
+    expect_rejected("corrupted header");
 }
 END_TEST
 
@@ -425,6 +451,7 @@ static Suite *suite(void)
     tcase_add_test(tc, truncated_file_is_rejected);
     tcase_add_test(tc, corrupted_byte_fails_the_crc);
     tcase_add_test(tc, other_format_version_is_rejected);
+    tcase_add_test(tc, version_1_file_is_still_read);
     tcase_add_test(tc, bad_magic_is_rejected);
     tcase_add_test(tc, other_abi_size_is_rejected);
     tcase_add_test(tc, other_library_version_or_precision_is_rejected);

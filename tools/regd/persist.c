@@ -8,11 +8,12 @@
 #include "log.h"
 
 static regd_state_record g_rec[REGD_STATE_MAX_RECORDS];
+static regd_state_platform g_plat[REGD_STATE_MAX_PLATFORM];
 
 int regd_persist_save(const regd_daemon *d, const char *path)
 {
     const regd_bank *b = &d->core->bank;
-    unsigned r, s, n = 0;
+    unsigned r, s, n = 0, n_plat = 0;
     for (r = 0; r < RR_MAX_RADARS; ++r) {
         for (s = 0; s < b->n_est[r]; ++s) {
             const rr_estimator *est = regd_daemon_estimator(d, (uint8_t)r, s);
@@ -26,7 +27,18 @@ int regd_persist_save(const regd_daemon *d, const char *path)
             ++n;
         }
     }
-    return regd_state_write(path, g_rec, n);
+    /* The primary's extended platform model, where it is on (issue 13). */
+    for (r = 0; r < RR_MAX_RADARS; ++r) {
+        const rr_platform *pl = rr_pairing_platform_state(&b->pairing, (uint8_t)r);
+        if (b->n_est[r] == 0u || !rr_platform_enabled(pl)) {
+            continue;
+        }
+        g_plat[n_plat].radar = (uint8_t)r;
+        g_plat[n_plat].hash = b->meta[r][0].hash;
+        g_plat[n_plat].pl = *pl;
+        ++n_plat;
+    }
+    return regd_state_write_all(path, g_rec, n, g_plat, n_plat);
 }
 
 int regd_persist_hook(void *ctx, const regd_daemon *d, const char *path)
@@ -90,12 +102,45 @@ static int apply_one(regd_daemon *d, uint8_t r, unsigned s, unsigned n_rec, char
     return 0;
 }
 
+/* Restore radar r's platform model from its record, if the model is on and
+ * its primary was restored from the same configuration. */
+static void apply_platform(regd_daemon *d, uint8_t r, int primary_restored, unsigned n_plat,
+                           char *why, size_t why_size)
+{
+    regd_bank *b = &d->core->bank;
+    const rr_platform *cur = rr_pairing_platform_state(&b->pairing, r);
+    unsigned i;
+    if (!rr_platform_enabled(cur)) {
+        return;
+    }
+    for (i = 0; i < n_plat; ++i) {
+        if (g_plat[i].radar != r) {
+            continue;
+        }
+        if (!primary_restored || g_plat[i].hash != b->meta[r][0].hash) {
+            append(why, why_size, " radar %u platform model: primary not restored: cold start;",
+                   (unsigned)r);
+        } else if (rr_pairing_set_platform(&b->pairing, r, &g_plat[i].pl) != RR_OK) {
+            append(why, why_size,
+                   " radar %u platform model: configuration changed since the state was saved: "
+                   "cold start;",
+                   (unsigned)r);
+        } else {
+            append(why, why_size, " radar %u platform model: warm start (%lu updates);",
+                   (unsigned)r, (unsigned long)g_plat[i].pl.updates);
+        }
+        return;
+    }
+    append(why, why_size, " radar %u platform model: not in the state file: cold start;",
+           (unsigned)r);
+}
+
 regd_state_result regd_persist_load(regd_daemon *d, const char *path, char *why, size_t why_size,
                                     unsigned *n_restored)
 {
     static char tmp_why[1024];
     const regd_bank *b = &d->core->bank;
-    unsigned r, s, n_rec = 0, restored = 0, total = 0;
+    unsigned r, s, n_rec = 0, n_plat = 0, restored = 0, total = 0;
     regd_state_result res;
     if (why == NULL || why_size == 0u) {
         why = tmp_why;
@@ -104,15 +149,23 @@ regd_state_result regd_persist_load(regd_daemon *d, const char *path, char *why,
     if (n_restored != NULL) {
         *n_restored = 0u;
     }
-    res = regd_state_read(path, g_rec, &n_rec, why, why_size);
+    res = regd_state_read_all(path, g_rec, &n_rec, g_plat, &n_plat, why, why_size);
     if (res != REGD_STATE_RESTORED) {
         return res;
     }
     (void)snprintf(why, why_size, "state file %s:", path);
     for (r = 0; r < RR_MAX_RADARS; ++r) {
+        int primary = 0;
         for (s = 0; s < b->n_est[r]; ++s) {
+            const int ok = apply_one(d, (uint8_t)r, s, n_rec, why, why_size);
             ++total;
-            restored += (unsigned)apply_one(d, (uint8_t)r, s, n_rec, why, why_size);
+            restored += (unsigned)ok;
+            if (s == 0u) {
+                primary = ok;
+            }
+        }
+        if (b->n_est[r] > 0u) {
+            apply_platform(d, (uint8_t)r, primary, n_plat, why, why_size);
         }
     }
     append(why, why_size, " restored %u of %u estimators", restored, total);

@@ -18,7 +18,10 @@ static const char g_magic[8] = {'R', 'R', 'R', 'E', 'G', 'D', 'S', 'T'};
 
 #define RECORD_SIZE (REGD_STATE_RECORD_HEADER + sizeof(rr_estimator))
 #define MAX_RECORDS REGD_STATE_MAX_RECORDS
-#define MAX_FILE (REGD_STATE_HEADER_SIZE + MAX_RECORDS * RECORD_SIZE + 4u)
+#define PLAT_RECORD_SIZE (REGD_STATE_RECORD_HEADER + sizeof(rr_platform))
+#define MAX_FILE                                                                            \
+    (REGD_STATE_HEADER_SIZE + MAX_RECORDS * RECORD_SIZE +                                   \
+     REGD_STATE_MAX_PLATFORM * PLAT_RECORD_SIZE + 4u)
 
 /* One buffer for saving and loading (about 2.8 MB). */
 static uint8_t g_buf[MAX_FILE + 1u];
@@ -109,7 +112,8 @@ static void dir_of(const char *path, char *dir, size_t size)
 }
 
 /* The file image of n records in g_buf; returns its size. */
-static size_t encode(const regd_state_record *rec, unsigned n)
+static size_t encode(const regd_state_record *rec, unsigned n, const regd_state_platform *plat,
+                     unsigned n_plat)
 {
     uint8_t *p = g_buf + REGD_STATE_HEADER_SIZE;
     uint64_t cfg_hash = 0xcbf29ce484222325ull;
@@ -128,6 +132,15 @@ static size_t encode(const regd_state_record *rec, unsigned n)
             cfg_hash = (cfg_hash ^ ((h >> (8u * i)) & 0xFFu)) * 0x100000001b3ull;
         }
     }
+    for (k = 0; k < n_plat; ++k) {
+        memset(p, 0, REGD_STATE_RECORD_HEADER);
+        p[0] = plat[k].radar;
+        p[1] = (uint8_t)REGD_STATE_PLATFORM_KIND;
+        put_u32(p + 4, (uint32_t)sizeof(rr_platform));
+        put_u64(p + 8, plat[k].hash);
+        memcpy(p + REGD_STATE_RECORD_HEADER, &plat[k].pl, sizeof plat[k].pl);
+        p += PLAT_RECORD_SIZE;
+    }
     memcpy(g_buf, g_magic, sizeof g_magic);
     put_u32(g_buf + 8, REGD_STATE_VERSION);
     put_u32(g_buf + 12, REGD_STATE_HEADER_SIZE);
@@ -135,6 +148,7 @@ static size_t encode(const regd_state_record *rec, unsigned n)
     put_u32(g_buf + 32, (uint32_t)rr_abi_sizeof("rr_estimator"));
     put_u32(g_buf + 36, (uint32_t)rr_real_is_float());
     put_u32(g_buf + 40, n);
+    put_u32(g_buf + 44, n_plat);
     put_u64(g_buf + 48, cfg_hash);
     put_u64(g_buf + 56, (uint64_t)regd_wall_us());
     total = (size_t)(p - g_buf);
@@ -144,14 +158,21 @@ static size_t encode(const regd_state_record *rec, unsigned n)
 
 int regd_state_write(const char *path, const regd_state_record *rec, unsigned n_rec)
 {
+    return regd_state_write_all(path, rec, n_rec, NULL, 0u);
+}
+
+int regd_state_write_all(const char *path, const regd_state_record *rec, unsigned n_rec,
+                         const regd_state_platform *plat, unsigned n_plat)
+{
     char tmp[REGD_PATH_SIZE + 8];
     char dir[REGD_PATH_SIZE];
     size_t total;
     int fd, dfd;
-    if (path == NULL || path[0] == '\0' || n_rec > MAX_RECORDS || (rec == NULL && n_rec > 0u)) {
+    if (path == NULL || path[0] == '\0' || n_rec > MAX_RECORDS || (rec == NULL && n_rec > 0u) ||
+        n_plat > REGD_STATE_MAX_PLATFORM || (plat == NULL && n_plat > 0u)) {
         return -1;
     }
-    total = encode(rec, n_rec);
+    total = encode(rec, n_rec, plat, n_plat);
 
     (void)snprintf(tmp, sizeof tmp, "%s.tmp", path);
     fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
@@ -181,7 +202,8 @@ int regd_state_write(const char *path, const regd_state_record *rec, unsigned n_
         (void)fsync(dfd); /* the rename itself is durable */
         (void)close(dfd);
     }
-    regd_debug("state saved to %s (%u estimators, %zu bytes)", path, (unsigned)n_rec, total);
+    regd_debug("state saved to %s (%u estimators, %u platform models, %zu bytes)", path,
+               (unsigned)n_rec, (unsigned)n_plat, total);
     return 0;
 }
 
@@ -250,8 +272,9 @@ static long read_image(const char *path, char *why, size_t why_size, regd_state_
 }
 
 /* The header and the trailer of an image of `got` bytes: the number of
- * records, or -1 (rejected, why set). */
-static long check_header(const char *path, size_t got, char *why, size_t why_size)
+ * records (*n_plat the platform records), or -1 (rejected, why set). */
+static long check_header(const char *path, size_t got, char *why, size_t why_size,
+                         uint32_t *n_plat)
 {
     uint32_t version, hsize, est_size, is_float, n_rec, stored_crc, crc;
     size_t expect;
@@ -271,9 +294,10 @@ static long check_header(const char *path, size_t got, char *why, size_t why_siz
         return -1;
     }
     version = get_u32(g_buf + 8);
-    if (version != REGD_STATE_VERSION) {
-        (void)reject(why, why_size, "state file %s: format version %lu, this regd reads version %u",
-                     path, (unsigned long)version, REGD_STATE_VERSION);
+    if (version < REGD_STATE_VERSION_MIN || version > REGD_STATE_VERSION) {
+        (void)reject(why, why_size,
+                     "state file %s: format version %lu, this regd reads versions %u to %u", path,
+                     (unsigned long)version, REGD_STATE_VERSION_MIN, REGD_STATE_VERSION);
         return -1;
     }
     hsize = get_u32(g_buf + 12);
@@ -283,17 +307,21 @@ static long check_header(const char *path, size_t got, char *why, size_t why_siz
         return -1;
     }
     n_rec = get_u32(g_buf + 40);
-    if (hsize != REGD_STATE_HEADER_SIZE || n_rec > MAX_RECORDS) {
+    *n_plat = version >= 2u ? get_u32(g_buf + 44) : 0u;
+    if (hsize != REGD_STATE_HEADER_SIZE || n_rec > MAX_RECORDS ||
+        *n_plat > REGD_STATE_MAX_PLATFORM || (version < 2u && get_u32(g_buf + 44) != 0u)) {
         (void)reject(why, why_size,
-                     "state file %s: corrupted header (header size %lu, %lu records)", path,
-                     (unsigned long)hsize, (unsigned long)n_rec);
+                     "state file %s: corrupted header (header size %lu, %lu records, %lu "
+                     "platform records)",
+                     path, (unsigned long)hsize, (unsigned long)n_rec, (unsigned long)*n_plat);
         return -1;
     }
     /* Record size from the file's own estimator size, so that a file of
      * another build is told apart (below) from a truncated one. */
     est_size = get_u32(g_buf + 32);
     expect = REGD_STATE_HEADER_SIZE +
-             (size_t)n_rec * (REGD_STATE_RECORD_HEADER + (size_t)est_size) + 4u;
+             (size_t)n_rec * (REGD_STATE_RECORD_HEADER + (size_t)est_size) +
+             (size_t)*n_plat * PLAT_RECORD_SIZE + 4u;
     if (est_size > sizeof(rr_estimator) * 4u || got != expect) {
         (void)reject(why, why_size,
                      "state file %s: truncated or corrupted (%zu bytes, the header says %zu)",
@@ -334,9 +362,17 @@ static long check_header(const char *path, size_t got, char *why, size_t why_siz
 regd_state_result regd_state_read(const char *path, regd_state_record *rec, unsigned *n, char *why,
                                   size_t why_size)
 {
+    return regd_state_read_all(path, rec, n, NULL, NULL, why, why_size);
+}
+
+regd_state_result regd_state_read_all(const char *path, regd_state_record *rec, unsigned *n,
+                                      regd_state_platform *plat, unsigned *n_plat, char *why,
+                                      size_t why_size)
+{
     static char tmp_why[1024];
     regd_state_result res = REGD_STATE_REJECTED;
     long got, n_rec;
+    uint32_t np = 0u;
     unsigned i;
     if (why == NULL || why_size == 0u) {
         why = tmp_why;
@@ -344,11 +380,14 @@ regd_state_result regd_state_read(const char *path, regd_state_record *rec, unsi
     }
     why[0] = '\0';
     *n = 0u;
+    if (n_plat != NULL) {
+        *n_plat = 0u;
+    }
     got = read_image(path, why, why_size, &res);
     if (got < 0) {
         return res;
     }
-    n_rec = check_header(path, (size_t)got, why, why_size);
+    n_rec = check_header(path, (size_t)got, why, why_size, &np);
     if (n_rec < 0) {
         return REGD_STATE_REJECTED;
     }
@@ -371,6 +410,30 @@ regd_state_result regd_state_read(const char *path, regd_state_record *rec, unsi
                           i, (unsigned)r->radar, rr_estimator_name(r->est.kind));
         }
     }
+    for (i = 0; i < np; ++i) {
+        const uint8_t *p = g_buf + REGD_STATE_HEADER_SIZE + (size_t)n_rec * RECORD_SIZE +
+                           (size_t)i * PLAT_RECORD_SIZE;
+        static regd_state_platform probe;
+        regd_state_platform *q = plat != NULL ? &plat[i] : &probe;
+        q->radar = p[0];
+        q->hash = get_u64(p + 8);
+        memcpy(&q->pl, p + REGD_STATE_RECORD_HEADER, sizeof q->pl);
+        if (q->radar >= RR_MAX_RADARS || p[1] != (uint8_t)REGD_STATE_PLATFORM_KIND ||
+            get_u32(p + 4) != (uint32_t)sizeof(rr_platform)) {
+            return reject(why, why_size,
+                          "state file %s: platform record %u: bad radar %u, kind %u or size %lu",
+                          path, i, (unsigned)q->radar, (unsigned)p[1],
+                          (unsigned long)get_u32(p + 4));
+        }
+        if (rr_platform_check(&q->pl) != RR_OK) {
+            return reject(why, why_size,
+                          "state file %s: platform record %u (radar %u): fails rr_platform_check",
+                          path, i, (unsigned)q->radar);
+        }
+    }
     *n = (unsigned)n_rec;
+    if (n_plat != NULL) {
+        *n_plat = np;
+    }
     return REGD_STATE_RESTORED;
 }

@@ -16,7 +16,7 @@
  *    32   4  rr_abi_sizeof("rr_estimator") of the writer
  *    36   4  rr_real_is_float() of the writer
  *    40   4  number of records
- *    44   4  reserved, 0
+ *    44   4  number of platform records (version 2; reserved, 0 in version 1)
  *    48   8  configuration hash (FNV-1a over the records' hashes)
  *    56   8  wall-clock time of the save, microseconds since the epoch
  *   records, each 16 + sizeof(rr_estimator) bytes:
@@ -25,6 +25,13 @@
  *     2   6  reserved, 0
  *     8   8  regd_config_reg_hash of the estimator's configuration
  *    16   .  the rr_estimator, as in memory (same build only: checked above)
+ *   platform records (version 2; issue 13), each 16 + sizeof(rr_platform) bytes:
+ *     0   1  radar id
+ *     1   1  0xFF (REGD_STATE_PLATFORM_KIND)
+ *     2   2  reserved, 0
+ *     4   4  sizeof(rr_platform) of the writer
+ *     8   8  regd_config_reg_hash of the radar's primary (it covers the model)
+ *    16   .  the rr_platform (the extended model's state), as in memory
  *   trailer: CRC-32 (IEEE 802.3, as zlib's crc32) of every byte before it.
  *
  * Written to "<path>.tmp", fsync'd, renamed over <path>, and the directory
@@ -39,7 +46,10 @@
 #include "config.h"
 #include "radreg/radreg.h"
 
-#define REGD_STATE_VERSION 1u
+#define REGD_STATE_VERSION 2u           /**< written; version 1 files (no platform records) are read */
+#define REGD_STATE_VERSION_MIN 1u
+#define REGD_STATE_PLATFORM_KIND 0xFFu
+#define REGD_STATE_MAX_PLATFORM RR_MAX_RADARS
 #define REGD_STATE_HEADER_SIZE 64u
 #define REGD_STATE_RECORD_HEADER 16u
 #define REGD_STATE_MAX_RECORDS (RR_MAX_RADARS * REGD_MAX_EST)
@@ -52,6 +62,13 @@ typedef struct regd_state_record {
     rr_estimator est;
 } regd_state_record;
 
+/** One platform record: the extended platform model of a radar (issue 13). */
+typedef struct regd_state_platform {
+    uint8_t radar;
+    uint64_t hash;    /**< regd_config_reg_hash of the radar's primary */
+    rr_platform pl;
+} regd_state_platform;
+
 /** Outcome of regd_state_read. */
 typedef enum regd_state_result {
     REGD_STATE_RESTORED = 0, /**< the file was valid (its records are returned) */
@@ -62,6 +79,10 @@ typedef enum regd_state_result {
 /** Write n records to `path` (atomically). 0, or -1 (logged). */
 int regd_state_write(const char *path, const regd_state_record *rec, unsigned n);
 
+/** regd_state_write with n_plat (<= REGD_STATE_MAX_PLATFORM) platform records. */
+int regd_state_write_all(const char *path, const regd_state_record *rec, unsigned n,
+                         const regd_state_platform *plat, unsigned n_plat);
+
 /**
  * Read `path`: header, CRC, build identity, and every record sound (radar
  * and kind in range, rr_estimator_check) before any is returned. rec must
@@ -71,6 +92,14 @@ int regd_state_write(const char *path, const regd_state_record *rec, unsigned n)
  */
 regd_state_result regd_state_read(const char *path, regd_state_record *rec, unsigned *n, char *why,
                                   size_t why_size);
+
+/** regd_state_read that also returns the platform records (plat must hold
+ *  REGD_STATE_MAX_PLATFORM; *n_plat receives their number, 0 in a version 1
+ *  file). Each is checked (radar in range, its size this build's,
+ *  rr_platform_check) before any record is returned. */
+regd_state_result regd_state_read_all(const char *path, regd_state_record *rec, unsigned *n,
+                                      regd_state_platform *plat, unsigned *n_plat, char *why,
+                                      size_t why_size);
 
 /** CRC-32 (IEEE, reflected, init and final xor 0xFFFFFFFF) of n bytes. */
 uint32_t regd_crc32(const void *data, size_t n);
