@@ -765,6 +765,7 @@ def _evaluate_in_process(a: argparse.Namespace, params: Params) -> int:
                 f"{name}, seed {r.seed}")
         curves = [x.curves for x in results if x.curves is not None]
         error_figures(mean_error_curves(curves), a.figures, name, name)
+    _evaluate_platform(a, params, seeds, jobs, fig_seed, name)
     if a.json:
         _write(a.json, _json.dumps({"scenario": str(a.scenario), "seeds": seeds,
                                     "params": params,
@@ -784,6 +785,26 @@ def _evaluate_in_process(a: argparse.Namespace, params: Params) -> int:
           f"{per['pairing']:.2f} s, estimators {per['estimators']:.2f} s, scoring "
           f"{per['scoring']:.2f} s, total {per['total']:.2f} s")
     return 0
+
+
+def _evaluate_platform(a: argparse.Namespace, params: Params, seeds: Sequence[int], jobs: int,
+                       fig_seed: int, name: str) -> None:
+    """With the extended platform model on (--param pairing.platform_*=1):
+    its parameters per radar (value, standard error, status, truth) over the
+    seeds, and with --figures their estimate +- 2 standard errors over time
+    (radsim.platform_eval; the same engine and samples as the table)."""
+    from . import platform_eval as pe
+
+    if not pe.model_on(params):
+        return
+    res = pe.evaluate_extended_seeds(a.scenario, seeds, params, jobs, a.duration)
+    if not a.quiet:
+        print(pe.parameter_table(res))
+        print()
+    if a.figures:
+        trace = pe.trace_parameters(a.scenario, fig_seed, params, 10.0, a.duration)
+        truth = next(r.truth for r in res if r.seed == fig_seed)
+        pe.parameter_figures(trace, truth, a.figures, name, f"{name}, seed {fig_seed}")
 
 
 def _jsonable(x: object) -> object:

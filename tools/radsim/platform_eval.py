@@ -158,8 +158,8 @@ def summary(results: Sequence[ExtendedResult], rid: int = 1) -> dict[str, Any]:
     return out
 
 
-def trace_parameters(scenario: Path, seed: int, params: ev.Params, every_s: float = 60.0
-                     ) -> list[tuple[float, int, Any, Any]]:
+def trace_parameters(scenario: Path, seed: int, params: ev.Params, every_s: float = 60.0,
+                     duration_s: float | None = None) -> list[tuple[float, int, Any, Any]]:
     """The model's guarded parameters and the primary's estimate of every
     registered radar sampled every `every_s` seconds of scenario time while
     the plots are pushed: (s from the first plot, radar, core.PlatformValue,
@@ -169,7 +169,7 @@ def trace_parameters(scenario: Path, seed: int, params: ev.Params, every_s: floa
     from .scenario import load_scenario, with_overrides
     from .sim import simulate
 
-    sc = with_overrides(load_scenario(scenario), seed=seed)
+    sc = with_overrides(load_scenario(scenario), seed=seed, duration_s=duration_s)
     path = dbc_path(None)
     run = ev.run_from_sim(simulate(sc, codec=cached_codec(str(path))), path)
     radars = {int(r["id"]): core.RadarSetup(tuple(r["site_estimator_m"]),
@@ -189,6 +189,91 @@ def trace_parameters(scenario: Path, seed: int, params: ev.Params, every_s: floa
                 out.append((nxt, j, eng.platform(j), eng.estimate(j)))
             nxt += every_s
     return out
+
+
+def model_on(params: ev.Params) -> bool:
+    """Whether params switch any group of the extended model on."""
+    pr = params.get(ev.PAIRING, {})
+    return any(float(pr.get(k, 0.0)) != 0.0 for k in GROUP_KEYS)
+
+
+_DISPLAY = {"m": ("m", 1.0), "rad": ("deg", 180.0 / math.pi), "s": ("s", 1.0)}
+
+
+def parameter_table(results: Sequence[ExtendedResult]) -> str:
+    """Markdown: per registered radar and parameter switched on, the truth,
+    the final estimate's mean over seeds, its RMS error over the seeds in
+    which it was estimated, the mean reported standard error and how many
+    seeds ended in each status (radsim evaluate prints it with the model on)."""
+    from .core import PLATFORM_PARAMS, PLATFORM_UNITS
+
+    if not results:
+        return ""
+    lines = [f"Extended platform model, final parameters ({len(results)} seed(s)):", "",
+             "| radar | parameter | truth | mean estimate | RMS error (estimated) | "
+             "mean std error | estimated / zero / unobservable |",
+             "|---|---|---|---|---|---|---|"]
+    for rid in sorted(results[0].platform):
+        for i, name in enumerate(PLATFORM_PARAMS):
+            rows = [r.platform[rid][name] for r in results]
+            if all(x["status"] == "off" for x in rows):
+                continue
+            unit, k = _DISPLAY[PLATFORM_UNITS[i]]
+            truth = [r.truth[rid][i] for r in results]
+            err = [x["value"] - t for x, t in zip(rows, truth) if x["status"] == "estimated"]
+            rms = f"{math.sqrt(float(np.mean(np.square(err)))) * k:.4g} {unit}" if err else "-"
+            cnt = [sum(x["status"] == st for x in rows)
+                   for st in ("estimated", "zero", "unobservable")]
+            lines.append(f"| {rid} | {name} | {float(np.mean(truth)) * k:.4g} {unit} | "
+                         f"{float(np.mean([x['value'] for x in rows])) * k:.4g} {unit} | {rms} | "
+                         f"{float(np.mean([x['std_error'] for x in rows])) * k:.4g} {unit} | "
+                         f"{cnt[0]} / {cnt[1]} / {cnt[2]} |")
+    return "\n".join(lines)
+
+
+def parameter_figures(trace: Sequence[tuple[float, int, Any, Any]],
+                      truth: dict[int, tuple[float, ...]], out_dir: Path, stem: str,
+                      title: str, dpi: int = 100) -> list[Path]:
+    """Per registered radar and parameter switched on, PNG and SVG: the
+    guarded estimate over time with +-2 reported standard errors, its truth,
+    and the time it was held (unobservable or zero) shaded. Returns the PNGs."""
+    from .core import PLATFORM_PARAMS, PLATFORM_UNITS
+    from .report import _pyplot, _save
+
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths: list[Path] = []
+    for rid in sorted({j for _, j, _, _ in trace}):
+        rows = [(t, pv) for t, j, pv, _ in trace if j == rid]
+        t_min = np.array([t for t, _ in rows]) / 60.0
+        for i, name in enumerate(PLATFORM_PARAMS):
+            st = [pv.status[i] for _, pv in rows]
+            if all(x == "off" for x in st):
+                continue
+            unit, k = _DISPLAY[PLATFORM_UNITS[i]]
+            v = np.array([pv.value[i] for _, pv in rows]) * k
+            se = np.array([pv.std_error[i] for _, pv in rows]) * k
+            held = np.array([x != "estimated" for x in st])
+            fig, ax = plt.subplots(figsize=(7.0, 3.4))
+            ax.axhline(truth[rid][i] * k, color="black", lw=1.6, label="truth", zorder=4)
+            ax.plot(t_min, v, drawstyle="steps-post", color="tab:blue", label="estimate")
+            ax.fill_between(t_min, v - 2 * se, v + 2 * se, step="post", color="tab:blue",
+                            alpha=0.2, label="± 2 standard errors")
+            if held.any():
+                ax.fill_between(t_min, 0, 1, where=held, step="post", color="grey", alpha=0.15,
+                                transform=ax.get_xaxis_transform(),
+                                label="held at 0 (unobservable / zero)")
+            lim = max(abs(truth[rid][i] * k), float(np.nanmax(np.abs(v))), 1e-9) * 2.5
+            ax.set_ylim(-lim, lim)
+            ax.set_xlabel("time (min)")
+            ax.set_ylabel(f"{name} ({unit})")
+            ax.set_title(f"{title}: radar {rid}, {name}", fontsize=10)
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7, ncol=2, loc="best")
+            fig.tight_layout()
+            paths.append(_save(fig, out_dir / f"{stem}_r{rid}_platform_{name}", dpi)[0])
+            plt.close(fig)
+    return paths
 
 
 def _main(argv: Sequence[str] | None = None) -> int:
