@@ -16,7 +16,7 @@ its kinds exactly so.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
@@ -55,6 +55,9 @@ class Protocol:
     corr_b: dict[int, int]
     corr_fd: dict[int, int]
     bias: dict[int, int]
+    platform: dict[int, int] = field(default_factory=dict)   # Platform_R<n> (issue 13)
+    param_status_names: dict[int, str] = field(default_factory=dict)  # ParamStatus value -> name
+    platform_pages: dict[int, str] = field(default_factory=dict)      # Page value -> signal name
 
     def kind_of_id(self, value: int) -> str | None:
         for k, v in self.kind_ids.items():
@@ -80,6 +83,7 @@ def _protocol(path: str) -> Protocol:
     from .codec import load_dbc
 
     db = load_dbc(path)
+    names = {m.name for m in db.messages}
     est = _choices(db, "Bias_R0", "Estimator")
     for rid in _family(db, "Bias_R").values():
         if _choices(db, f"Bias_R{rid}", "Estimator") != est:
@@ -96,7 +100,10 @@ def _protocol(path: str) -> Protocol:
                     int(hb.frame_id), _family(db, "PlotA_R"), _family(db, "PlotB_R"),
                     _family(db, "PlotFD_R"), _family(db, "CorrPlotA_R"),
                     _family(db, "CorrPlotB_R"), _family(db, "CorrPlotFD_R"),
-                    _family(db, "Bias_R"))
+                    _family(db, "Bias_R"), _family(db, "Platform_R"),
+                    {k: v.lower() for k, v in _choices(db, "Platform_R0", "ParamStatus").items()}
+                    if "Platform_R0" in names else {},
+                    _choices(db, "Platform_R0", "Page") if "Platform_R0" in names else {})
 
 
 def protocol(dbc: str | os.PathLike[str] | None = None) -> Protocol:

@@ -19,7 +19,7 @@ from .protocol import KINDS, STATUS_BY_NAME, STATUS_NAMES, protocol
 from .runs import EvaluationError, RunData, Series
 
 __all__ = ["CorrPlot", "BiasPub", "Output", "decode_output", "read_output", "kind_name",
-           "Published", "published_of", "LogDecode", "decode_bias_log", "decode_json",
+           "Published", "published_of", "PlatformPub", "PLATFORM_PAGE_PARAMS", "LogDecode", "decode_bias_log", "decode_json",
            "SCORED_EVENTS", "STATUS_NAMES", "STATUS_BY_NAME", "STATUS_RESET"]
 
 STATUS_RESET = STATUS_BY_NAME["reset"]
@@ -60,6 +60,28 @@ class BiasPub:
     plot_clock_us: int | None = None    # newest corrected-plot Timestamp before page 0
 
 
+# Platform_R<n> page names (DBC) -> radsim.core.PLATFORM_PARAMS names, with the
+# factor from the bus unit to SI (deg -> rad for the tilt).
+PLATFORM_PAGE_PARAMS = {"SiteX": ("site_x", 1.0), "SiteY": ("site_y", 1.0),
+                        "SiteZ": ("site_z", 1.0), "Pitch": ("pitch", math.pi / 180.0),
+                        "Roll": ("roll", math.pi / 180.0), "Clock": ("clock", 1.0)}
+
+
+@dataclass(frozen=True)
+class PlatformPub:
+    """One Platform_R<n> page (PROTOCOL.md section 5.1): one parameter of the
+    extended platform model, SI units (m, rad, s)."""
+
+    radar: int
+    counter: int                        # the Counter of the Bias estimate it follows
+    param: str                          # radsim.core.PLATFORM_PARAMS name
+    status: str                         # off, unobservable, estimated, zero
+    value: float
+    std_error: float
+    rx_us: int                          # log timestamp
+    index: int                          # position in the log
+
+
 @dataclass
 class Output:
     corr: list[CorrPlot] = field(default_factory=list)
@@ -72,6 +94,7 @@ class Output:
     unjoined_corr: int = 0     # a CorrPlotB without its A (or the reverse)
     unjoined_plots: int = 0    # the same for the radars' PlotA / PlotB
     undecodable: int = 0       # the DBC rejects the frame, or an unknown estimator id
+    platform: list[PlatformPub] = field(default_factory=list)  # Platform_R<n> pages
 
     @property
     def unjoined(self) -> int:
@@ -96,7 +119,7 @@ def decode_output(frames: Iterable[Frame], dbc: str | None = None) -> Output:
     family: dict[int, tuple[str, int]] = {}
     for tag, ids in (("pa", pr.plot_a), ("pb", pr.plot_b), ("pfd", pr.plot_fd),
                      ("ca", pr.corr_a), ("cb", pr.corr_b), ("cfd", pr.corr_fd),
-                     ("bias", pr.bias)):
+                     ("bias", pr.bias), ("plat", pr.platform)):
         family.update({cid: (tag, radar) for cid, radar in ids.items()})
     out = Output()
     pend_a: dict[tuple[str, int], tuple[int, dict[str, float]]] = {}
@@ -115,6 +138,17 @@ def decode_output(frames: Iterable[Frame], dbc: str | None = None) -> Output:
             d = _signals(db, f.can_id, f.data)
         except Exception:  # cantools raises several types for a frame the DBC rejects
             out.undecodable += 1
+            continue
+        if tag == "plat":
+            page = pr.platform_pages.get(int(d["Page"]))
+            if page not in PLATFORM_PAGE_PARAMS:
+                out.undecodable += 1
+                continue
+            pname, k = PLATFORM_PAGE_PARAMS[page]
+            out.platform.append(PlatformPub(radar, int(d["Counter"]), pname,
+                                            pr.param_status_names.get(int(d["ParamStatus"]), "?"),
+                                            d[page] * k, d[page + "StdErr"] * k,
+                                            f.timestamp_us, i))
             continue
         if tag in ("ca", "cfd"):
             ts = int(d["Timestamp"])
