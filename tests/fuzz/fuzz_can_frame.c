@@ -121,6 +121,16 @@ static void try_all(const rr_can_frame *f, int kind)
         }
     }
     {
+        rr_can_platform q, q2;
+        st = rr_can_platform_unpack(f, &q);
+        CHECK(st < 0 || kind == RR_CAN_KIND_PLATFORM);
+        if (st >= 0) {
+            CHECK(rr_can_platform_pack(&q, &g) == st && rr_can_platform_unpack(&g, &q2) == st);
+            CHECK(q.page == q2.page && q.counter == q2.counter && q.status == q2.status &&
+                  q.radar == q2.radar && q.value == q2.value && q.std_error == q2.std_error);
+        }
+    }
+    {
         rr_can_heartbeat h, h2;
         st = rr_can_heartbeat_unpack(f, &h);
         CHECK(st < 0 || kind == RR_CAN_KIND_HEARTBEAT);
