@@ -686,6 +686,43 @@ START_TEST(pairing_estimates_site_offset)
         ck_assert_msg(fabs(rr_wrap_pi(out.m.az - mm[1])) < 0.05 * DEG, "az");
         ck_assert_msg(fabs(out.m.el - mm[2]) < 0.05 * DEG, "el");
     }
+    {
+        /* Restoring the saved model (regd's state file): a fresh engine of the
+         * same configuration takes it and reports the same parameters; a
+         * state of another configuration, a corrupted one, the main radar
+         * or NULL are refused and leave the engine unchanged. */
+        static rr_pairing fresh;
+        static rr_platform saved, other;
+        static rr_pairing_config cfg2;
+        rr_platform_estimate pf;
+        const rr_platform *st = rr_pairing_platform_state(&eng, 1);
+        ck_assert_ptr_nonnull(st);
+        saved = *st;
+        ck_assert_int_eq(rr_pairing_init(&fresh, &cfg), RR_OK);
+        ck_assert_int_eq(rr_pairing_platform(&fresh, 1, &pf), RR_OK);
+        ck_assert_int_eq(pf.status[RR_PLATFORM_SITE_X], RR_PARAM_UNOBSERVABLE);
+        other = saved;
+        other.cfg.prior_site_m *= 2;
+        ck_assert_int_eq(rr_pairing_set_platform(&fresh, 1, &other), RR_E_CONFIG);
+        other = saved;
+        other.p[4][4] = (rr_real)NAN;
+        ck_assert_int_eq(rr_pairing_set_platform(&fresh, 1, &other), RR_E_STATE);
+        ck_assert_int_eq(rr_pairing_set_platform(&fresh, 2, &saved), RR_E_ARG);
+        ck_assert_int_eq(rr_pairing_set_platform(&fresh, 1, NULL), RR_E_ARG);
+        ck_assert_int_eq(rr_pairing_set_platform(NULL, 1, &saved), RR_E_ARG);
+        ck_assert_int_eq(rr_pairing_platform(&fresh, 1, &pf), RR_OK);
+        ck_assert_int_eq(pf.status[RR_PLATFORM_SITE_X], RR_PARAM_UNOBSERVABLE);
+        ck_assert_int_eq(rr_pairing_set_platform(&fresh, 1, &saved), RR_OK);
+        ck_assert_int_eq(rr_pairing_platform(&fresh, 1, &pf), RR_OK);
+        ck_assert_int_eq(pf.status[RR_PLATFORM_SITE_X], RR_PARAM_ESTIMATED);
+        ck_assert(pf.value.site_offset.x == pe.value.site_offset.x);
+        ck_assert(pf.std_error.site_offset.z == pe.std_error.site_offset.z);
+        /* the model off: nothing to restore into */
+        cfg2 = cfg;
+        ck_assert_int_eq(rr_pairing_config_set(&cfg2, "platform_site", 0.0), RR_OK);
+        ck_assert_int_eq(rr_pairing_init(&fresh, &cfg2), RR_OK);
+        ck_assert_int_eq(rr_pairing_set_platform(&fresh, 1, &saved), RR_E_CONFIG);
+    }
 }
 END_TEST
 
