@@ -264,7 +264,7 @@ typedef enum rr_can_platform_page {
     RR_CAN_PLATFORM_ROLL = 4,   /**< Roll, RollStdErr */
     RR_CAN_PLATFORM_CLOCK = 5   /**< Clock, ClockStdErr: seconds, res 1e-4 s */
 } rr_can_platform_page;
-#define RR_CAN_PLATFORM_PAGE_COUNT 6
+#define RR_CAN_PLATFORM_PAGE_COUNT 6 /**< Platform_R<n> pages, 0 .. 5 */
 
 /** Platform_R<n> `ParamStatus` value table (radreg/platform.h's rr_param_status). */
 typedef enum rr_can_param_status {
@@ -276,12 +276,12 @@ typedef enum rr_can_param_status {
 
 /** Largest value and standard error each page carries (SI units of the C
  *  API; the value's range is symmetric but for one step: -max-step .. max). */
-#define RR_CAN_PLATFORM_SITE_MAX_M 83886.07
-#define RR_CAN_PLATFORM_SITE_SE_MAX_M 167772.15
-#define RR_CAN_PLATFORM_TILT_MAX_DEG 83.88607
-#define RR_CAN_PLATFORM_TILT_SE_MAX_DEG 167.77215
-#define RR_CAN_PLATFORM_CLOCK_MAX_S 838.8607
-#define RR_CAN_PLATFORM_CLOCK_SE_MAX_S 1677.7215
+#define RR_CAN_PLATFORM_SITE_MAX_M 83886.07 /**< largest site offset component, m */
+#define RR_CAN_PLATFORM_SITE_SE_MAX_M 167772.15 /**< largest standard error of a site component, m */
+#define RR_CAN_PLATFORM_TILT_MAX_DEG 83.88607 /**< largest pitch or roll, degrees */
+#define RR_CAN_PLATFORM_TILT_SE_MAX_DEG 167.77215 /**< largest standard error of pitch or roll, degrees */
+#define RR_CAN_PLATFORM_CLOCK_MAX_S 838.8607 /**< largest clock offset, s */
+#define RR_CAN_PLATFORM_CLOCK_SE_MAX_S 1677.7215 /**< largest standard error of the clock offset, s */
 
 /** Platform_R<n>: one parameter of radar `radar`'s extended platform model
  *  relative to the main radar. */
@@ -433,6 +433,7 @@ int rr_can_heartbeat_unpack(const rr_can_frame *src, rr_can_heartbeat *dst);
  * valid. O(1), no allocation.
  */
 int rr_can_platform_pack(const rr_can_platform *src, rr_can_frame *dst);
+/** Unpack a Platform_R<n> frame (see rr_can_platform_pack for the returns). O(1). */
 int rr_can_platform_unpack(const rr_can_frame *src, rr_can_platform *dst);
 
 /* ---- Plot assembler ------------------------------------------------------

@@ -1,4 +1,4 @@
-/*
+/** @file
  * CVKF: constant-velocity Kalman filter baseline on the bias and its rate,
  * per axis d (the model a tracking engineer reaches for first; not in the
  * paper, reported as its own row):
@@ -41,6 +41,7 @@ extern "C" {
 /** Default number of gated samples in a row that restarts the filter. */
 #define RR_CVKF_DEFAULT_GATE_RESET 8u
 
+/** CVKF configuration (rr_estimator_config_set keys: radreg/params.h). */
 typedef struct rr_cvkf_config {
     rr_sph q;          /**< rate process noise per axis (m^2/s^3, rad^2/s^3, rad^2/s^3), >= 0 */
     rr_sph noise;      /**< sample noise sigma per axis (m, rad, rad), > 0 */
@@ -49,21 +50,22 @@ typedef struct rr_cvkf_config {
     uint32_t gate_reset; /**< gated samples in a row that restart the filter; 0: never */
 } rr_cvkf_config;
 
+/** CVKF state: caller-owned, no pointers (copyable); initialise with rr_cvkf_init. */
 typedef struct rr_cvkf {
-    rr_cvkf_config cfg;
-    uint32_t count;     /* samples accepted (gated ones included) since init/reset */
-    uint32_t used;      /* samples used by the updates since the last (re)start */
-    uint32_t gated_run; /* gated samples in a row */
-    uint32_t gated;     /* gated samples since init/reset */
-    uint32_t restarts;  /* restarts by the gate since init/reset */
-    rr_time_us t_latest;
-    rr_sph b;           /* bias */
-    rr_sph c;           /* rate, per second */
-    rr_real p[3][3];    /* per axis: P_bb, P_bc, P_cc */
-    rr_real quality;
-    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+    rr_cvkf_config cfg; /**< the configuration */
+    uint32_t count;     /**< samples accepted (gated ones included) since init/reset */
+    uint32_t used;      /**< samples used by the updates since the last (re)start */
+    uint32_t gated_run; /**< gated samples in a row */
+    uint32_t gated;     /**< gated samples since init/reset */
+    uint32_t restarts;  /**< restarts by the gate since init/reset */
+    rr_time_us t_latest; /**< time of the newest sample (microseconds) */
+    rr_sph b;           /**< bias */
+    rr_sph c;           /**< rate, per second */
+    rr_real p[3][3];    /**< per axis: P_bb, P_bc, P_cc */
+    rr_real quality; /**< exponential average of samples within the quality gate, 0 .. 1 */
+    uint32_t nonfinite_resets; /**< times the estimate overflowed and the estimator reset itself
                                   (its push returned RR_E_NONFINITE); cleared by init/reset only */
-    uint32_t magic;
+    uint32_t magic; /**< set by init: a state not initialised is refused */
 } rr_cvkf;
 
 /**

@@ -1,4 +1,4 @@
-/*
+/** @file
  * IGMSR-A: adaptive robust registration (our estimator, not in the paper;
  * the equations and the measurements behind the defaults are in
  * docs/igmsr-a.md).
@@ -68,6 +68,7 @@ typedef enum rr_igmsra_mode_id {
     RR_IGMSRA_FAST = 3
 } rr_igmsra_mode_id;
 
+/** IGMSR-A configuration (rr_estimator_config_set keys: radreg/params.h). */
 typedef struct rr_igmsra_config {
     rr_sph noise;            /**< sample noise sigma per axis (m, rad, rad), > 0 */
     uint32_t memory;         /**< mode 0's longest memory, samples, >= 2. Default 1024 */
@@ -84,36 +85,37 @@ typedef struct rr_igmsra_config {
     rr_real reseed;          /**< log-likelihood deficit (nats) beyond which a mode is
                                   re-seeded from the dominant one, >= 0; 0: never. Default 8 */
     rr_real gate;            /**< chi-square(3) gate of the re-acquisition, > 0. Default 16.27 */
-    uint32_t reacquire;      /**< gated samples in a row that restart, 1 ..
+    uint32_t reacquire;      /**< gated samples in a row that restart, from 1 to
                                   RR_IGMSRA_MAX_REACQUIRE; default 4 */
     rr_real change_threshold;/**< CUSUM threshold of the per-axis change detector, in
                                   sample sigmas, >= 0 (0: off). Default 15 */
 } rr_igmsra_config;
 
+/** IGMSR-A state: caller-owned, no pointers (copyable); initialise with rr_igmsra_init. */
 typedef struct rr_igmsra {
-    rr_igmsra_config cfg;
-    uint32_t count;      /* samples accepted since init/reset */
-    uint32_t used;       /* samples since the last (re)start */
-    uint32_t gated_run;  /* samples in a row outside the dominant mode's gate */
-    uint32_t restarts;   /* re-acquisitions since init/reset */
-    uint32_t dominant;   /* mode with the largest probability summed over the axes */
-    rr_time_us t_latest;
-    rr_real b[RR_IGMSRA_MODES][3];   /* level per mode and axis */
-    rr_real c[RR_IGMSRA_MODES][3];   /* rate (modes 2, 3; 0 otherwise), per second */
-    rr_real p[RR_IGMSRA_MODES][3][3];/* P_bb, P_bc, P_cc */
-    rr_real u[RR_IGMSRA_MODES][3];   /* discounted log-likelihood sums, <= 0 */
-    rr_real prob[RR_IGMSRA_MODES][3];/* mode probabilities per axis */
-    rr_sph buf[RR_IGMSRA_MAX_REACQUIRE]; /* the gated samples in a row */
-    rr_real cusum[3][2];     /* per axis: upward, downward statistic */
-    rr_real run_sum[3][2];   /* sum of the samples since each statistic left zero */
-    uint32_t run_len[3][2];  /* their number */
-    uint32_t changes;        /* per-axis restarts by the change detector */
-    rr_sph value;
-    rr_sph std_error;
-    rr_real quality;
-    uint32_t nonfinite_resets; /* times the estimate overflowed and the estimator reset itself
+    rr_igmsra_config cfg; /**< the configuration */
+    uint32_t count;      /**< samples accepted since init/reset */
+    uint32_t used;       /**< samples since the last (re)start */
+    uint32_t gated_run;  /**< samples in a row outside the dominant mode's gate */
+    uint32_t restarts;   /**< re-acquisitions since init/reset */
+    uint32_t dominant;   /**< mode with the largest probability summed over the axes */
+    rr_time_us t_latest; /**< time of the newest sample (microseconds) */
+    rr_real b[RR_IGMSRA_MODES][3];   /**< level per mode and axis */
+    rr_real c[RR_IGMSRA_MODES][3];   /**< rate (modes 2, 3; 0 otherwise), per second */
+    rr_real p[RR_IGMSRA_MODES][3][3];/**< P_bb, P_bc, P_cc */
+    rr_real u[RR_IGMSRA_MODES][3];   /**< discounted log-likelihood sums, <= 0 */
+    rr_real prob[RR_IGMSRA_MODES][3];/**< mode probabilities per axis */
+    rr_sph buf[RR_IGMSRA_MAX_REACQUIRE]; /**< the gated samples in a row */
+    rr_real cusum[3][2];     /**< per axis: upward, downward statistic */
+    rr_real run_sum[3][2];   /**< sum of the samples since each statistic left zero */
+    uint32_t run_len[3][2];  /**< their number */
+    uint32_t changes;        /**< per-axis restarts by the change detector */
+    rr_sph value; /**< the mixed estimate (m, rad, rad) */
+    rr_sph std_error; /**< its standard error */
+    rr_real quality; /**< exponential average of samples within the quality gate, 0 .. 1 */
+    uint32_t nonfinite_resets; /**< times the estimate overflowed and the estimator reset itself
                                   (its push returned RR_E_NONFINITE); cleared by init/reset only */
-    uint32_t magic;
+    uint32_t magic; /**< set by init: a state not initialised is refused */
 } rr_igmsra;
 
 /**

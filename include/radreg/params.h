@@ -61,7 +61,7 @@ typedef struct rr_param {
     const char *doc;   /**< one line: what it does */
     rr_real min_real;  /**< min and max as rr_real: the core's own checks compare in rr_real, so
                             that a float build (Cortex-M4F) needs no double arithmetic */
-    rr_real max_real;
+    rr_real max_real;  /**< max as rr_real (see min_real) */
 } rr_param;
 
 /** Number of rows. O(1). */
