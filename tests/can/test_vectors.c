@@ -498,6 +498,27 @@ static void check_vector(const vec *v, unsigned line_no)
             return;
         }
         st = do_pack(kind, &m, &g);
+#if RR_CAN_REAL_IS_FLOAT
+        /* A float codec converts (radians to degrees, value / step) in float: a
+         * value beyond a limit by less than float precision may land on the
+         * limit's raw value. Taken as unrepresentable only if every signal
+         * then decodes within one step (and float precision) of the value. */
+        if (st >= 0) {
+            any_msg back;
+            int edge = 1;
+            memset(&back, 0, sizeof(back));
+            ck_assert_int_ge(do_unpack(kind, &g, &back), 0);
+            for (i = 0; i < v->nsig; i++) {
+                const double a = get_field(kind, &back, v->sig[i].name);
+                const double c = v->sig[i].value;
+                edge &= fabs(a - c) <= v->sig[i].scale * (1.0 + 1e-6) + 4.8e-7 * fabs(c);
+            }
+            if (edge) {
+                n_by_type++;
+                return;
+            }
+        }
+#endif
         ck_assert_msg(st < 0, "line %u: %s: C packed a value cantools refuses (returned %d)", line_no,
                       v->msg, st);
         n_reject++;

@@ -7,7 +7,8 @@
  *                           sides, no contraction: -ffp-contract=off), which
  *                           is every estimator's update and the frame codec;
  *   T <name> <value> <tol>  may differ by libm (sin, cos, atan2 in the
- *                           geometry and bias samples: newlib against glibc)
+ *                           geometry and bias samples, exp and log in
+ *                           IGMSR-A's mode weights: newlib against glibc)
  *                           by at most tol (absolute: metres or radians; a
  *                           few ulps of the largest operand: 24 km and
  *                           2*pi).
@@ -80,16 +81,20 @@ static void estimators(void)
             }
             (void)rr_estimator_push(&est, &s, (rr_time_us)i * 250000);
             if (i % 50u == 49u && rr_estimator_get(&est, &e) == RR_OK) {
+                /* IGMSR-A weighs its modes with exp and log (libm): a few
+                 * ulps apart, within these absolute tolerances (metres,
+                 * radians; about 50 float ulps of the values) */
+                const int libm = kind == (int)RR_EST_IGMSRA;
                 snprintf(name, sizeof name, "%s.%u.r", rr_estimator_name((rr_estimator_kind)kind), i);
-                print_bits(name, e.value.r);
+                libm ? print_tol(name, e.value.r, 1e-3) : print_bits(name, e.value.r);
                 snprintf(name, sizeof name, "%s.%u.az", rr_estimator_name((rr_estimator_kind)kind), i);
-                print_bits(name, e.value.az);
+                libm ? print_tol(name, e.value.az, 1e-6) : print_bits(name, e.value.az);
                 snprintf(name, sizeof name, "%s.%u.el", rr_estimator_name((rr_estimator_kind)kind), i);
-                print_bits(name, e.value.el);
+                libm ? print_tol(name, e.value.el, 1e-6) : print_bits(name, e.value.el);
                 snprintf(name, sizeof name, "%s.%u.std_r", rr_estimator_name((rr_estimator_kind)kind), i);
-                print_bits(name, e.std_error.r);
+                libm ? print_tol(name, e.std_error.r, 1e-3) : print_bits(name, e.std_error.r);
                 snprintf(name, sizeof name, "%s.%u.quality", rr_estimator_name((rr_estimator_kind)kind), i);
-                print_bits(name, e.quality);
+                libm ? print_tol(name, e.quality, 1e-4) : print_bits(name, e.quality);
                 printf("E %s.%u.iterations %lu\n", rr_estimator_name((rr_estimator_kind)kind), i,
                        (unsigned long)e.iterations);
             }
