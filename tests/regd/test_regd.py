@@ -8,11 +8,13 @@ Run by ctest (regd_replay) with REGD set to the binary; by hand:
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -1243,3 +1245,73 @@ def test_two_stuck_bit_frames_do_not_lock_a_radar_out(paper: Path, decoder: Deco
     assert len([c for kind, c in got if kind == "corr"]) == n_r1 - 2
     last = [r for r in read_jsonl(est) if r["event"] == "update" and r["primary"]][-1]
     assert last["status"] == "valid" and last["rx_us"] > frames[-1].t_us - 10_000_000
+
+
+def test_sigterm_while_timers_catch_up_stops_at_once(paper: Path, tmp_path: Path) -> None:
+    """SIGTERM while every frame through the pipe jumps 5 h ahead of the one
+    before (each one a timer catch-up: re-anchored, counted) and frames keep
+    coming: regd stops at the next line, exits 0 and accounts for every frame
+    it read (issue 9, "check signals on every path of the loop": before, a far
+    jump made the timer catch-up spin, deaf to SIGTERM). The writer does not
+    run dry while regd runs (5.5e7 frames before the parser's time limit), so
+    only the signal can end the run, whatever the machine's load."""
+    frames = read_log(paper / "plots.log")
+    d = Daemon(paper, make_ini(paper), "catchup", "--no-state")
+    d.send(frames)
+    d.wait_read()
+    hop_us = 5 * 3600 * 1_000_000
+    t0, ifn = frames[-1].t_us, frames[0].ifname
+    # the largest time the parser takes (RR_CANDUMP_MAX_T_US) is never reached
+    n_max = (999_999_999_999 * 1_000_000 - t0) // hop_us
+    stop = threading.Event()
+
+    def feed() -> None:
+        assert d.p.stdin is not None
+        k, batch = 0, 2000
+        try:
+            while not stop.is_set() and k + batch <= n_max:
+                d.p.stdin.write("".join(Frame(t0 + (k + j + 1) * hop_us, ifn, 0x123,
+                                              bytes(8)).line() + "\n" for j in range(batch)))
+                d.p.stdin.flush()
+                k += batch
+        except (BrokenPipeError, ValueError):
+            pass  # regd stopped reading: what the test wants
+
+    feeder = threading.Thread(target=feed, daemon=True)
+    feeder.start()
+    try:
+        # well into the jumps: a hundred re-anchors seen
+        deadline = time.monotonic() + 60
+        while True:
+            d.p.send_signal(signal.SIGUSR1)
+            time.sleep(0.05)
+            lines = [x for x in d.stderr().splitlines() if " timer_reanchors=" in x]
+            if lines and int(lines[-1].split(" timer_reanchors=", 1)[1].split()[0]) >= 100:
+                break
+            assert time.monotonic() < deadline and d.p.poll() is None, d.stderr()[-3000:]
+        d.p.send_signal(signal.SIGTERM)
+        rc = d.p.wait(timeout=30)
+    finally:
+        stop.set()
+        if d.p.poll() is None:
+            d.p.kill()
+            d.p.wait()
+        feeder.join(timeout=30)
+        with contextlib.suppress(BrokenPipeError):
+            d.p.stdin.close()  # type: ignore[union-attr]
+        d.err.close()
+    err = d.stderr()
+    assert rc == 0, err[-3000:]
+    assert "signal 15: stopping the replay after line" in err  # the signal, not the end of input
+    status = [x for x in err.splitlines() if "status: " in x][-1]
+    n = {k: int(v) for k, v in (kv.split("=", 1) for kv in status.split("status: ", 1)[1].split()
+                                if "=" in kv and kv.split("=", 1)[1].isdigit())}
+    ahead = n["frames_read"] - len(frames)
+    assert n["frames_read"] == n["frames_done"] == n["rx"]
+    assert ahead >= 100
+    assert n["unknown_id"] == ahead
+    # every jump re-anchored (heartbeat and Bias timers at least), none caught up period by
+    # period: one heartbeat per jump, neither 18000 (flooded) nor none (frozen)
+    assert n["timer_reanchors"] >= 2 * ahead
+    span_s = (frames[-1].t_us - frames[0].t_us) // 1_000_000
+    assert span_s + ahead - 2 <= n["heartbeats"] <= span_s + ahead + 2, (n["heartbeats"], ahead)
