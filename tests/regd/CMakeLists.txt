@@ -31,6 +31,12 @@
 #   regd_missing_vcan  live_missing_vcan.py: the input interface does not
 #                exist at start: regd waits (Degraded, READY=1 all the same),
 #                picks it up when `ip link add` makes it, frames flow
+# The in-process side of the regd-vs-in-process tests uses this build's
+# libradreg (a float build's regd is compared with the float library).
+set(_regd_lib_env "")
+if(TARGET radreg_shared)
+    set(_regd_lib_env "RADREG_LIB=$<TARGET_FILE:radreg_shared>")
+endif()
 if(NOT TARGET regd_lib)
     return() # RADREG_BUILD_DAEMON is off
 endif()
@@ -59,22 +65,22 @@ if(RADREG_PYTHON)
     add_test(NAME regd_replay
         COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_regd.py)
     set_tests_properties(regd_replay PROPERTIES
-        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR};${_regd_lib_env}"
         TIMEOUT 300)
     add_test(NAME regd_systemd
         COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_systemd.py)
     set_tests_properties(regd_systemd PROPERTIES
-        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR};${_regd_lib_env}"
         TIMEOUT 300)
     add_test(NAME regd_metrics
         COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_metrics.py)
     set_tests_properties(regd_metrics PROPERTIES
-        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR};${_regd_lib_env}"
         TIMEOUT 300)
     add_test(NAME regd_manpage
         COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_manpage.py)
     set_tests_properties(regd_manpage PROPERTIES
-        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR};${_regd_lib_env}"
         TIMEOUT 120)
     # issue 9: files (state save, regular files only, lock, long and colliding
     # paths, estimates write errors) and hostile configurations and logs
@@ -83,20 +89,20 @@ if(RADREG_PYTHON)
             COMMAND ${RADREG_PYTHON} -m pytest -q -p no:cacheprovider
                     ${CMAKE_CURRENT_SOURCE_DIR}/test_regd_${_t}.py)
         set_tests_properties(regd_${_t} PROPERTIES
-            ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+            ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR};${_regd_lib_env}"
             TIMEOUT 300)
     endforeach()
     add_test(NAME regd_live_vcan
         COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live_vcan.py)
     set_tests_properties(regd_live_vcan PROPERTIES
-        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR};${_regd_lib_env}"
         SKIP_RETURN_CODE 77
         TIMEOUT 300
         RUN_SERIAL TRUE)
     add_test(NAME regd_missing_vcan
         COMMAND ${RADREG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live_missing_vcan.py)
     set_tests_properties(regd_missing_vcan PROPERTIES
-        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+        ENVIRONMENT "REGD=$<TARGET_FILE:regd>;RADREG_SOURCE_DIR=${PROJECT_SOURCE_DIR};${_regd_lib_env}"
         SKIP_RETURN_CODE 77
         TIMEOUT 300
         RUN_SERIAL TRUE)

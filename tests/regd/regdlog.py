@@ -249,6 +249,17 @@ def wrap180(x: float) -> float:
     return (x + 180.0) % 360.0 - 180.0
 
 
+def regd_real_is_float() -> bool:
+    """The regd under test (REGD, else the checkout's build) was built with
+    float rr_real (its --version says so)."""
+    import os
+    import subprocess
+    regd = os.environ.get("REGD", str(Path(__file__).resolve().parents[2] / "build" / "tools" /
+                                      "regd" / "regd"))
+    p = subprocess.run([regd, "--version"], capture_output=True, text=True, timeout=30)
+    return "rr_real float" in p.stdout + p.stderr
+
+
 def check_corrections(run: Path, out: Path, decoder: Decoder, primary: str = "igmsr",
                       same_time: bool = True) -> int:
     """Every corrected plot is the input plot minus the last published primary
@@ -257,6 +268,11 @@ def check_corrections(run: Path, out: Path, decoder: Decoder, primary: str = "ig
     are not regd's (a live recording also holds the plots) are left out.
     Returns the number of plots actually corrected."""
     plots = plot_index(run)
+    # A float build corrects in float (rr_pairing_correct_by on rr_real): a
+    # value within float precision of a rounding boundary of the frame may
+    # round to the other neighbour, so there the bound is half a step plus
+    # a few float ulps of the value.
+    fulp = 4 * 2.0 ** -23 if regd_real_is_float() else 0.0
     applied: dict[int, Bias] = {}
     was_valid: dict[int, bool] = {}
     corrected = 0
@@ -277,9 +293,12 @@ def check_corrections(run: Path, out: Path, decoder: Decoder, primary: str = "ig
                                      (b.status == "stale" and was_valid.get(c.radar, False)))
             dr, daz, de = (b.range_m, b.azimuth_deg, b.elevation_deg) if use and b else (0, 0, 0)
             corrected += bool(use)
-            assert abs(c.range_m - (p["range_m"] - dr)) <= half["r"], (c, p, b)
-            assert abs(wrap180(c.azimuth_deg - (p["azimuth_rad"] * DEG - daz))) <= half["az"]
-            assert abs(c.elevation_deg - (p["elevation_rad"] * DEG - de)) <= half["el"]
+            assert abs(c.range_m - (p["range_m"] - dr)) <= \
+                half["r"] + fulp * abs(p["range_m"]), (c, p, b)
+            assert abs(wrap180(c.azimuth_deg - (p["azimuth_rad"] * DEG - daz))) <= \
+                half["az"] + fulp * 360.0, (c, p, b)
+            assert abs(c.elevation_deg - (p["elevation_rad"] * DEG - de)) <= \
+                half["el"] + fulp * 90.0, (c, p, b)
             assert c.quality == int(p["quality"])
     return corrected
 
