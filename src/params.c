@@ -97,8 +97,8 @@ static const rr_param g_params[] = {
     {"gate_reset", K_CVKF, RR_PARAM_UINT, 0, 0, 0.0, UINT32_MAX_D, "samples", "0: never",
      "gated samples in a row before the filter restarts", RR_C(0.0), RR_C(UINT32_MAX_D)},
     /* IGMSR-A (radreg/igmsra.h): the adaptive bank */
-    {"memory", K_IGMSRA, RR_PARAM_UINT, 0, 0, 2.0, 1e9, "samples", "",
-     "memory of the still (long-memory) mode", RR_C(2.0), RR_C(1e9)},
+    {"memory", K_IGMSRA, RR_PARAM_UINT, 0, 0, 2.0, 1e6, "samples", "",
+     "memory of the still (long-memory) mode", RR_C(2.0), RR_C(1e6)},
     {"q_level_r", K_IGMSRA, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN, 0.0, 1e6, "m^2/s", "",
      "level mode process noise, range", RR_C(0.0), RR_C(1e6)},
     {"q_level_az", K_IGMSRA, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN, 0.0, 1.0, "rad^2/s", "",

@@ -195,6 +195,19 @@ START_TEST(test_radar_domains_are_checked)
 }
 END_TEST
 
+/* Each row's rr_real bounds (the core's own checks) are its double bounds. */
+START_TEST(test_real_bounds_are_the_double_bounds)
+{
+    size_t i;
+    for (i = 0; i < rr_param_count(); ++i) {
+        const rr_param *p = rr_param_at(i);
+        ck_assert_msg(p->min_real == (rr_real)p->min && p->max_real == (rr_real)p->max,
+                      "%s: rr_real bounds %g .. %g, double bounds %g .. %g", p->name,
+                      (double)p->min_real, (double)p->max_real, p->min, p->max);
+    }
+}
+END_TEST
+
 START_TEST(test_table_rows_are_sound)
 {
     size_t i, j;
@@ -225,6 +238,7 @@ static Suite *suite(void)
     Suite *s = suite_create("params");
     TCase *tc = tcase_create("table");
     tcase_add_test(tc, test_table_rows_are_sound);
+    tcase_add_test(tc, test_real_bounds_are_the_double_bounds);
     tcase_add_test(tc, test_estimator_setters_follow_the_table);
     tcase_add_test(tc, test_pairing_setter_follows_the_table);
     tcase_add_test(tc, test_radar_domains_are_checked);
