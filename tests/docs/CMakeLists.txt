@@ -11,8 +11,12 @@ endif()
 if(TARGET radreg_socketcan)
     list(APPEND _archives $<TARGET_FILE:radreg_socketcan>)
 endif()
-add_test(NAME core_no_global_state
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/no_global_state.py ${_archives})
+# The sanitizers' instrumentation adds writable data of its own (their
+# per-object tables): the check is made on the uninstrumented builds.
+if(NOT RADREG_SANITIZE)
+    add_test(NAME core_no_global_state
+        COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/no_global_state.py ${_archives})
+endif()
 if(RADREG_DOXYGEN)
     add_test(NAME doc_reference
         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/doxygen_gate.py

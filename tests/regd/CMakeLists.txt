@@ -34,7 +34,9 @@
 # The in-process side of the regd-vs-in-process tests uses this build's
 # libradreg (a float build's regd is compared with the float library).
 set(_regd_lib_env "")
-if(TARGET radreg_shared)
+# (not a sanitized library: Python, which loads it, runs without the
+# sanitizer runtime; the in-process side then uses the checkout's build/)
+if(TARGET radreg_shared AND NOT RADREG_SANITIZE)
     set(_regd_lib_env "RADREG_LIB=$<TARGET_FILE:radreg_shared>")
 endif()
 if(NOT TARGET regd_lib)
