@@ -148,7 +148,7 @@ def kill9_figures(res: dict[str, Any], job: J.Job, build: E.Build, tmp: Path) ->
         shutil.copyfile(job.dir / "snaps" / f"state{k}.bin", copy)
         r = subprocess.run([str(build.regd), "-c", str(job.info["ini"]), "-r", "/dev/null",
                             "--state", str(copy)], capture_output=True, text=True)
-        if r.returncode == 0 and "restored 6 of 6 estimators" in r.stderr:
+        if r.returncode == 0 and f"restored {len(E.KINDS)} of {len(E.KINDS)} estimators" in r.stderr:
             ok += 1
         else:
             bad += 1
