@@ -31,8 +31,13 @@ static void init_kind(rr_estimator *e, rr_estimator_kind kind)
 
 static rr_sph noisy(test_rng *g, const rr_sph *truth)
 {
-    return sph(truth->r + NOISE_R * rng_normal(g), truth->az + NOISE_A * rng_normal(g),
-               truth->el + NOISE_A * rng_normal(g));
+    /* one draw per statement: the order of a call's arguments is
+     * unspecified (gcc and clang differ), the noise must not be; drawn in
+     * the order gcc used when the checks were written (elevation first) */
+    const double nel = rng_normal(g);
+    const double naz = rng_normal(g);
+    const double nr = rng_normal(g);
+    return sph(truth->r + NOISE_R * nr, truth->az + NOISE_A * naz, truth->el + NOISE_A * nel);
 }
 
 static rr_time_us sec(int i)

@@ -17,7 +17,12 @@ import e2elib as E
 from conftest import REPO, Suite, note
 from test_e2e import guest_ok, recording
 
-RSS_GROWTH_KIB = 256   # second half of the overload vs the first (see the test)
+# Second half of the overload vs the first (see the test). The pending list
+# (RADREG_MAX_PENDING 2048 plots of 346 bytes: 708 KiB) and the engine's event
+# buffer are touched page by page as their high water rises, which may still
+# happen in the second half (measured: 364 KiB in the sanitized build); more
+# than 1 MiB is growth that no table explains.
+RSS_GROWTH_KIB = 1024
 
 
 def _stderr(job_dir: Path, pid: str = "regd") -> list[str]:
@@ -160,8 +165,8 @@ def test_overload_accounted_and_bounded(suite: Suite, build: str) -> None:
     (KernelDrops = SO_RXQ_OVFL, plus the netif_rx backlog drops of
     /proc/net/softnet_stat), regd survives, and its memory does not keep
     growing: RSS grows by at most RSS_GROWTH_KIB over the second half of the
-    traffic (regd allocates nothing per frame; the first half has already
-    touched every table, the second can only touch a few more pages of the
+    traffic (regd allocates nothing per frame; the second half can only touch
+    more pages of its static tables: the pending list, the event buffer, the
     estimators' windows)."""
     res = guest_ok(suite, build, "overload")
     job = suite.job(build, "overload")
