@@ -53,6 +53,13 @@ int64_t regd_time_after(int64_t t_us, int64_t period_us);
  *  period), Stale timers restart at now_us (timers.c). */
 void regd_daemon_clock_back(regd_daemon *d, int64_t now_us);
 
+/** The primary's extended platform model of radar r in SI units (m, rad, s),
+ *  in rr_platform_param_name order, with its standard errors: 1, or 0 when
+ *  the model is off for r or has no estimate (report.c; the JSON lines and
+ *  the Platform_R<n> frames read it alike). */
+int regd_platform_values(const regd_daemon *d, uint8_t radar, rr_platform_estimate *pe,
+                         double value[RR_PLATFORM_NPARAM], double se[RR_PLATFORM_NPARAM]);
+
 /** Timer periods from the configuration (timers.c). */
 void regd_timers_set_periods(regd_daemon *d);
 

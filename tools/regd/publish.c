@@ -7,6 +7,7 @@
 
 #include "log.h"
 #include "pipeline_internal.h"
+#include "radreg/static_assert.h"
 
 #define DEG_PER_RAD (180.0 / M_PI)
 
@@ -125,6 +126,9 @@ static void apply_published(regd_daemon *d, uint8_t r, const rr_can_bias *b0, in
     c->applied_ok[r] = (uint8_t)(use ? 1u : 0u);
 }
 
+/* One Platform_R<n> page per parameter of the model, in the same order. */
+RR_STATIC_ASSERT(RR_CAN_PLATFORM_PAGE_COUNT == RR_PLATFORM_NPARAM, a_page_per_parameter);
+
 /* Error beyond its signal's range: sent saturated (PROTOCOL.md, section 5.1). */
 static double clamp_se(double se, double max)
 {
@@ -141,24 +145,11 @@ static void publish_platform(regd_daemon *d, uint8_t r, uint8_t counter, int64_t
         RR_CAN_PLATFORM_SITE_SE_MAX_M, RR_CAN_PLATFORM_TILT_SE_MAX_DEG * rad,
         RR_CAN_PLATFORM_TILT_SE_MAX_DEG * rad, RR_CAN_PLATFORM_CLOCK_SE_MAX_S};
     rr_platform_estimate pe;
-    double value[RR_CAN_PLATFORM_PAGE_COUNT], se[RR_CAN_PLATFORM_PAGE_COUNT];
+    double value[RR_PLATFORM_NPARAM], se[RR_PLATFORM_NPARAM];
     unsigned k;
-    if (!rr_platform_enabled(rr_pairing_platform_state(&d->core->bank.pairing, r)) ||
-        rr_pairing_platform(&d->core->bank.pairing, r, &pe) != RR_OK) {
+    if (!regd_platform_values(d, r, &pe, value, se)) {
         return;
     }
-    value[0] = (double)pe.value.site_offset.x;
-    value[1] = (double)pe.value.site_offset.y;
-    value[2] = (double)pe.value.site_offset.z;
-    value[3] = (double)pe.value.pitch;
-    value[4] = (double)pe.value.roll;
-    value[5] = (double)pe.value.clock;
-    se[0] = (double)pe.std_error.site_offset.x;
-    se[1] = (double)pe.std_error.site_offset.y;
-    se[2] = (double)pe.std_error.site_offset.z;
-    se[3] = (double)pe.std_error.pitch;
-    se[4] = (double)pe.std_error.roll;
-    se[5] = (double)pe.std_error.clock;
     for (k = 0; k < RR_CAN_PLATFORM_PAGE_COUNT; ++k) {
         rr_can_platform p;
         rr_can_frame f;

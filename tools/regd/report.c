@@ -45,28 +45,41 @@ static void json_num(FILE *fp, const char *key, double v)
 /* The extended platform model's parameters of the primary (issue 13):
  * "platform":{"site_x":{"value":..,"std_error":..,"status":".."},...}, SI
  * units (m, rad, s); nothing when the model is off for that radar. */
-static void json_platform(FILE *fp, const rr_pairing *pairing, uint8_t radar)
+int regd_platform_values(const regd_daemon *d, uint8_t radar, rr_platform_estimate *pe,
+                         double value[RR_PLATFORM_NPARAM], double se[RR_PLATFORM_NPARAM])
+{
+    const rr_pairing *pairing = &d->core->bank.pairing;
+    if (!rr_platform_enabled(rr_pairing_platform_state(pairing, radar)) ||
+        rr_pairing_platform(pairing, radar, pe) != RR_OK) {
+        return 0;
+    }
+    value[0] = (double)pe->value.site_offset.x;
+    value[1] = (double)pe->value.site_offset.y;
+    value[2] = (double)pe->value.site_offset.z;
+    value[3] = (double)pe->value.pitch;
+    value[4] = (double)pe->value.roll;
+    value[5] = (double)pe->value.clock;
+    se[0] = (double)pe->std_error.site_offset.x;
+    se[1] = (double)pe->std_error.site_offset.y;
+    se[2] = (double)pe->std_error.site_offset.z;
+    se[3] = (double)pe->std_error.pitch;
+    se[4] = (double)pe->std_error.roll;
+    se[5] = (double)pe->std_error.clock;
+    return 1;
+}
+
+/* The extended platform model's parameters of the primary (issue 13):
+ * "platform":{"site_x":{"value":..,"std_error":..,"status":".."},...}, SI
+ * units (m, rad, s); nothing when the model is off for that radar. */
+static void json_platform(FILE *fp, const regd_daemon *d, uint8_t radar)
 {
     static const char *const status_names[] = {"off", "unobservable", "estimated", "zero"};
-    const rr_platform *pl = rr_pairing_platform_state(pairing, radar);
     rr_platform_estimate pe;
     double v[RR_PLATFORM_NPARAM], s[RR_PLATFORM_NPARAM];
     int i;
-    if (!rr_platform_enabled(pl) || rr_pairing_platform(pairing, radar, &pe) != RR_OK) {
+    if (!regd_platform_values(d, radar, &pe, v, s)) {
         return;
     }
-    v[0] = (double)pe.value.site_offset.x;
-    v[1] = (double)pe.value.site_offset.y;
-    v[2] = (double)pe.value.site_offset.z;
-    v[3] = (double)pe.value.pitch;
-    v[4] = (double)pe.value.roll;
-    v[5] = (double)pe.value.clock;
-    s[0] = (double)pe.std_error.site_offset.x;
-    s[1] = (double)pe.std_error.site_offset.y;
-    s[2] = (double)pe.std_error.site_offset.z;
-    s[3] = (double)pe.std_error.pitch;
-    s[4] = (double)pe.std_error.roll;
-    s[5] = (double)pe.std_error.clock;
     (void)fprintf(fp, ",\"platform\":{");
     for (i = 0; i < RR_PLATFORM_NPARAM; ++i) {
         const unsigned st = pe.status[i] < 4u ? pe.status[i] : 0u;
@@ -109,7 +122,7 @@ void regd_daemon_json(regd_daemon *d, const char *event, uint8_t radar, unsigned
     (void)fprintf(fp, ",\"samples\":%lu,\"window\":%lu,\"iterations\":%lu",
                   (unsigned long)e.count, (unsigned long)e.window, (unsigned long)e.iterations);
     if (slot == 0u) {
-        json_platform(fp, &d->core->bank.pairing, radar);
+        json_platform(fp, d, radar);
     }
     (void)fprintf(fp, "}\n");
 }
