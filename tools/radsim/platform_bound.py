@@ -1,0 +1,477 @@
+"""A causal (filtering) Bayesian Cramer-Rao bound on the relative bias when
+the relative site offset is unknown, and the registration accuracy that bound
+allows (issue 13; docs/extended-model.md, section 10).
+
+Model (the linearisation of docs/metrics.md section 4-5, extended by the site
+offset of docs/extended-model.md section 3). Per pair k, after the target
+position is eliminated (Schur complement, crb.pair_information), the plain
+bias sample of radar j against the main radar is, to first order,
+
+    d_k = b(t_k) + H_k ds + e_k,    e_k ~ N(0, I_k^-1),
+    H_k = d sph(p_k - s_j - ds) / d ds = -A_j(p_k - s_j)   (3 x 3),
+
+at the TRUE geometry (true sites, true target position p_k); A_j is
+crb.sph_jacobian, and H_k is the site block of the core's sensitivity
+(rr_platform_model at zero tilt; tests/python/test_platform_bound.py checks it
+against the core and against finite differences of radsim.geometry).
+
+State x = [b_r, b_az, b_el, ds_x, ds_y, ds_z]:
+  - b: a random walk, per-axis intensity q (unit^2 / s), diffuse at the start
+    (the prior of crb.pcrb);
+  - ds: constant, prior N(0, sigma_ds^2 I) (the core's prior_site_m, 300 m).
+The model is linear and Gaussian, so its Bayesian information J_k (the
+posterior CRB recursion of Tichavsky et al. 1998) is the inverse covariance of
+the Kalman filter over x, here run in information form so that the diffuse
+start is exact:
+
+    predict:  J^- = J - J_{:,W} (J_{W,W} + (Q_W dt)^-1)^-1 J_{W,:}
+              (W: the b axes with q > 0; Woodbury's form of (J^-1 + Q dt)^-1,
+              valid for a singular J)
+    update:   J = J^- + G_k^T I_k G_k,    G_k = [I_3, H_k].
+
+diag(J_k^-1)[b] is the bound on the variance of b at t_k of ANY causal
+estimator (using only the pairs up to t_k), averaged over the prior; with ds
+known (no ds states) it is exactly crb.pcrb (crb.full_history_bound for q = 0).
+It is held on the truth grid like the existing bounds (crb.on_grid: plus
+q (t - t_k) since the newest pair).
+
+Accuracy allowed by a variance: for e ~ N(0, s^2) and a true bias b,
+E[max(0, 100 (1 - |e| / |b|))] = 100 (erf(u / sqrt 2) - sqrt(2 / pi) (1 - exp(-u^2 / 2)) / u),
+u = |b| / s, averaged over the grid times the accuracy metric averages
+(docs/metrics.md section 3: from the first full window, |b| >= the detection
+noise). It is the expected accuracy of an estimator whose error is Gaussian at
+the bound (the linear Gaussian model's Kalman filter, which attains it): a
+reference, not a theorem for every error distribution (the accuracy is not a
+function of the variance alone).
+
+The bound leaves out what the existing one leaves out (metrics.md section 5)
+and the tilt and clock parameters (platform.toml has neither).
+
+    python -m radsim.platform_bound scenarios/platform.toml --seeds 0..3
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import crb, metrics
+
+FloatArray = np.ndarray
+
+__all__ = ["CORE_SITE_PRIOR_M", "CORE_WALK_FRACTION", "site_jacobian", "FilterBound",
+           "joint_bound", "known_bound", "accuracy_from_variance", "bound_accuracy",
+           "RadarBound", "radar_bound", "SeedBound", "evaluate_seed", "main"]
+
+# The core's defaults (src/platform.c, rr_platform_config_default): the prior
+# sigma of each site-offset component, and the bias random walk its filter
+# assumes, as a fraction of the sample noise per sqrt(s).
+CORE_SITE_PRIOR_M = 300.0
+CORE_WALK_FRACTION = 0.01
+
+
+def site_jacobian(site_j: FloatArray, p: FloatArray) -> FloatArray:
+    """d sample / d ds for pairs at true target positions p ((n, 3), ENU m)
+    seen from radar j's true site s_j: (n, 3, 3) in (m/m, rad/m, rad/m).
+    The plain sample is m_j - sph(q - s_j) with m_j = sph(p - s_j - ds) + b,
+    so d(0) = b + sph(p - s_j - ds) - sph(p - s_j) = b - A_j(p - s_j) ds to
+    first order: the Jacobian is -A_j (crb.sph_jacobian), the core's site
+    sensitivity dg/d ds at zero tilt (docs/extended-model.md section 3)."""
+    p = np.atleast_2d(np.asarray(p, dtype=float))
+    return np.asarray(-crb.sph_jacobian(p - np.asarray(site_j, dtype=float)))
+
+
+@dataclass
+class FilterBound:
+    """The bound after each pair: variances of b ((n, 3)) and of the
+    nuisance parameters ((n, m); m = 0 when they are known)."""
+
+    var_b: FloatArray
+    var_nuisance: FloatArray
+
+
+def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: FloatArray,
+                prior_sigma: FloatArray | float | None) -> FilterBound:
+    """The information filter over [b, theta]: b a random walk of per-axis
+    intensity q (unit^2 / s, 0 = constant) from a diffuse start, theta
+    constant with prior N(0, diag(prior_sigma^2)), observed per pair k
+    through d_k = b + h_k theta + e_k, e_k ~ N(0, info_k^-1).
+
+    info: (n, 3, 3) pair information (crb.pair_information); h: (n, 3, m)
+    nuisance Jacobians, or None for theta known (then it is crb.pcrb);
+    t_s: (n,) pair times (s, non-decreasing). Cost O(n (3 + m)^3).
+
+    Internally every state is scaled (b by the sample sigma, theta by its
+    prior sigma), so a prior sigma -> 0 and metres beside radians stay well
+    conditioned. Raises ValueError on inconsistent shapes or a negative q or
+    prior."""
+    info = np.asarray(info, dtype=float)
+    t_s = np.asarray(t_s, dtype=float)
+    q = np.asarray(q, dtype=float).reshape(3)
+    n = info.shape[0]
+    if info.shape[1:] != (3, 3) or t_s.shape != (n,):
+        raise ValueError("info must be (n, 3, 3) and t_s (n,)")
+    if np.any(q < 0) or not np.all(np.isfinite(q)):
+        raise ValueError("q must be finite and >= 0")
+    m = 0 if h is None else int(np.asarray(h).shape[2])
+    if h is not None:
+        h = np.asarray(h, dtype=float)
+        if h.shape != (n, 3, m):
+            raise ValueError("h must be (n, 3, m)")
+        sig = np.broadcast_to(np.asarray(prior_sigma, dtype=float), (m,)).copy()
+        if np.any(sig < 0) or not np.all(np.isfinite(sig)):
+            raise ValueError("prior_sigma must be finite and >= 0")
+    else:
+        sig = np.zeros(0)
+    var_b = np.full((n, 3), np.inf)
+    var_t = np.full((n, m), np.inf)
+    if n == 0:
+        return FilterBound(var_b, var_t)
+    d = 3 + m
+    diag0 = np.diagonal(info, axis1=1, axis2=2)
+    b_scale = 1.0 / np.sqrt(np.mean(diag0, axis=0))       # a typical sample sigma per axis
+    walk = np.flatnonzero(q > 0)
+    jm = np.zeros((d, d))
+    jm[3:, 3:] = np.eye(m)                                # theta's prior, scaled: N(0, 1)
+    gs = np.zeros((3, d))
+    gs[:, :3] = np.diag(b_scale)
+    scale2 = np.concatenate([b_scale ** 2, sig ** 2])
+    for k in range(n):
+        if k > 0 and walk.size:
+            dt = float(t_s[k] - t_s[k - 1])
+            if dt > 0:
+                qinv = np.diag(b_scale[walk] ** 2 / (q[walk] * dt))
+                jw = jm[:, walk]
+                jm = jm - jw @ np.linalg.solve(jm[np.ix_(walk, walk)] + qinv, jw.T)
+                jm = 0.5 * (jm + jm.T)
+        if m:
+            assert h is not None
+            gs[:, 3:] = h[k] * sig[None, :]
+        jm = jm + gs.T @ info[k] @ gs
+        try:
+            pv = np.diagonal(np.linalg.inv(jm)) * scale2
+        except np.linalg.LinAlgError:
+            continue
+        var_b[k] = pv[:3]
+        var_t[k] = pv[3:]
+    return FilterBound(var_b, var_t)
+
+
+def known_bound(info: FloatArray, t_s: FloatArray, q: FloatArray) -> FilterBound:
+    """The same filter with the nuisance parameters known (b only)."""
+    return joint_bound(info, None, t_s, q, None)
+
+
+def accuracy_from_variance(b: FloatArray, var: FloatArray) -> FloatArray:
+    """E[max(0, 100 (1 - |e| / |b|))] for e ~ N(0, var), elementwise, percent.
+    100 where var = 0 (and b != 0), 0 where var = inf or b = 0."""
+    b = np.abs(np.asarray(b, dtype=float))
+    var = np.asarray(var, dtype=float)
+    b, var = np.broadcast_arrays(b, var)
+    out = np.zeros(b.shape)
+    sd = np.sqrt(np.where(np.isfinite(var), np.maximum(var, 0.0), np.inf))
+    exact = (sd == 0) & (b > 0)
+    out[exact] = 100.0
+    gen = (sd > 0) & np.isfinite(sd) & (b > 0)
+    u = b[gen] / sd[gen]
+    erf = np.frompyfunc(math.erf, 1, 1)
+    term = np.asarray(erf(u / math.sqrt(2.0)), dtype=float) \
+        - math.sqrt(2.0 / math.pi) * (-np.expm1(-0.5 * u * u)) / u
+    out[gen] = 100.0 * np.maximum(term, 0.0)
+    return out
+
+
+def bound_accuracy(truth: FloatArray, var: FloatArray, threshold: Sequence[float],
+                   mask: np.ndarray | None = None) -> FloatArray:
+    """The accuracy a variance allows, averaged as metrics.accuracy averages:
+    over the steps in mask where |b| >= threshold (and |b| > 0). (3,), NaN
+    for an axis with no such step."""
+    truth = np.asarray(truth, dtype=float).reshape(-1, 3)
+    var = np.asarray(var, dtype=float).reshape(-1, 3)
+    m = np.ones(truth.shape[0], bool) if mask is None else np.asarray(mask, dtype=bool)
+    thr = np.asarray(threshold, dtype=float)
+    out = np.full(3, np.nan)
+    for a in range(3):
+        bb = truth[:, a]
+        sel = m & (np.abs(bb) >= thr[a]) & (np.abs(bb) > 0)
+        if sel.any():
+            out[a] = float(np.mean(accuracy_from_variance(bb[sel], var[sel, a])))
+    return out
+
+
+# --------------------------------------------------------------------------
+# On a simulated run
+# --------------------------------------------------------------------------
+
+
+@dataclass
+class RadarBound:
+    """One registered radar of one run: the bounds on the truth grid and the
+    accuracies they allow (from the first full window), beside IGMSR's."""
+
+    radar: int
+    t_s: FloatArray                   # truth grid, s from mission start
+    var_unknown: FloatArray           # (n_grid, 3): ds unknown
+    var_known: FloatArray             # (n_grid, 3): ds known
+    var_site: FloatArray              # (n_grid, 3): bound on ds itself
+    t_full_s: float                   # scoring starts here (IGMSR's first full window)
+    acc_unknown: FloatArray           # (3,) %
+    acc_known: FloatArray             # (3,) %
+    achieved: FloatArray | None       # (3,) % IGMSR with the model (radsim's metric)
+    segments: list[tuple[float, float, FloatArray, FloatArray, FloatArray | None]] = \
+        field(default_factory=list)   # (from s, to s, unknown, known, achieved)
+    crb_check: float = math.nan       # max relative difference of var_known and crb's full bound
+    site_error_sd: dict[float, FloatArray] = field(default_factory=dict)  # time -> (3,) m
+    walk_q: FloatArray | None = None  # (3,) the bias random walk used (unit^2 / s)
+
+
+def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: float,
+                t_full_s: float, est_grid: FloatArray | None = None,
+                achieved: FloatArray | None = None,
+                segments_s: Sequence[float] = (), site_times_s: Sequence[float] = ()
+                ) -> RadarBound:
+    """The bounds of radar rid at the true geometry of its pairs (`samples`,
+    radsim.runs.Samples) and the accuracies they allow from t_full_s on;
+    est_grid (IGMSR's estimate on the truth grid) gives the achieved accuracy
+    per segment (boundaries segments_s, s from mission start)."""
+    from .scoring import pair_positions
+
+    pos, ok = pair_positions(run, samples)
+    s_j = np.asarray(run.radar(rid)["site_true_m"], dtype=float)
+    s_0 = np.asarray(run.radar(run.main)["site_true_m"], dtype=float)
+    t_grid = run.t_s()
+    if not ok.any():
+        inf = np.full((t_grid.size, 3), np.inf)
+        nan = np.full(3, np.nan)
+        return RadarBound(rid, t_grid, inf, inf.copy(), inf.copy(), t_full_s, nan, nan.copy(),
+                          achieved)
+    p = pos[ok]
+    info = crb.pair_information(s_j, s_0, p, run.sigma(rid), run.sigma(run.main))
+    h = site_jacobian(s_j, p)
+    t_pairs = (samples.t_us[ok] - run.start_us) * 1e-6
+    unk = joint_bound(info, h, t_pairs, q, site_prior_m)
+    kn = known_bound(info, t_pairs, q)
+    g_unk = crb.on_grid(t_pairs, unk.var_b, t_grid, q)
+    g_kn = crb.on_grid(t_pairs, kn.var_b, t_grid, q)
+    g_site = crb.on_grid(t_pairs, unk.var_nuisance, t_grid)
+    ref = crb.pcrb(info, t_pairs, q) if np.any(q > 0) else crb.full_history_bound(info)
+    with np.errstate(invalid="ignore"):
+        rel = np.abs(kn.var_b - ref) / np.abs(ref)
+    check = float(np.nanmax(rel)) if np.isfinite(rel).any() else math.nan
+    truth = run.relbias[rid]
+    thr = np.maximum(run.sigma(rid), run.sigma(run.main))
+    full = t_grid >= t_full_s
+    out = RadarBound(rid, t_grid, g_unk, g_kn, g_site, t_full_s,
+                     bound_accuracy(truth, g_unk, thr, full),
+                     bound_accuracy(truth, g_kn, thr, full), achieved, crb_check=check,
+                     walk_q=np.asarray(q, dtype=float))
+    edges = [t_full_s] + [float(x) for x in segments_s if float(x) > t_full_s] + [math.inf]
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        seg = full & (t_grid >= lo) & (t_grid < hi)
+        a_est = None if est_grid is None else metrics.accuracy(est_grid, truth, thr, seg)
+        out.segments.append((lo, hi, bound_accuracy(truth, g_unk, thr, seg),
+                             bound_accuracy(truth, g_kn, thr, seg), a_est))
+    for ts in site_times_s:
+        i = int(np.searchsorted(t_grid, float(ts), side="right")) - 1
+        if i >= 0:
+            out.site_error_sd[float(ts)] = np.sqrt(g_site[i])
+    return out
+
+
+@dataclass
+class SeedBound:
+    seed: int
+    radars: dict[int, RadarBound]
+
+
+def walk_intensity(mode: str, run: Any, rid: int) -> FloatArray:
+    """The bias random walk of the bound, per axis (unit^2 / s):
+    'scenario': the existing CRB's (metrics.random_walk_intensity), 0 where
+    the scenario's laws are deterministic (then b is constant in the bound);
+    'core': the core filter's default assumption, (0.01 x sample noise)^2;
+    'noise:F': (F x sample noise)^2 for a number F >= 0."""
+    from .runs import sample_noise
+
+    if mode == "scenario":
+        return np.asarray(metrics.random_walk_intensity(run.scenario, rid), dtype=float)
+    if mode == "core":
+        mode = f"noise:{CORE_WALK_FRACTION}"
+    if mode.startswith("noise:"):
+        try:
+            f = float(mode[len("noise:"):])
+        except ValueError:
+            f = -1.0
+        if f >= 0 and math.isfinite(f):
+            return (f * np.asarray(sample_noise(run, rid), dtype=float)) ** 2
+    raise ValueError(f"bad walk {mode!r}: want scenario, core or noise:F (F >= 0)")
+
+
+def check_walk(mode: str) -> bool:
+    """Whether walk_intensity accepts mode (for the CLI's error message)."""
+    if mode in ("scenario", "core"):
+        return True
+    if mode.startswith("noise:"):
+        try:
+            f = float(mode[len("noise:"):])
+        except ValueError:
+            return False
+        return f >= 0 and math.isfinite(f)
+    return False
+
+
+def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m: float,
+                  groups: dict[str, float] | None = None, segments_s: Sequence[float] = (),
+                  site_times_s: Sequence[float] = (), duration_s: float | None = None
+                  ) -> dict[str, SeedBound]:
+    """Simulate one seed, run the pairing engine with the model (groups,
+    default the site group only) and IGMSR as radsim.platform_eval does, and
+    compute the bounds of every registered radar for each random-walk mode."""
+    from . import evaluate as ev
+    from . import platform_eval as pe
+    from .codec import dbc_path
+    from .montecarlo import cached_codec
+    from .scenario import load_scenario, with_overrides
+    from .scoring import score_run, warmup_samples
+    from .sim import simulate
+
+    params = pe.with_model({}, groups if groups is not None else
+                           {"platform_site": 1.0, "platform_tilt": 0.0, "platform_clock": 0.0})
+    sc = with_overrides(load_scenario(scenario), seed=seed, duration_s=duration_s)
+    path = dbc_path(None)
+    run = ev.run_from_sim(simulate(sc, codec=cached_codec(str(path))), path)
+    samples, _plat = pe.pair_with_model(run, params)
+    series = {rid: ev.run_series(s, ("igmsr",), params, ev.sample_noise(run, rid))
+              for rid, s in samples.items()}
+    scores = score_run(run, series, samples, params)
+    out: dict[str, SeedBound] = {}
+    for mode in walks:
+        radars: dict[int, RadarBound] = {}
+        for rid, s in samples.items():
+            ser = series[rid]["igmsr"]
+            warm = warmup_samples("igmsr", params, ev.sample_noise(run, rid))
+            idx = np.flatnonzero(ser.count >= warm)
+            t_full = (float(ser.t_us[idx[0]] - run.start_us) * 1e-6) if idx.size else math.inf
+            est = metrics.hold(ser.t_us, ser.x, run.t_us)
+            radars[rid] = radar_bound(run, rid, s, walk_intensity(mode, run, rid), site_prior_m,
+                                      t_full, est,
+                                      np.asarray(scores[rid]["igmsr"]["accuracy"], dtype=float),
+                                      segments_s, site_times_s)
+        out[mode] = SeedBound(seed, radars)
+    return out
+
+
+# --------------------------------------------------------------------------
+# CLI
+# --------------------------------------------------------------------------
+
+
+def _fmt(a: FloatArray | None) -> str:
+    if a is None:
+        return "-"
+    return " / ".join("n/a" if not np.isfinite(x) else f"{x:.2f}" for x in a)
+
+
+def _mean(rows: list[FloatArray | None]) -> FloatArray | None:
+    if any(r is None for r in rows) or not rows:
+        return None
+    return np.asarray(np.nanmean(np.stack([np.asarray(r) for r in rows]), axis=0))
+
+
+def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: str,
+           site_prior_m: float) -> str:
+    """Text: per walk mode and radar, the mean over seeds of the accuracies
+    (range / azimuth / elevation %), per segment, and the site bound's sd."""
+    lines: list[str] = []
+    seeds = [r[walks[0]].seed for r in results]
+    for mode in walks:
+        per = [r[mode] for r in results]
+        lines.append(f"{scenario}: seeds {','.join(str(s) for s in seeds)}; bias random walk "
+                     f"'{mode}'; site-offset prior sigma {site_prior_m:g} m")
+        for rid in sorted(per[0].radars):
+            rb = [p.radars[rid] for p in per]
+            lines.append(f"  radar {rid}: from the first full window (mean "
+                         f"{np.mean([x.t_full_s for x in rb]):.0f} s), range / azimuth / "
+                         "elevation %")
+            wq = rb[0].walk_q
+            if wq is not None:
+                lines.append(f"    bias random walk (per sqrt s): {math.sqrt(wq[0]):.3g} m, "
+                             f"{math.degrees(math.sqrt(wq[1])):.3g} deg, "
+                             f"{math.degrees(math.sqrt(wq[2])):.3g} deg")
+            lines.append(f"    bound-allowed, ds unknown : {_fmt(_mean([x.acc_unknown for x in rb]))}")
+            lines.append(f"    bound-allowed, ds known   : {_fmt(_mean([x.acc_known for x in rb]))}")
+            lines.append(f"    IGMSR with the model      : {_fmt(_mean([x.achieved for x in rb]))}")
+            lines.append(f"    ds-known filter vs crb full-history bound: max relative "
+                         f"difference {max(x.crb_check for x in rb):.2e}")
+            lines.append("    per segment (s): unknown | known | IGMSR achieved")
+            for i, seg in enumerate(rb[0].segments):
+                lo, hi = seg[0], seg[1]
+                segs = [x.segments[i] for x in rb if i < len(x.segments)]
+                lines.append(f"      [{lo:6.0f}, {hi:6.0f}): {_fmt(_mean([s[2] for s in segs]))} | "
+                             f"{_fmt(_mean([s[3] for s in segs]))} | "
+                             f"{_fmt(_mean([s[4] for s in segs]))}")
+            if rb[0].site_error_sd:
+                lines.append("    bound on the site offset, sd (x / y / z m):")
+                for ts in rb[0].site_error_sd:
+                    v = _mean([x.site_error_sd.get(ts) for x in rb])
+                    lines.append(f"      at {ts:6.0f} s: {_fmt(v)}")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"bad list of seconds: {text!r}") from None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from .cli import seed_list
+
+    ap = argparse.ArgumentParser(
+        prog="python -m radsim.platform_bound",
+        description="The causal Bayesian CRB on the relative bias with the relative site "
+                    "offset unknown (and known), the registration accuracy it allows, and "
+                    "IGMSR's with the extended model (site group) on the same seeds.",
+        epilog="e.g. python -m radsim.platform_bound scenarios/platform.toml --seeds 0..3")
+    ap.add_argument("scenario", type=Path)
+    ap.add_argument("--seeds", type=seed_list, default=[0, 1, 2, 3], metavar="LIST",
+                    help="seeds, e.g. 0..3 or 0,5 (default 0..3)")
+    ap.add_argument("--walk", default="scenario,core", metavar="MODES",
+                    help="bias random-walk priors, comma list of 'scenario' (the existing "
+                         "CRB's intensity, metrics.random_walk_intensity; 0 = constant bias) "
+                         ", 'core' (the core filter's 0.01 x sample noise per sqrt s) and "
+                         "'noise:F' (F x sample noise per sqrt s); default scenario,core")
+    ap.add_argument("--site-prior", type=float, default=CORE_SITE_PRIOR_M, metavar="M",
+                    help=f"prior sigma of each site-offset component, m (default "
+                         f"{CORE_SITE_PRIOR_M:g}, the core's prior_site_m)")
+    ap.add_argument("--segments", type=_floats, default=[300.0, 600.0, 900.0],
+                    metavar="S,S,...", help="segment boundaries, s (default 300,600,900)")
+    ap.add_argument("--site-times", type=_floats, default=[150.0, 300.0, 600.0, 900.0, 1800.0],
+                    metavar="S,S,...", help="times at which the site bound is printed")
+    ap.add_argument("--duration", type=float, default=None, metavar="S",
+                    help="override the scenario's duration, s")
+    a = ap.parse_args(argv)
+    walks = [w.strip() for w in a.walk.split(",") if w.strip()]
+    if not walks:
+        ap.error("--walk: no mode given")
+    for w in walks:
+        if not check_walk(w):
+            ap.error(f"--walk: {w!r} is not scenario, core or noise:F with a number F >= 0")
+    if not (a.site_prior > 0 and math.isfinite(a.site_prior)):
+        ap.error("--site-prior must be a positive number of metres")
+    if not a.scenario.is_file():
+        ap.error(f"{a.scenario}: no such scenario file")
+    results = [evaluate_seed(a.scenario, s, walks, a.site_prior, None, a.segments,
+                             a.site_times, a.duration) for s in a.seeds]
+    print(report(results, walks, a.scenario.name, a.site_prior))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
