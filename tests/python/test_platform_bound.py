@@ -160,3 +160,51 @@ def test_on_platform_toml_the_unknown_site_costs_accuracy_and_the_known_bound_is
         # the vertical offset (100 m) is what the elevation cannot yet separate at 400 s
         assert rb.acc_known[2] - rb.acc_unknown[2] > 2.0, (mode, rb.acc_known, rb.acc_unknown)
         assert rb.achieved is not None and np.all(np.isfinite(rb.achieved))
+
+
+def test_the_filter_attains_the_bound_when_the_truth_is_drawn_from_its_model() -> None:
+    # b a random walk from a wide start, ds from its prior, independent sample noise:
+    # the filter's error variance over many draws is the bound it reports (Kalman
+    # optimality; a wrong predict, update or scaling moves it away)
+    rng = np.random.default_rng(99)
+    info, h, t = _random_problem(np.random.default_rng(5), 40)
+    q = np.array([25.0, 2e-8, 4e-8])
+    sigma = 300.0
+    res = pb.joint_bound(info, h, t, q, sigma)
+    cov = np.linalg.inv(info)
+    chol = np.linalg.cholesky(cov)
+    reps = 1200
+    err = np.empty((reps, 6))
+    start_sd = np.array([2000.0, 0.5, 0.5])  # "diffuse": far wider than the data's resolution
+    for r in range(reps):
+        b0 = rng.normal(0.0, start_sd)
+        steps = rng.normal(0.0, 1.0, (t.size, 3)) * np.sqrt(q * np.diff(t, prepend=t[0])[:, None])
+        b = b0 + np.cumsum(steps, axis=0)
+        ds = rng.normal(0.0, sigma, 3)
+        noise = np.einsum("nij,nj->ni", chol, rng.normal(size=(t.size, 3)))
+        d = b + np.einsum("nij,j->ni", h, ds) + noise
+        est = pb.joint_bound(info, h, t, q, sigma, d).mean
+        assert est is not None
+        err[r, :3] = est[-1, :3] - b[-1]
+        err[r, 3:] = est[-1, 3:] - ds
+    emp = np.mean(err ** 2, axis=0)
+    want = np.concatenate([res.var_b[-1], res.var_nuisance[-1]])
+    # relative standard error of a mean of squared normals: sqrt(2 / reps) = 4 %
+    assert np.all(np.abs(emp / want - 1.0) < 4 * math.sqrt(2.0 / reps)), emp / want
+    # and the ds-unknown bound is well above the ds-known one here (the test has teeth)
+    assert np.max(res.var_b[-1] / pb.known_bound(info, t, q).var_b[-1]) > 1.5
+
+
+def test_cli_prints_every_figure_and_refuses_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
+    rc = pb.main([str(SCEN / "platform.toml"), "--seeds", "0", "--duration", "300",
+                  "--walk", "scenario,noise:0.01"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    for want in ("bound-allowed, ds unknown", "bound-allowed, ds known", "IGMSR with the model",
+                 "oracle filter", "walk 'noise:0.01'", "bound on the site offset"):
+        assert want in out, want
+    for bad in (["--walk", "brownian"], ["--walk", "noise:-1"], ["--site-prior", "0"],
+                ["--param", "platform_min_samples"]):
+        with pytest.raises(SystemExit) as ex:
+            pb.main([str(SCEN / "platform.toml"), "--seeds", "0", *bad])
+        assert ex.value.code == 2, bad

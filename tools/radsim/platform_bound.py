@@ -93,10 +93,12 @@ class FilterBound:
 
     var_b: FloatArray
     var_nuisance: FloatArray
+    mean: FloatArray | None = None  # (n, 3 + m) the filter's estimate, when given samples
 
 
 def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: FloatArray,
-                prior_sigma: FloatArray | float | None) -> FilterBound:
+                prior_sigma: FloatArray | float | None,
+                samples: FloatArray | None = None) -> FilterBound:
     """The information filter over [b, theta]: b a random walk of per-axis
     intensity q (unit^2 / s, 0 = constant) from a diffuse start, theta
     constant with prior N(0, diag(prior_sigma^2)), observed per pair k
@@ -105,6 +107,8 @@ def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: Floa
     info: (n, 3, 3) pair information (crb.pair_information); h: (n, 3, m)
     nuisance Jacobians, or None for theta known (then it is crb.pcrb);
     t_s: (n,) pair times (s, non-decreasing). Cost O(n (3 + m)^3).
+    With samples ((n, 3), the d_k), the filter's estimate (the posterior mean
+    of this linear Gaussian model, theta's prior mean 0) after each pair too.
 
     Internally every state is scaled (b by the sample sigma, theta by its
     prior sigma), so a prior sigma -> 0 and metres beside radians stay well
@@ -128,16 +132,23 @@ def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: Floa
             raise ValueError("prior_sigma must be finite and >= 0")
     else:
         sig = np.zeros(0)
+    if samples is not None:
+        samples = np.asarray(samples, dtype=float)
+        if samples.shape != (n, 3):
+            raise ValueError("samples must be (n, 3)")
     var_b = np.full((n, 3), np.inf)
     var_t = np.full((n, m), np.inf)
+    mean = None if samples is None else np.full((n, 3 + m), np.nan)
     if n == 0:
-        return FilterBound(var_b, var_t)
+        return FilterBound(var_b, var_t, mean)
     d = 3 + m
     diag0 = np.diagonal(info, axis1=1, axis2=2)
     b_scale = 1.0 / np.sqrt(np.mean(diag0, axis=0))       # a typical sample sigma per axis
     walk = np.flatnonzero(q > 0)
     jm = np.zeros((d, d))
     jm[3:, 3:] = np.eye(m)                                # theta's prior, scaled: N(0, 1)
+    yv = np.zeros(d)                                      # information vector J x (scaled)
+    scale = np.sqrt(np.concatenate([b_scale ** 2, sig ** 2]))
     gs = np.zeros((3, d))
     gs[:, :3] = np.diag(b_scale)
     scale2 = np.concatenate([b_scale ** 2, sig ** 2])
@@ -147,19 +158,26 @@ def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: Floa
             if dt > 0:
                 qinv = np.diag(b_scale[walk] ** 2 / (q[walk] * dt))
                 jw = jm[:, walk]
-                jm = jm - jw @ np.linalg.solve(jm[np.ix_(walk, walk)] + qinv, jw.T)
+                mw = jm[np.ix_(walk, walk)] + qinv
+                yv = yv - jw @ np.linalg.solve(mw, yv[walk])
+                jm = jm - jw @ np.linalg.solve(mw, jw.T)
                 jm = 0.5 * (jm + jm.T)
         if m:
             assert h is not None
             gs[:, 3:] = h[k] * sig[None, :]
         jm = jm + gs.T @ info[k] @ gs
+        if samples is not None:
+            yv = yv + gs.T @ (info[k] @ samples[k])
         try:
-            pv = np.diagonal(np.linalg.inv(jm)) * scale2
+            pinv = np.linalg.inv(jm)
         except np.linalg.LinAlgError:
             continue
+        pv = np.diagonal(pinv) * scale2
         var_b[k] = pv[:3]
         var_t[k] = pv[3:]
-    return FilterBound(var_b, var_t)
+        if mean is not None:
+            mean[k] = (pinv @ yv) * scale
+    return FilterBound(var_b, var_t, mean)
 
 
 def known_bound(info: FloatArray, t_s: FloatArray, q: FloatArray) -> FilterBound:
@@ -228,17 +246,26 @@ class RadarBound:
     crb_check: float = math.nan       # max relative difference of var_known and crb's full bound
     site_error_sd: dict[float, FloatArray] = field(default_factory=dict)  # time -> (3,) m
     walk_q: FloatArray | None = None  # (3,) the bias random walk used (unit^2 / s)
+    kalman: FloatArray | None = None  # (3,) % the bound's own filter run on the plain samples
+    kalman_segments: list[FloatArray] = field(default_factory=list)
+    kalman_known: FloatArray | None = None  # (3,) % the same with ds known (samples corrected)
+    oracle: FloatArray | None = None  # (3,) % drift law known up to a constant, ds unknown
 
 
 def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: float,
                 t_full_s: float, est_grid: FloatArray | None = None,
                 achieved: FloatArray | None = None,
-                segments_s: Sequence[float] = (), site_times_s: Sequence[float] = ()
-                ) -> RadarBound:
+                segments_s: Sequence[float] = (), site_times_s: Sequence[float] = (),
+                plain: Any = None) -> RadarBound:
     """The bounds of radar rid at the true geometry of its pairs (`samples`,
     radsim.runs.Samples) and the accuracies they allow from t_full_s on;
     est_grid (IGMSR's estimate on the truth grid) gives the achieved accuracy
-    per segment (boundaries segments_s, s from mission start)."""
+    per segment (boundaries segments_s, s from mission start). With `plain`
+    (the engine's samples with the model off, d(0)), the bound's own filter
+    is also run on them and scored: an estimator that attains the bound in
+    the linear Gaussian model, here facing the scenario's real bias laws
+    (its Jacobians and noise at the true geometry: an oracle's geometry, not
+    an implementable estimator's)."""
     from .scoring import pair_positions
 
     pos, ok = pair_positions(run, samples)
@@ -270,12 +297,42 @@ def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: f
                      bound_accuracy(truth, g_unk, thr, full),
                      bound_accuracy(truth, g_kn, thr, full), achieved, crb_check=check,
                      walk_q=np.asarray(q, dtype=float))
-    edges = [t_full_s] + [float(x) for x in segments_s if float(x) > t_full_s] + [math.inf]
+    t_end = float(t_grid[-1]) if t_grid.size else -math.inf
+    edges = [t_full_s] + [float(x) for x in segments_s if t_full_s < float(x) <= t_end] \
+        + [math.inf]
     for lo, hi in zip(edges[:-1], edges[1:]):
         seg = full & (t_grid >= lo) & (t_grid < hi)
         a_est = None if est_grid is None else metrics.accuracy(est_grid, truth, thr, seg)
         out.segments.append((lo, hi, bound_accuracy(truth, g_unk, thr, seg),
                              bound_accuracy(truth, g_kn, thr, seg), a_est))
+    if plain is not None:
+        from .platform_eval import true_parameters
+
+        ppos, pok = pair_positions(run, plain)
+        if pok.any():
+            pp = ppos[pok]
+            pinfo = crb.pair_information(s_j, s_0, pp, run.sigma(rid), run.sigma(run.main))
+            ph = site_jacobian(s_j, pp)
+            pt = (plain.t_us[pok] - run.start_us) * 1e-6
+            kf = joint_bound(pinfo, ph, pt, q, site_prior_m, plain.x[pok])
+            # ds known: the samples corrected by the true offset (to first order)
+            ds_true = np.asarray(true_parameters(run.scenario, rid)[:3], dtype=float)
+            kk = joint_bound(pinfo, None, pt, q, None, plain.x[pok] - ph @ ds_true)
+            # the oracle of the rigorous floor: the drift law known up to a constant
+            # (samples minus b(t) - b(t_1)), ds unknown, b constant (q = 0)
+            tt = run.t_s()
+            drift = np.stack([np.interp(pt, tt, truth[:, a]) for a in range(3)], axis=1)
+            drift -= drift[0]
+            ko = joint_bound(pinfo, ph, pt, np.zeros(3), site_prior_m, plain.x[pok] - drift)
+            assert kf.mean is not None and kk.mean is not None and ko.mean is not None
+            ko_grid = metrics.hold(plain.t_us[pok], ko.mean[:, :3] + drift, run.t_us)
+            out.oracle = metrics.accuracy(ko_grid, truth, thr, full)
+            grids = [metrics.hold(plain.t_us[pok], f.mean[:, :3], run.t_us) for f in (kf, kk)]
+            out.kalman = metrics.accuracy(grids[0], truth, thr, full)
+            out.kalman_known = metrics.accuracy(grids[1], truth, thr, full)
+            for lo, hi, *_rest in out.segments:
+                seg = full & (t_grid >= lo) & (t_grid < hi)
+                out.kalman_segments.append(metrics.accuracy(grids[0], truth, thr, seg))
     for ts in site_times_s:
         i = int(np.searchsorted(t_grid, float(ts), side="right")) - 1
         if i >= 0:
@@ -326,13 +383,17 @@ def check_walk(mode: str) -> bool:
 
 def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m: float,
                   groups: dict[str, float] | None = None, segments_s: Sequence[float] = (),
-                  site_times_s: Sequence[float] = (), duration_s: float | None = None
-                  ) -> dict[str, SeedBound]:
+                  site_times_s: Sequence[float] = (), duration_s: float | None = None,
+                  pairing: dict[str, float] | None = None) -> dict[str, SeedBound]:
     """Simulate one seed, run the pairing engine with the model (groups,
-    default the site group only) and IGMSR as radsim.platform_eval does, and
-    compute the bounds of every registered radar for each random-walk mode."""
+    default the site group only; extra engine keys `pairing`, e.g.
+    platform_min_significance) and IGMSR as radsim.platform_eval does, and
+    compute the bounds of every registered radar for each random-walk mode
+    (the bounds do not depend on the engine's keys: only IGMSR's figure and
+    the start of scoring do)."""
     from . import evaluate as ev
     from . import platform_eval as pe
+    from .inprocess import pair_samples
     from .codec import dbc_path
     from .montecarlo import cached_codec
     from .scenario import load_scenario, with_overrides
@@ -341,6 +402,7 @@ def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m:
 
     params = pe.with_model({}, groups if groups is not None else
                            {"platform_site": 1.0, "platform_tilt": 0.0, "platform_clock": 0.0})
+    params[ev.PAIRING].update(pairing or {})
     sc = with_overrides(load_scenario(scenario), seed=seed, duration_s=duration_s)
     path = dbc_path(None)
     run = ev.run_from_sim(simulate(sc, codec=cached_codec(str(path))), path)
@@ -348,6 +410,7 @@ def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m:
     series = {rid: ev.run_series(s, ("igmsr",), params, ev.sample_noise(run, rid))
               for rid, s in samples.items()}
     scores = score_run(run, series, samples, params)
+    plain = pair_samples(run, {ev.PAIRING: dict(pairing or {})} if pairing else {})
     out: dict[str, SeedBound] = {}
     for mode in walks:
         radars: dict[int, RadarBound] = {}
@@ -360,7 +423,7 @@ def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m:
             radars[rid] = radar_bound(run, rid, s, walk_intensity(mode, run, rid), site_prior_m,
                                       t_full, est,
                                       np.asarray(scores[rid]["igmsr"]["accuracy"], dtype=float),
-                                      segments_s, site_times_s)
+                                      segments_s, site_times_s, plain.get(rid))
         out[mode] = SeedBound(seed, radars)
     return out
 
@@ -379,7 +442,11 @@ def _fmt(a: FloatArray | None) -> str:
 def _mean(rows: list[FloatArray | None]) -> FloatArray | None:
     if any(r is None for r in rows) or not rows:
         return None
-    return np.asarray(np.nanmean(np.stack([np.asarray(r) for r in rows]), axis=0))
+    a = np.stack([np.asarray(r, dtype=float) for r in rows])
+    fin = np.isfinite(a)
+    cnt = fin.sum(axis=0)
+    tot = np.where(fin, a, 0.0).sum(axis=0)
+    return np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)  # mean of the finite values
 
 
 def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: str,
@@ -405,15 +472,23 @@ def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: 
             lines.append(f"    bound-allowed, ds unknown : {_fmt(_mean([x.acc_unknown for x in rb]))}")
             lines.append(f"    bound-allowed, ds known   : {_fmt(_mean([x.acc_known for x in rb]))}")
             lines.append(f"    IGMSR with the model      : {_fmt(_mean([x.achieved for x in rb]))}")
+            lines.append(f"    the bound's filter, ds unknown, on the plain samples: "
+                         f"{_fmt(_mean([x.kalman for x in rb]))}")
+            lines.append(f"    the bound's filter, ds known, on the corrected samples: "
+                         f"{_fmt(_mean([x.kalman_known for x in rb]))}")
+            lines.append(f"    oracle filter (drift law known up to a constant, ds unknown; "
+                         f"attains the q = 0 bound): {_fmt(_mean([x.oracle for x in rb]))}")
             lines.append(f"    ds-known filter vs crb full-history bound: max relative "
                          f"difference {max(x.crb_check for x in rb):.2e}")
-            lines.append("    per segment (s): unknown | known | IGMSR achieved")
+            lines.append("    per segment (s): bound ds unknown | bound ds known | IGMSR | "
+                         "the bound's filter")
             for i, seg in enumerate(rb[0].segments):
                 lo, hi = seg[0], seg[1]
                 segs = [x.segments[i] for x in rb if i < len(x.segments)]
                 lines.append(f"      [{lo:6.0f}, {hi:6.0f}): {_fmt(_mean([s[2] for s in segs]))} | "
                              f"{_fmt(_mean([s[3] for s in segs]))} | "
-                             f"{_fmt(_mean([s[4] for s in segs]))}")
+                             f"{_fmt(_mean([s[4] for s in segs]))} | "
+                             f"{_fmt(_mean([x.kalman_segments[i] for x in rb if x.kalman_segments]))}")
             if rb[0].site_error_sd:
                 lines.append("    bound on the site offset, sd (x / y / z m):")
                 for ts in rb[0].site_error_sd:
@@ -454,6 +529,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     metavar="S,S,...", help="segment boundaries, s (default 300,600,900)")
     ap.add_argument("--site-times", type=_floats, default=[150.0, 300.0, 600.0, 900.0, 1800.0],
                     metavar="S,S,...", help="times at which the site bound is printed")
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="extra pairing keys for IGMSR's run, e.g. platform_min_significance=0")
     ap.add_argument("--duration", type=float, default=None, metavar="S",
                     help="override the scenario's duration, s")
     a = ap.parse_args(argv)
@@ -467,8 +544,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         ap.error("--site-prior must be a positive number of metres")
     if not a.scenario.is_file():
         ap.error(f"{a.scenario}: no such scenario file")
+    extra: dict[str, float] = {}
+    for kv in a.param:
+        k, sep, v = kv.partition("=")
+        try:
+            extra[k.strip()] = float(v)
+        except ValueError:
+            ap.error(f"--param {kv!r}: want KEY=NUMBER")
+        if not sep or not k.strip():
+            ap.error(f"--param {kv!r}: want KEY=NUMBER")
     results = [evaluate_seed(a.scenario, s, walks, a.site_prior, None, a.segments,
-                             a.site_times, a.duration) for s in a.seeds]
+                             a.site_times, a.duration, extra) for s in a.seeds]
     print(report(results, walks, a.scenario.name, a.site_prior))
     return 0
 
