@@ -208,3 +208,17 @@ def test_cli_prints_every_figure_and_refuses_bad_arguments(capsys: pytest.Captur
         with pytest.raises(SystemExit) as ex:
             pb.main([str(SCEN / "platform.toml"), "--seeds", "0", *bad])
         assert ex.value.code == 2, bad
+
+
+def test_drift_as_walk_reads_a_walk_as_its_intensity_and_a_ramp_as_growing() -> None:
+    t = np.arange(0.0, 200_000.0, 0.5)
+    noise = np.array([100.0, 0.01, 0.02])
+    rng = np.random.default_rng(3)
+    f_true = np.array([0.01, 0.02, 0.005])
+    walk = np.cumsum(rng.normal(0.0, 1.0, (t.size, 3)) * f_true * noise * math.sqrt(0.5), axis=0)
+    got = pb.drift_as_walk(t, walk, noise)
+    for lag, f in got.items():
+        assert np.allclose(f, f_true, rtol=0.1), (lag, f)
+    ramp = np.outer(t, [1.0, 1e-4, 2e-4])
+    g = pb.drift_as_walk(t, ramp, noise)
+    assert np.allclose(g[300.0] / g[100.0], math.sqrt(3.0), rtol=1e-9)

@@ -250,6 +250,7 @@ class RadarBound:
     kalman_segments: list[FloatArray] = field(default_factory=list)
     kalman_known: FloatArray | None = None  # (3,) % the same with ds known (samples corrected)
     oracle: FloatArray | None = None  # (3,) % drift law known up to a constant, ds unknown
+    drift_f: dict[float, FloatArray] = field(default_factory=dict)  # lag s -> (3,) matched F
 
 
 def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: float,
@@ -333,10 +334,29 @@ def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: f
             for lo, hi, *_rest in out.segments:
                 seg = full & (t_grid >= lo) & (t_grid < hi)
                 out.kalman_segments.append(metrics.accuracy(grids[0], truth, thr, seg))
+    out.drift_f = drift_as_walk(t_grid, truth, np.hypot(run.sigma(rid), run.sigma(run.main)))
     for ts in site_times_s:
         i = int(np.searchsorted(t_grid, float(ts), side="right")) - 1
         if i >= 0:
             out.site_error_sd[float(ts)] = np.sqrt(g_site[i])
+    return out
+
+
+def drift_as_walk(t_s: FloatArray, truth: FloatArray, noise: FloatArray,
+                  lags_s: Sequence[float] = (100.0, 300.0)) -> dict[float, FloatArray]:
+    """The true bias's drift read as a random walk: per lag tau, the F with
+    (F x noise)^2 tau = mean over t of (b(t + tau) - b(t))^2, per axis. A
+    random walk gives the same F at every lag; a smooth drift a growing one."""
+    out: dict[float, FloatArray] = {}
+    t_s = np.asarray(t_s, dtype=float)
+    if t_s.size < 2:
+        return out
+    step = float(np.median(np.diff(t_s)))
+    for lag in lags_s:
+        k = int(round(float(lag) / step))
+        if 0 < k < t_s.size:
+            dmean = np.mean((truth[k:] - truth[:-k]) ** 2, axis=0)
+            out[float(lag)] = np.sqrt(dmean / (k * step)) / np.asarray(noise, dtype=float)
     return out
 
 
@@ -469,6 +489,11 @@ def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: 
                 lines.append(f"    bias random walk (per sqrt s): {math.sqrt(wq[0]):.3g} m, "
                              f"{math.degrees(math.sqrt(wq[1])):.3g} deg, "
                              f"{math.degrees(math.sqrt(wq[2])):.3g} deg")
+            for lag in rb[0].drift_f:
+                f = _mean([x.drift_f.get(lag) for x in rb])
+                lines.append(f"    the true drift as a random walk over {lag:.0f} s: F = "
+                             + ("-" if f is None else " / ".join(f"{v:.4f}" for v in f))
+                             + " (x sample noise per sqrt s)")
             lines.append(f"    bound-allowed, ds unknown : {_fmt(_mean([x.acc_unknown for x in rb]))}")
             lines.append(f"    bound-allowed, ds known   : {_fmt(_mean([x.acc_known for x in rb]))}")
             lines.append(f"    IGMSR with the model      : {_fmt(_mean([x.achieved for x in rb]))}")
