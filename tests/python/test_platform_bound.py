@@ -222,3 +222,17 @@ def test_drift_as_walk_reads_a_walk_as_its_intensity_and_a_ramp_as_growing() -> 
     ramp = np.outer(t, [1.0, 1e-4, 2e-4])
     g = pb.drift_as_walk(t, ramp, noise)
     assert np.allclose(g[300.0] / g[100.0], math.sqrt(3.0), rtol=1e-9)
+
+
+def test_a_proper_bias_prior_only_lowers_the_bound_and_a_wide_one_is_diffuse() -> None:
+    info, h, t = _random_problem(np.random.default_rng(6), 80)
+    q = np.array([4.0, 1e-9, 3e-9])
+    diffuse = pb.joint_bound(info, h, t, q, 300.0).var_b
+    wide = pb.joint_bound(info, h, t, q, 300.0, b_prior=np.array([1e7, 1e3, 1e3])).var_b
+    tight = pb.joint_bound(info, h, t, q, 300.0, b_prior=np.array([50.0, 0.01, 0.01])).var_b
+    assert np.allclose(wide, diffuse, rtol=1e-6)
+    assert np.all(tight <= diffuse * (1 + 1e-12)) and np.any(tight < 0.9 * diffuse)
+    # the first pair: the prior and the pair's information add (ds known)
+    k0 = pb.known_bound(info[:1], t[:1], q, b_prior=np.array([50.0, 0.01, 0.01])).var_b[0]
+    want = np.diag(np.linalg.inv(info[0] + np.diag(1.0 / np.array([50.0, 0.01, 0.01]) ** 2)))
+    assert np.allclose(k0, want, rtol=1e-9)

@@ -98,7 +98,8 @@ class FilterBound:
 
 def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: FloatArray,
                 prior_sigma: FloatArray | float | None,
-                samples: FloatArray | None = None) -> FilterBound:
+                samples: FloatArray | None = None,
+                b_prior: FloatArray | None = None) -> FilterBound:
     """The information filter over [b, theta]: b a random walk of per-axis
     intensity q (unit^2 / s, 0 = constant) from a diffuse start, theta
     constant with prior N(0, diag(prior_sigma^2)), observed per pair k
@@ -107,6 +108,7 @@ def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: Floa
     info: (n, 3, 3) pair information (crb.pair_information); h: (n, 3, m)
     nuisance Jacobians, or None for theta known (then it is crb.pcrb);
     t_s: (n,) pair times (s, non-decreasing). Cost O(n (3 + m)^3).
+    b_prior: the 1-sigma of b at the start (3,), None for a diffuse start.
     With samples ((n, 3), the d_k), the filter's estimate (the posterior mean
     of this linear Gaussian model, theta's prior mean 0) after each pair too.
 
@@ -147,6 +149,11 @@ def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: Floa
     walk = np.flatnonzero(q > 0)
     jm = np.zeros((d, d))
     jm[3:, 3:] = np.eye(m)                                # theta's prior, scaled: N(0, 1)
+    if b_prior is not None:
+        bp = np.asarray(b_prior, dtype=float).reshape(3)
+        if np.any(bp <= 0) or not np.all(np.isfinite(bp)):
+            raise ValueError("b_prior must be finite and > 0")
+        jm[:3, :3] = np.diag(b_scale ** 2 / bp ** 2)
     yv = np.zeros(d)                                      # information vector J x (scaled)
     scale = np.sqrt(np.concatenate([b_scale ** 2, sig ** 2]))
     gs = np.zeros((3, d))
@@ -180,9 +187,10 @@ def joint_bound(info: FloatArray, h: FloatArray | None, t_s: FloatArray, q: Floa
     return FilterBound(var_b, var_t, mean)
 
 
-def known_bound(info: FloatArray, t_s: FloatArray, q: FloatArray) -> FilterBound:
+def known_bound(info: FloatArray, t_s: FloatArray, q: FloatArray,
+                b_prior: FloatArray | None = None) -> FilterBound:
     """The same filter with the nuisance parameters known (b only)."""
-    return joint_bound(info, None, t_s, q, None)
+    return joint_bound(info, None, t_s, q, None, None, b_prior)
 
 
 def accuracy_from_variance(b: FloatArray, var: FloatArray) -> FloatArray:
@@ -257,7 +265,7 @@ def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: f
                 t_full_s: float, est_grid: FloatArray | None = None,
                 achieved: FloatArray | None = None,
                 segments_s: Sequence[float] = (), site_times_s: Sequence[float] = (),
-                plain: Any = None) -> RadarBound:
+                plain: Any = None, b_prior: FloatArray | None = None) -> RadarBound:
     """The bounds of radar rid at the true geometry of its pairs (`samples`,
     radsim.runs.Samples) and the accuracies they allow from t_full_s on;
     est_grid (IGMSR's estimate on the truth grid) gives the achieved accuracy
@@ -282,14 +290,15 @@ def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: f
     info = crb.pair_information(s_j, s_0, p, run.sigma(rid), run.sigma(run.main))
     h = site_jacobian(s_j, p)
     t_pairs = (samples.t_us[ok] - run.start_us) * 1e-6
-    unk = joint_bound(info, h, t_pairs, q, site_prior_m)
-    kn = known_bound(info, t_pairs, q)
+    unk = joint_bound(info, h, t_pairs, q, site_prior_m, None, b_prior)
+    kn = known_bound(info, t_pairs, q, b_prior)
+    kn_diffuse = kn if b_prior is None else known_bound(info, t_pairs, q)
     g_unk = crb.on_grid(t_pairs, unk.var_b, t_grid, q)
     g_kn = crb.on_grid(t_pairs, kn.var_b, t_grid, q)
     g_site = crb.on_grid(t_pairs, unk.var_nuisance, t_grid)
     ref = crb.pcrb(info, t_pairs, q) if np.any(q > 0) else crb.full_history_bound(info)
     with np.errstate(invalid="ignore"):
-        rel = np.abs(kn.var_b - ref) / np.abs(ref)
+        rel = np.abs(kn_diffuse.var_b - ref) / np.abs(ref)
     check = float(np.nanmax(rel)) if np.isfinite(rel).any() else math.nan
     truth = run.relbias[rid]
     thr = np.maximum(run.sigma(rid), run.sigma(run.main))
@@ -315,16 +324,17 @@ def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: f
             pinfo = crb.pair_information(s_j, s_0, pp, run.sigma(rid), run.sigma(run.main))
             ph = site_jacobian(s_j, pp)
             pt = (plain.t_us[pok] - run.start_us) * 1e-6
-            kf = joint_bound(pinfo, ph, pt, q, site_prior_m, plain.x[pok])
+            kf = joint_bound(pinfo, ph, pt, q, site_prior_m, plain.x[pok], b_prior)
             # ds known: the samples corrected by the true offset (to first order)
             ds_true = np.asarray(true_parameters(run.scenario, rid)[:3], dtype=float)
-            kk = joint_bound(pinfo, None, pt, q, None, plain.x[pok] - ph @ ds_true)
+            kk = joint_bound(pinfo, None, pt, q, None, plain.x[pok] - ph @ ds_true, b_prior)
             # the oracle of the rigorous floor: the drift law known up to a constant
             # (samples minus b(t) - b(t_1)), ds unknown, b constant (q = 0)
             tt = run.t_s()
             drift = np.stack([np.interp(pt, tt, truth[:, a]) for a in range(3)], axis=1)
             drift -= drift[0]
-            ko = joint_bound(pinfo, ph, pt, np.zeros(3), site_prior_m, plain.x[pok] - drift)
+            ko = joint_bound(pinfo, ph, pt, np.zeros(3), site_prior_m, plain.x[pok] - drift,
+                             b_prior)
             assert kf.mean is not None and kk.mean is not None and ko.mean is not None
             ko_grid = metrics.hold(plain.t_us[pok], ko.mean[:, :3] + drift, run.t_us)
             out.oracle = metrics.accuracy(ko_grid, truth, thr, full)
@@ -404,7 +414,8 @@ def check_walk(mode: str) -> bool:
 def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m: float,
                   groups: dict[str, float] | None = None, segments_s: Sequence[float] = (),
                   site_times_s: Sequence[float] = (), duration_s: float | None = None,
-                  pairing: dict[str, float] | None = None) -> dict[str, SeedBound]:
+                  pairing: dict[str, float] | None = None,
+                  b_prior: FloatArray | None = None) -> dict[str, SeedBound]:
     """Simulate one seed, run the pairing engine with the model (groups,
     default the site group only; extra engine keys `pairing`, e.g.
     platform_min_significance) and IGMSR as radsim.platform_eval does, and
@@ -443,7 +454,7 @@ def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m:
             radars[rid] = radar_bound(run, rid, s, walk_intensity(mode, run, rid), site_prior_m,
                                       t_full, est,
                                       np.asarray(scores[rid]["igmsr"]["accuracy"], dtype=float),
-                                      segments_s, site_times_s, plain.get(rid))
+                                      segments_s, site_times_s, plain.get(rid), b_prior)
         out[mode] = SeedBound(seed, radars)
     return out
 
@@ -470,7 +481,7 @@ def _mean(rows: list[FloatArray | None]) -> FloatArray | None:
 
 
 def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: str,
-           site_prior_m: float) -> str:
+           site_prior_m: float, b_prior: FloatArray | None = None) -> str:
     """Text: per walk mode and radar, the mean over seeds of the accuracies
     (range / azimuth / elevation %), per segment, and the site bound's sd."""
     lines: list[str] = []
@@ -478,7 +489,10 @@ def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: 
     for mode in walks:
         per = [r[mode] for r in results]
         lines.append(f"{scenario}: seeds {','.join(str(s) for s in seeds)}; bias random walk "
-                     f"'{mode}'; site-offset prior sigma {site_prior_m:g} m")
+                     f"'{mode}'; site-offset prior sigma {site_prior_m:g} m; b at the start: "
+                     + ("diffuse" if b_prior is None else
+                        f"{b_prior[0]:g} m, {math.degrees(b_prior[1]):g} deg, "
+                        f"{math.degrees(b_prior[2]):g} deg (1 sigma)"))
         for rid in sorted(per[0].radars):
             rb = [p.radars[rid] for p in per]
             lines.append(f"  radar {rid}: from the first full window (mean "
@@ -550,6 +564,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--site-prior", type=float, default=CORE_SITE_PRIOR_M, metavar="M",
                     help=f"prior sigma of each site-offset component, m (default "
                          f"{CORE_SITE_PRIOR_M:g}, the core's prior_site_m)")
+    ap.add_argument("--bias-prior", default=None, metavar="R_M,AZ_DEG,EL_DEG",
+                    help="1-sigma of b at the start (default: diffuse, as the existing CRB); "
+                         "'core' for the core filter's bias_prior, 800 m, 2 deg, 2 deg")
     ap.add_argument("--segments", type=_floats, default=[300.0, 600.0, 900.0],
                     metavar="S,S,...", help="segment boundaries, s (default 300,600,900)")
     ap.add_argument("--site-times", type=_floats, default=[150.0, 300.0, 600.0, 900.0, 1800.0],
@@ -578,9 +595,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             ap.error(f"--param {kv!r}: want KEY=NUMBER")
         if not sep or not k.strip():
             ap.error(f"--param {kv!r}: want KEY=NUMBER")
+    b_prior = None
+    if a.bias_prior:
+        txt = "800,2,2" if a.bias_prior == "core" else a.bias_prior
+        try:
+            v = [float(x) for x in txt.split(",")]
+        except ValueError:
+            v = []
+        if len(v) != 3 or not all(x > 0 and math.isfinite(x) for x in v):
+            ap.error(f"--bias-prior {a.bias_prior!r}: want core or R_M,AZ_DEG,EL_DEG (> 0)")
+        b_prior = np.array([v[0], math.radians(v[1]), math.radians(v[2])])
     results = [evaluate_seed(a.scenario, s, walks, a.site_prior, None, a.segments,
-                             a.site_times, a.duration, extra) for s in a.seeds]
-    print(report(results, walks, a.scenario.name, a.site_prior))
+                             a.site_times, a.duration, extra, b_prior) for s in a.seeds]
+    print(report(results, walks, a.scenario.name, a.site_prior, b_prior))
     return 0
 
 
