@@ -201,7 +201,8 @@ def test_cli_prints_every_figure_and_refuses_bad_arguments(capsys: pytest.Captur
     out = capsys.readouterr().out
     assert rc == 0
     for want in ("bound-allowed, ds unknown", "bound-allowed, ds known", "IGMSR with the model",
-                 "oracle filter", "walk 'noise:0.01'", "bound on the site offset"):
+                 "oracle filter", "walk 'noise:0.01'", "bound on the site offset",
+                 "drawn from the bound's model", "linearisation of H ds"):
         assert want in out, want
     for bad in (["--walk", "brownian"], ["--walk", "noise:-1"], ["--site-prior", "0"],
                 ["--param", "platform_min_samples"]):

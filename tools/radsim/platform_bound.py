@@ -259,13 +259,19 @@ class RadarBound:
     kalman_known: FloatArray | None = None  # (3,) % the same with ds known (samples corrected)
     oracle: FloatArray | None = None  # (3,) % drift law known up to a constant, ds unknown
     drift_f: dict[float, FloatArray] = field(default_factory=dict)  # lag s -> (3,) matched F
+    oracle_synthetic: FloatArray | None = None  # (3,) % the oracle on samples from the model
+    oracle_synthetic_draws: FloatArray | None = None  # (draws, 3) % each draw's
+    residual_mean: FloatArray | None = None     # (3,) real samples minus the model, whitened
+    residual_sd: FloatArray | None = None       # (3,)
+    linearisation_rms: FloatArray | None = None  # (3,) exact minus H ds, in sample sigmas
 
 
 def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: float,
                 t_full_s: float, est_grid: FloatArray | None = None,
                 achieved: FloatArray | None = None,
                 segments_s: Sequence[float] = (), site_times_s: Sequence[float] = (),
-                plain: Any = None, b_prior: FloatArray | None = None) -> RadarBound:
+                plain: Any = None, b_prior: FloatArray | None = None,
+                rng_seed: int = 0, synthetic_draws: int = 4) -> RadarBound:
     """The bounds of radar rid at the true geometry of its pairs (`samples`,
     radsim.runs.Samples) and the accuracies they allow from t_full_s on;
     est_grid (IGMSR's estimate on the truth grid) gives the achieved accuracy
@@ -338,6 +344,36 @@ def radar_bound(run: Any, rid: int, samples: Any, q: FloatArray, site_prior_m: f
             assert kf.mean is not None and kk.mean is not None and ko.mean is not None
             ko_grid = metrics.hold(plain.t_us[pok], ko.mean[:, :3] + drift, run.t_us)
             out.oracle = metrics.accuracy(ko_grid, truth, thr, full)
+            # the same oracle on samples drawn from the bound's model (same pairs, true
+            # drift and offset, independent Gaussian noise of covariance info^-1): what
+            # the real samples cost beside the model
+            b_k = drift + np.stack([np.interp(pt[:1], tt, truth[:, a]) for a in range(3)],
+                                   axis=1)
+            chol = np.linalg.cholesky(np.linalg.inv(pinfo))
+            rng = np.random.default_rng(rng_seed)
+            draws = []
+            for _ in range(max(1, synthetic_draws)):
+                syn = b_k + ph @ ds_true + np.einsum("nij,nj->ni", chol,
+                                                     rng.normal(size=pt.shape + (3,)))
+                ks = joint_bound(pinfo, ph, pt, np.zeros(3), site_prior_m, syn - drift, b_prior)
+                assert ks.mean is not None
+                ks_grid = metrics.hold(plain.t_us[pok], ks.mean[:, :3] + drift, run.t_us)
+                draws.append(metrics.accuracy(ks_grid, truth, thr, full))
+            out.oracle_synthetic_draws = np.array(draws)
+            out.oracle_synthetic = np.mean(out.oracle_synthetic_draws, axis=0)
+            # the real samples against the model: whitened residual, and the offset's
+            # linearisation error, in sample sigmas
+            from .geometry import cart_to_sph, wrap_pi
+
+            resid = plain.x[pok] - b_k - ph @ ds_true
+            resid[:, 1] = wrap_pi(resid[:, 1])
+            white = np.linalg.solve(chol, resid[..., None])[..., 0]
+            out.residual_mean = white.mean(axis=0)
+            out.residual_sd = white.std(axis=0)
+            exact = cart_to_sph(pp - s_j - ds_true) - cart_to_sph(pp - s_j)
+            exact[:, 1] = wrap_pi(exact[:, 1])
+            sd = np.sqrt(np.diagonal(np.linalg.inv(pinfo), axis1=1, axis2=2))
+            out.linearisation_rms = np.sqrt(np.mean(((exact - ph @ ds_true) / sd) ** 2, axis=0))
             grids = [metrics.hold(plain.t_us[pok], f.mean[:, :3], run.t_us) for f in (kf, kk)]
             out.kalman = metrics.accuracy(grids[0], truth, thr, full)
             out.kalman_known = metrics.accuracy(grids[1], truth, thr, full)
@@ -454,7 +490,8 @@ def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m:
             radars[rid] = radar_bound(run, rid, s, walk_intensity(mode, run, rid), site_prior_m,
                                       t_full, est,
                                       np.asarray(scores[rid]["igmsr"]["accuracy"], dtype=float),
-                                      segments_s, site_times_s, plain.get(rid), b_prior)
+                                      segments_s, site_times_s, plain.get(rid), b_prior,
+                                      rng_seed=seed * 1000 + rid)
         out[mode] = SeedBound(seed, radars)
     return out
 
@@ -468,6 +505,18 @@ def _fmt(a: FloatArray | None) -> str:
     if a is None:
         return "-"
     return " / ".join("n/a" if not np.isfinite(x) else f"{x:.2f}" for x in a)
+
+
+def _sd_txt(rows: list[FloatArray | None]) -> str:
+    """'; sd over seeds a / b / c' for two or more rows, else ''."""
+    ok = [np.asarray(r, dtype=float) for r in rows if r is not None]
+    if len(ok) < 2:
+        return ""
+    return f"; sd over seeds {_fmt(np.std(np.stack(ok), axis=0, ddof=1))}"
+
+
+def _fmt3(a: FloatArray | None) -> str:
+    return "-" if a is None else " / ".join(f"{x:.3f}" for x in a)
 
 
 def _mean(rows: list[FloatArray | None]) -> FloatArray | None:
@@ -510,13 +559,26 @@ def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: 
                              + " (x sample noise per sqrt s)")
             lines.append(f"    bound-allowed, ds unknown : {_fmt(_mean([x.acc_unknown for x in rb]))}")
             lines.append(f"    bound-allowed, ds known   : {_fmt(_mean([x.acc_known for x in rb]))}")
-            lines.append(f"    IGMSR with the model      : {_fmt(_mean([x.achieved for x in rb]))}")
+            lines.append(f"    IGMSR with the model      : {_fmt(_mean([x.achieved for x in rb]))}"
+                         + _sd_txt([x.achieved for x in rb]))
             lines.append(f"    the bound's filter, ds unknown, on the plain samples: "
                          f"{_fmt(_mean([x.kalman for x in rb]))}")
             lines.append(f"    the bound's filter, ds known, on the corrected samples: "
                          f"{_fmt(_mean([x.kalman_known for x in rb]))}")
             lines.append(f"    oracle filter (drift law known up to a constant, ds unknown; "
-                         f"attains the q = 0 bound): {_fmt(_mean([x.oracle for x in rb]))}")
+                         f"the estimator of the q = 0 bound): {_fmt(_mean([x.oracle for x in rb]))}"
+                         + _sd_txt([x.oracle for x in rb]))
+            draws = [x.oracle_synthetic_draws for x in rb if x.oracle_synthetic_draws is not None]
+            nd = sum(d.shape[0] for d in draws)
+            lines.append(f"    the same oracle on samples drawn from the bound's model ({nd} draws): "
+                         f"{_fmt(_mean([x.oracle_synthetic for x in rb]))}"
+                         + (f"; sd over draws {_fmt(np.std(np.concatenate(draws), axis=0, ddof=1))}"
+                            if nd > 1 else ""))
+            lines.append("    real samples minus the model (whitened): mean "
+                         + _fmt3(_mean([x.residual_mean for x in rb])) + ", sd "
+                         + _fmt3(_mean([x.residual_sd for x in rb]))
+                         + "; linearisation of H ds, RMS in sample sigmas: "
+                         + _fmt3(_mean([x.linearisation_rms for x in rb])))
             lines.append(f"    ds-known filter vs crb full-history bound: max relative "
                          f"difference {max(x.crb_check for x in rb):.2e}")
             lines.append("    per segment (s): bound ds unknown | bound ds known | IGMSR | "
