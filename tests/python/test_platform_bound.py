@@ -205,7 +205,7 @@ def test_cli_prints_every_figure_and_refuses_bad_arguments(capsys: pytest.Captur
                  "drawn from the bound's model", "linearisation of H ds"):
         assert want in out, want
     for bad in (["--walk", "brownian"], ["--walk", "noise:-1"], ["--site-prior", "0"],
-                ["--param", "platform_min_samples"]):
+                ["--param", "platform_min_samples"], ["--draws", "0"]):
         with pytest.raises(SystemExit) as ex:
             pb.main([str(SCEN / "platform.toml"), "--seeds", "0", *bad])
         assert ex.value.code == 2, bad

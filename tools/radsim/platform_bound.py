@@ -451,7 +451,7 @@ def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m:
                   groups: dict[str, float] | None = None, segments_s: Sequence[float] = (),
                   site_times_s: Sequence[float] = (), duration_s: float | None = None,
                   pairing: dict[str, float] | None = None,
-                  b_prior: FloatArray | None = None) -> dict[str, SeedBound]:
+                  b_prior: FloatArray | None = None, draws: int = 4) -> dict[str, SeedBound]:
     """Simulate one seed, run the pairing engine with the model (groups,
     default the site group only; extra engine keys `pairing`, e.g.
     platform_min_significance) and IGMSR as radsim.platform_eval does, and
@@ -491,7 +491,7 @@ def evaluate_seed(scenario: Path, seed: int, walks: Sequence[str], site_prior_m:
                                       t_full, est,
                                       np.asarray(scores[rid]["igmsr"]["accuracy"], dtype=float),
                                       segments_s, site_times_s, plain.get(rid), b_prior,
-                                      rng_seed=seed * 1000 + rid)
+                                      rng_seed=seed * 1000 + rid, synthetic_draws=draws)
         out[mode] = SeedBound(seed, radars)
     return out
 
@@ -629,6 +629,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--bias-prior", default=None, metavar="R_M,AZ_DEG,EL_DEG",
                     help="1-sigma of b at the start (default: diffuse, as the existing CRB); "
                          "'core' for the core filter's bias_prior, 800 m, 2 deg, 2 deg")
+    ap.add_argument("--draws", type=int, default=4, metavar="N",
+                    help="draws per seed of the oracle on samples from the bound's model "
+                         "(default 4)")
     ap.add_argument("--segments", type=_floats, default=[300.0, 600.0, 900.0],
                     metavar="S,S,...", help="segment boundaries, s (default 300,600,900)")
     ap.add_argument("--site-times", type=_floats, default=[150.0, 300.0, 600.0, 900.0, 1800.0],
@@ -644,6 +647,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     for w in walks:
         if not check_walk(w):
             ap.error(f"--walk: {w!r} is not scenario, core or noise:F with a number F >= 0")
+    if a.draws < 1:
+        ap.error("--draws must be >= 1")
     if not (a.site_prior > 0 and math.isfinite(a.site_prior)):
         ap.error("--site-prior must be a positive number of metres")
     if not a.scenario.is_file():
@@ -668,7 +673,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             ap.error(f"--bias-prior {a.bias_prior!r}: want core or R_M,AZ_DEG,EL_DEG (> 0)")
         b_prior = np.array([v[0], math.radians(v[1]), math.radians(v[2])])
     results = [evaluate_seed(a.scenario, s, walks, a.site_prior, None, a.segments,
-                             a.site_times, a.duration, extra, b_prior) for s in a.seeds]
+                             a.site_times, a.duration, extra, b_prior, a.draws)
+               for s in a.seeds]
     print(report(results, walks, a.scenario.name, a.site_prior, b_prior))
     return 0
 
