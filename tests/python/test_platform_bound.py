@@ -195,7 +195,8 @@ def test_the_filter_attains_the_bound_when_the_truth_is_drawn_from_its_model() -
     assert np.max(res.var_b[-1] / pb.known_bound(info, t, q).var_b[-1]) > 1.5
 
 
-def test_cli_prints_every_figure_and_refuses_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_prints_every_figure_and_refuses_bad_arguments(
+        capsys: pytest.CaptureFixture[str]) -> None:
     rc = pb.main([str(SCEN / "platform.toml"), "--seeds", "0", "--duration", "300",
                   "--walk", "scenario,noise:0.01"])
     out = capsys.readouterr().out

@@ -39,10 +39,17 @@ Accuracy allowed by a variance: for e ~ N(0, s^2) and a true bias b,
 E[max(0, 100 (1 - |e| / |b|))] = 100 (erf(u / sqrt 2) - sqrt(2 / pi) (1 - exp(-u^2 / 2)) / u),
 u = |b| / s, averaged over the grid times the accuracy metric averages
 (docs/metrics.md section 3: from the first full window, |b| >= the detection
-noise). It is the expected accuracy of an estimator whose error is Gaussian at
-the bound (the linear Gaussian model's Kalman filter, which attains it): a
-reference, not a theorem for every error distribution (the accuracy is not a
-function of the variance alone).
+noise). It is the expected accuracy of an estimator whose error is zero-mean
+Gaussian at the bound: a reference, not a theorem for every error
+distribution (the accuracy is not a function of the variance alone; at one
+fixed offset even the optimal estimator's error has a mean).
+
+Beside the bound, radar_bound runs the bound's own filter (its posterior mean)
+on the engine's plain samples: with ds unknown, with ds known (the samples
+corrected by the true offset) and as the oracle of the q = 0 bound (the drift
+law known up to a constant), the oracle also on samples drawn from the
+bound's model at the same pairs. They use the true geometry, which no real
+estimator has: they say what the model leaves out, not what is implementable.
 
 The bound leaves out what the existing one leaves out (metrics.md section 5)
 and the tilt and clock parameters (platform.toml has neither).
@@ -557,23 +564,25 @@ def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: 
                 lines.append(f"    the true drift as a random walk over {lag:.0f} s: F = "
                              + ("-" if f is None else " / ".join(f"{v:.4f}" for v in f))
                              + " (x sample noise per sqrt s)")
-            lines.append(f"    bound-allowed, ds unknown : {_fmt(_mean([x.acc_unknown for x in rb]))}")
-            lines.append(f"    bound-allowed, ds known   : {_fmt(_mean([x.acc_known for x in rb]))}")
+            acc_u = _fmt(_mean([x.acc_unknown for x in rb]))
+            acc_k = _fmt(_mean([x.acc_known for x in rb]))
+            lines.append(f"    bound-allowed, ds unknown : {acc_u}")
+            lines.append(f"    bound-allowed, ds known   : {acc_k}")
             lines.append(f"    IGMSR with the model      : {_fmt(_mean([x.achieved for x in rb]))}"
                          + _sd_txt([x.achieved for x in rb]))
             lines.append(f"    the bound's filter, ds unknown, on the plain samples: "
                          f"{_fmt(_mean([x.kalman for x in rb]))}")
             lines.append(f"    the bound's filter, ds known, on the corrected samples: "
                          f"{_fmt(_mean([x.kalman_known for x in rb]))}")
-            lines.append(f"    oracle filter (drift law known up to a constant, ds unknown; "
-                         f"the estimator of the q = 0 bound): {_fmt(_mean([x.oracle for x in rb]))}"
-                         + _sd_txt([x.oracle for x in rb]))
+            lines.append("    oracle filter (drift law known up to a constant, ds unknown; "
+                         "the estimator of the q = 0 bound): "
+                         f"{_fmt(_mean([x.oracle for x in rb]))}" + _sd_txt([x.oracle for x in rb]))
             draws = [x.oracle_synthetic_draws for x in rb if x.oracle_synthetic_draws is not None]
             nd = sum(d.shape[0] for d in draws)
-            lines.append(f"    the same oracle on samples drawn from the bound's model ({nd} draws): "
-                         f"{_fmt(_mean([x.oracle_synthetic for x in rb]))}"
-                         + (f"; sd over draws {_fmt(np.std(np.concatenate(draws), axis=0, ddof=1))}"
-                            if nd > 1 else ""))
+            sd_draws = "" if nd < 2 else \
+                f"; sd over draws {_fmt(np.std(np.concatenate(draws), axis=0, ddof=1))}"
+            lines.append(f"    the same oracle on samples drawn from the bound's model ({nd} "
+                         f"draws): {_fmt(_mean([x.oracle_synthetic for x in rb]))}{sd_draws}")
             lines.append("    real samples minus the model (whitened): mean "
                          + _fmt3(_mean([x.residual_mean for x in rb])) + ", sd "
                          + _fmt3(_mean([x.residual_sd for x in rb]))
@@ -586,10 +595,11 @@ def report(results: list[dict[str, SeedBound]], walks: Sequence[str], scenario: 
             for i, seg in enumerate(rb[0].segments):
                 lo, hi = seg[0], seg[1]
                 segs = [x.segments[i] for x in rb if i < len(x.segments)]
+                kseg = [x.kalman_segments[i] for x in rb if i < len(x.kalman_segments)]
                 lines.append(f"      [{lo:6.0f}, {hi:6.0f}): {_fmt(_mean([s[2] for s in segs]))} | "
                              f"{_fmt(_mean([s[3] for s in segs]))} | "
                              f"{_fmt(_mean([s[4] for s in segs]))} | "
-                             f"{_fmt(_mean([x.kalman_segments[i] for x in rb if x.kalman_segments]))}")
+                             f"{_fmt(_mean(kseg) if kseg else None)}")
             if rb[0].site_error_sd:
                 lines.append("    bound on the site offset, sd (x / y / z m):")
                 for ts in rb[0].site_error_sd:
