@@ -625,13 +625,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "offset unknown (and known), the registration accuracy it allows, and "
                     "IGMSR's with the extended model (site group) on the same seeds.",
         epilog="e.g. python -m radsim.platform_bound scenarios/platform.toml --seeds 0..3")
-    ap.add_argument("scenario", type=Path)
+    ap.add_argument("scenario", type=Path, help="a scenario TOML, e.g. scenarios/platform.toml")
     ap.add_argument("--seeds", type=seed_list, default=[0, 1, 2, 3], metavar="LIST",
                     help="seeds, e.g. 0..3 or 0,5 (default 0..3)")
     ap.add_argument("--walk", default="scenario,core", metavar="MODES",
                     help="bias random-walk priors, comma list of 'scenario' (the existing "
-                         "CRB's intensity, metrics.random_walk_intensity; 0 = constant bias) "
-                         ", 'core' (the core filter's 0.01 x sample noise per sqrt s) and "
+                         "CRB's intensity, metrics.random_walk_intensity; 0 = constant bias), "
+                         "'core' (the core filter's 0.01 x sample noise per sqrt s) and "
                          "'noise:F' (F x sample noise per sqrt s); default scenario,core")
     ap.add_argument("--site-prior", type=float, default=CORE_SITE_PRIOR_M, metavar="M",
                     help=f"prior sigma of each site-offset component, m (default "
@@ -643,9 +643,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="draws per seed of the oracle on samples from the bound's model "
                          "(default 4)")
     ap.add_argument("--segments", type=_floats, default=[300.0, 600.0, 900.0],
-                    metavar="S,S,...", help="segment boundaries, s (default 300,600,900)")
+                    metavar="S,S,...", help="segment boundaries, s from mission start "
+                         "(default 300,600,900; '' for none)")
     ap.add_argument("--site-times", type=_floats, default=[150.0, 300.0, 600.0, 900.0, 1800.0],
-                    metavar="S,S,...", help="times at which the site bound is printed")
+                    metavar="S,S,...", help="times (s) at which the site bound is printed "
+                         "(default 150,300,600,900,1800; '' for none)")
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                     help="extra pairing keys for IGMSR's run, e.g. platform_min_significance=0")
     ap.add_argument("--duration", type=float, default=None, metavar="S",
