@@ -215,6 +215,48 @@ static void bench_igmsra_worst(uint32_t memory, int runs)
            percentile(timings, runs, 0.9), runs, isa());
 }
 
+#if RR_IGMSRA_ENSEMBLE
+/* IGMSR-A's worst-case update: its IGMSR member forced to all K = 10
+ * iterations (tolerance 1e-15, as IGMSR's own worst case here), its IGMSR-T
+ * member's single iteration over its default window, the bank and the
+ * other members, the ensemble's weights. */
+static void bench_igmsra_members_worst(int runs)
+{
+    rr_estimator_config cfg;
+    const rr_sph n = {(rr_real)noise_r, (rr_real)noise_a, (rr_real)noise_a};
+    long i;
+    int r;
+    rr_estimator_config_default(&cfg, RR_EST_IGMSRA, &n);
+    if (rr_estimator_init(&est, &cfg) != RR_OK) {
+        fprintf(stderr, "bench_core: init igmsr-a failed\n");
+        exit(1);
+    }
+    est.u.igmsra.m_igmsr.cfg.tolerance = (rr_real)1e-15;
+    est.u.igmsra.m_igmsrt.base.cfg.tolerance = (rr_real)1e-15;
+    for (i = 0; i < 600; ++i) {
+        const rr_sph s = stream_sample(i);
+        rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
+    }
+    for (r = 0; r < runs; ++r, ++i) {
+        const rr_sph s = stream_sample(i);
+        double t0, t1;
+        rr_estimate e;
+        t0 = now_ns();
+        rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
+        t1 = now_ns();
+        timings[r] = t1 - t0;
+        if (rr_igmsr_get(&est.u.igmsra.m_igmsr, &e) != RR_OK || e.iterations != 10u) {
+            fprintf(stderr, "bench_core: igmsr-a's IGMSR member did not run 10 iterations\n");
+            exit(1);
+        }
+    }
+    printf("{\"bench\":\"igmsra_push\",\"window\":128,\"iterations\":10,\"real\":\"%s\","
+           "\"case\":\"worst\",\"median_ns\":%.1f,\"p90_ns\":%.1f,\"runs\":%d,\"isa\":\"%s\"}\n",
+           RR_REAL_IS_FLOAT ? "float" : "double", percentile(timings, runs, 0.5),
+           percentile(timings, runs, 0.9), runs, isa());
+}
+#endif
+
 /* For scale: the same worst-case update (weights, then K mean-shift steps
  * over W samples) written as a plain loop with libm's exp(), as one would
  * write it first. Not part of the library. */
@@ -428,6 +470,9 @@ int main(int argc, char **argv)
     bench_estimator(RR_EST_CVKF, "cvkf", 1, 1, 0, runs, NULL);
     bench_estimator(RR_EST_IGMSRA, "igmsra", 128, 1, 0, runs, NULL);
     bench_igmsra_worst(128, runs);
+#if RR_IGMSRA_ENSEMBLE
+    bench_igmsra_members_worst(runs);
+#endif
     bench_pairing(runs, 0);
     bench_pairing(runs, 1);
     bench_platform(runs, 1);

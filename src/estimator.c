@@ -201,7 +201,11 @@ static int get_fields(const axis_field *ax, size_t n_ax, const named_field *nf, 
                               {"complexity", &(c)->complexity, NULL},                           \
                               {"change_threshold", &(c)->change_threshold, NULL},               \
                               {"reseed", &(c)->reseed, NULL},                                   \
-                              {"gate", &(c)->gate, NULL}}
+                              {"gate", &(c)->gate, NULL},                                       \
+                              {"lag", NULL, &(c)->lag},                                         \
+                              {"ensemble_memory", NULL, &(c)->ensemble_memory},                 \
+                              {"pool", &(c)->pool, NULL},                                       \
+                              {"sharpness", &(c)->sharpness, NULL}}
 
 static rr_status set_cvkf(rr_cvkf_config *c, const char *key, double value)
 {

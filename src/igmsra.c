@@ -8,6 +8,11 @@
 #define IGMSRA_QUALITY_ALPHA RR_C(0.03125) /* 1/32 */
 #define IGMSRA_CLIP RR_C(3)          /* clip of |innovation| / sqrt(S) in the likelihood */
 #define IGMSRA_MIN_WEIGHT RR_C(1e-6) /* kernel weights below this skip the update */
+#define IGMSRA_BANK 0
+#define IGMSRA_M_IGMSR 1
+#define IGMSRA_M_IGMSRT 2
+#define IGMSRA_M_CVKF 3
+#define IGMSRA_M_KF 4
 
 void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
 {
@@ -40,6 +45,10 @@ void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
     cfg->gate = RR_C(16.266236196238129);
     cfg->reacquire = 4u;
     cfg->change_threshold = RR_C(15);
+    cfg->lag = 8u;
+    cfg->ensemble_memory = 4096u;
+    cfg->pool = RR_C(0.6);
+    cfg->sharpness = RR_C(2);
 }
 
 rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
@@ -56,7 +65,10 @@ rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
         !RR_FINITE(cfg->dispersion) || !(cfg->reseed >= RR_C(0)) || !RR_FINITE(cfg->reseed) ||
         !(cfg->gate > RR_C(0)) || !RR_FINITE(cfg->gate) || cfg->reacquire < 1u ||
         cfg->reacquire > RR_IGMSRA_MAX_REACQUIRE || !(cfg->change_threshold >= RR_C(0)) ||
-        !RR_FINITE(cfg->change_threshold)) {
+        !RR_FINITE(cfg->change_threshold) || cfg->lag < 1u || cfg->lag > RR_IGMSRA_MAX_LAG ||
+        cfg->ensemble_memory < 2u || cfg->ensemble_memory > 65536u ||
+        !(cfg->pool >= RR_C(0) && cfg->pool <= RR_C(1)) || !(cfg->sharpness > RR_C(0)) ||
+        !RR_FINITE(cfg->sharpness)) {
         return RR_E_CONFIG;
     }
     return RR_OK;
@@ -93,6 +105,20 @@ static void prior(const rr_igmsra_config *cfg, rr_real pr[RR_IGMSRA_MODES])
 }
 
 static void update_output(rr_igmsra *s);
+static void ensemble_clear(rr_igmsra *s);
+
+/* The members other than the bank forget their samples. */
+static void members_reset(rr_igmsra *s)
+{
+#if RR_IGMSRA_ENSEMBLE
+    rr_igmsr_reset(&s->m_igmsr);
+    rr_igmsrt_reset(&s->m_igmsrt);
+    rr_cvkf_reset(&s->m_cvkf);
+    rr_kf_reset(&s->m_kf);
+#else
+    (void)s;
+#endif
+}
 
 /* Every filter starts on level y with variance var_d per axis, rate 0. */
 static void start_all(rr_igmsra *s, const rr_sph *y, const rr_sph *var)
@@ -113,6 +139,8 @@ static void start_all(rr_igmsra *s, const rr_sph *y, const rr_sph *var)
         }
     }
     s->gated_run = 0u;
+    s->h_head = 0u;
+    s->h_len = 0u;
     memset(s->cusum, 0, sizeof s->cusum);
     memset(s->run_sum, 0, sizeof s->run_sum);
     memset(s->run_len, 0, sizeof s->run_len);
@@ -145,6 +173,12 @@ void rr_igmsra_reset(rr_igmsra *s)
     s->t_latest = 0;
     s->quality = RR_C(0);
     memset(s->buf, 0, sizeof s->buf);
+    memset(s->hb, 0, sizeof s->hb);
+    memset(s->hc, 0, sizeof s->hc);
+    memset(s->hp, 0, sizeof s->hp);
+    memset(s->ht, 0, sizeof s->ht);
+    members_reset(s);
+    ensemble_clear(s);
 }
 
 rr_status rr_igmsra_init(rr_igmsra *s, const rr_igmsra_config *cfg)
@@ -157,13 +191,61 @@ rr_status rr_igmsra_init(rr_igmsra *s, const rr_igmsra_config *cfg)
     if (st != RR_OK) {
         return st;
     }
+#if RR_IGMSRA_ENSEMBLE
+    {
+        /* the members, with their library defaults for this sample noise */
+        rr_igmsr_config ic, tc;
+        rr_cvkf_config cc;
+        rr_kf_config kc;
+        rr_igmsr_config_default(&ic, &cfg->noise);
+        rr_igmsrt_config_default(&tc, &cfg->noise);
+        tc.max_iterations = 1u; /* warm-started from its previous fit each sample */
+        rr_cvkf_config_default(&cc, &cfg->noise);
+        rr_kf_config_default(&kc, &cfg->noise);
+        st = rr_igmsr_init(&s->m_igmsr, &ic);
+        if (st == RR_OK) {
+            st = rr_igmsrt_init(&s->m_igmsrt, &tc);
+        }
+        if (st == RR_OK) {
+            st = rr_cvkf_init(&s->m_cvkf, &cc);
+        }
+        if (st == RR_OK) {
+            st = rr_kf_init(&s->m_kf, &kc);
+        }
+        if (st != RR_OK) {
+            return st;
+        }
+    }
+#endif
     s->cfg = *cfg;
     s->magic = IGMSRA_MAGIC;
     rr_igmsra_reset(s);
     return RR_OK;
 }
 
-/* Mixture value, its spread, and the dominant mode. */
+/* Uniform weights, no loss, no past estimate. */
+static void ensemble_clear(rr_igmsra *s)
+{
+    int i, d;
+    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+        for (d = 0; d < 3; ++d) {
+            s->loss[i][d] = RR_C(0);
+            s->weight[i][d] = RR_C(1) / (rr_real)RR_IGMSRA_MEMBERS;
+        }
+    }
+    memset(s->mvalue, 0, sizeof s->mvalue);
+    memset(s->mstd, 0, sizeof s->mstd);
+    memset(s->mh, 0, sizeof s->mh);
+    memset(s->mh_valid, 0, sizeof s->mh_valid);
+    memset(&s->value, 0, sizeof s->value);
+    memset(&s->std_error, 0, sizeof s->std_error);
+    s->mvalid = 0u;
+    s->e_head = 0u;
+    s->e_len = 0u;
+    s->dominant_member = IGMSRA_BANK;
+}
+
+/* The bank's mixture value, its spread, and its dominant mode. */
 static void update_output(rr_igmsra *s)
 {
     rr_real tot[RR_IGMSRA_MODES] = {RR_C(0), RR_C(0), RR_C(0), RR_C(0)};
@@ -179,8 +261,8 @@ static void update_output(rr_igmsra *s)
             const rr_real e = s->b[m][d] - v;
             var += s->prob[m][d] * (s->p[m][d][0] + e * e);
         }
-        set_ax(&s->value, d, v);
-        set_ax(&s->std_error, d, RR_SQRT(var));
+        set_ax(&s->bank_value, d, v);
+        set_ax(&s->bank_std_error, d, RR_SQRT(var));
     }
     for (m = 1; m < RR_IGMSRA_MODES; ++m) {
         if (tot[m] > tot[best]) {
@@ -228,7 +310,8 @@ static rr_real clip(rr_real x, rr_real lim)
     return (x > lim) ? lim : (x < -lim) ? -lim : x;
 }
 
-static rr_status igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
+/* The bank's update (and the argument checks of a push). */
+static rr_status bank_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
 {
     pred pr[RR_IGMSRA_MODES][3];
     rr_real w[RR_IGMSRA_MODES];
@@ -369,11 +452,22 @@ static rr_status igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
             rr_real *p = s->p[m][d];
             {
                 /* discounted robust predictive log-likelihood (relative to
-                 * sigma^2; the squared innovation clipped at 3^2) */
-                const rr_real e2 = nu * nu / sv;
-                const rr_real ll = RR_C(-0.5) * ((e2 < IGMSRA_CLIP * IGMSRA_CLIP)
+                 * sigma^2; the squared innovation clipped at 3^2), of the
+                 * prediction made `lag` samples ago (the newest one until
+                 * the ring holds that many states) */
+                rr_real nul = nu, svl = sv, e2, ll;
+                if (s->h_len >= s->cfg.lag) {
+                    const uint32_t slot =
+                        (s->h_head + RR_IGMSRA_MAX_LAG - s->cfg.lag) % RR_IGMSRA_MAX_LAG;
+                    const rr_real dl = rr_us_to_s(t - s->ht[slot]);
+                    nul = ax(sample, d) - (s->hb[slot][m][d] + dl * s->hc[slot][m][d]);
+                    svl = s->hp[slot][m][d] + sg * sg +
+                          ((m == RR_IGMSRA_LEVEL) ? ax(&s->cfg.q_level, d) * dl : RR_C(0));
+                }
+                e2 = nul * nul / svl;
+                ll = RR_C(-0.5) * ((e2 < IGMSRA_CLIP * IGMSRA_CLIP)
                                                      ? e2 : IGMSRA_CLIP * IGMSRA_CLIP) -
-                                   RR_C(0.5) * RR_LOG(sv / (sg * sg));
+                                   RR_C(0.5) * RR_LOG(svl / (sg * sg));
                 s->u[m][d] = (RR_C(1) - alpha) * s->u[m][d] + ll;
             }
             if (w[m] > IGMSRA_MIN_WEIGHT) {
@@ -432,8 +526,152 @@ static rr_status igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
     if (s->used < UINT32_MAX) {
         s->used++;
     }
+    for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+        for (d = 0; d < 3; ++d) {
+            s->hb[s->h_head][m][d] = s->b[m][d];
+            s->hc[s->h_head][m][d] = s->c[m][d];
+            s->hp[s->h_head][m][d] = s->p[m][d][0];
+        }
+    }
+    s->ht[s->h_head] = t;
+    s->h_head = (s->h_head + 1u) % RR_IGMSRA_MAX_LAG;
+    if (s->h_len < RR_IGMSRA_MAX_LAG) {
+        s->h_len++;
+    }
     update_output(s);
     return RR_OK;
+}
+
+/* The members' estimates after the newest sample (a member without one,
+ * or whose push failed, is left out of the weights). */
+static void members_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
+{
+    rr_estimate e;
+    rr_status st[RR_IGMSRA_MEMBERS];
+    int i;
+    st[IGMSRA_BANK] = RR_OK;
+#if RR_IGMSRA_ENSEMBLE
+    st[IGMSRA_M_IGMSR] = rr_igmsr_push(&s->m_igmsr, sample, t);
+    st[IGMSRA_M_IGMSRT] = rr_igmsrt_push(&s->m_igmsrt, sample, t);
+    st[IGMSRA_M_CVKF] = rr_cvkf_push(&s->m_cvkf, sample, t);
+    st[IGMSRA_M_KF] = rr_kf_push(&s->m_kf, sample, t);
+#else
+    (void)sample;
+    (void)t;
+#endif
+    s->mvalid = 0u;
+    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+        rr_status g;
+        if (i == IGMSRA_BANK) {
+            e.value = s->bank_value;
+            e.std_error = s->bank_std_error;
+            g = RR_OK;
+#if RR_IGMSRA_ENSEMBLE
+        } else if (i == IGMSRA_M_IGMSR) {
+            g = rr_igmsr_get(&s->m_igmsr, &e);
+        } else if (i == IGMSRA_M_IGMSRT) {
+            g = rr_igmsrt_get(&s->m_igmsrt, &e);
+        } else if (i == IGMSRA_M_CVKF) {
+            g = rr_cvkf_get(&s->m_cvkf, &e);
+        } else {
+            g = rr_kf_get(&s->m_kf, &e);
+#endif
+        }
+        if (st[i] == RR_OK && g == RR_OK && rr_sph_finite(&e.value) &&
+            rr_sph_finite(&e.std_error)) {
+            s->mvalue[i] = e.value;
+            s->mstd[i] = e.std_error;
+            s->mvalid |= 1u << i;
+        }
+    }
+}
+
+/* Score the estimates made `lag` samples ago, take the new ones, weigh. */
+static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
+{
+    const rr_real clip2 = IGMSRA_CLIP * IGMSRA_CLIP;
+    rr_real tot[RR_IGMSRA_MEMBERS];
+    uint32_t use;
+    int i, d;
+    if (s->e_len >= s->cfg.lag) {
+        const uint32_t slot = (s->e_head + RR_IGMSRA_MAX_LAG - s->cfg.lag) % RR_IGMSRA_MAX_LAG;
+        const rr_real keep = RR_C(1) - RR_C(1) / (rr_real)s->cfg.ensemble_memory;
+        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+            for (d = 0; d < 3; ++d) {
+                rr_real e2 = clip2; /* no estimate then: the worst score */
+                if ((s->mh_valid[slot] >> i) & 1u) {
+                    const rr_real z = (ax(sample, d) - ax(&s->mh[slot][i], d)) /
+                                      ax(&s->cfg.noise, d);
+                    e2 = (z * z < clip2) ? z * z : clip2;
+                }
+                s->loss[i][d] = keep * s->loss[i][d] + e2;
+            }
+        }
+    }
+    members_push(s, sample, t);
+    /* a member is weighed once it has been scored: the bank alone until then */
+    use = (s->e_len >= s->cfg.lag) ? s->mvalid : (s->mvalid & (1u << IGMSRA_BANK));
+    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+        s->mh[s->e_head][i] = s->mvalue[i];
+    }
+    s->mh_valid[s->e_head] = s->mvalid;
+    s->e_head = (s->e_head + 1u) % RR_IGMSRA_MAX_LAG;
+    if (s->e_len < RR_IGMSRA_MAX_LAG) {
+        s->e_len++;
+    }
+    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+        tot[i] = RR_C(0);
+    }
+    for (d = 0; d < 3; ++d) {
+        rr_real f[RR_IGMSRA_MEMBERS], lo = RR_REAL_MAX, sum = RR_C(0), v = RR_C(0),
+            var = RR_C(0);
+        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+            const rr_real mean = (s->loss[i][0] + s->loss[i][1] + s->loss[i][2]) / RR_C(3);
+            f[i] = (RR_C(1) - s->cfg.pool) * s->loss[i][d] + s->cfg.pool * mean;
+            if (((use >> i) & 1u) && f[i] < lo) {
+                lo = f[i];
+            }
+        }
+        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+            s->weight[i][d] = ((use >> i) & 1u)
+                                  ? RR_EXP(RR_C(-0.5) * s->cfg.sharpness * (f[i] - lo))
+                                  : RR_C(0);
+            sum += s->weight[i][d];
+        }
+        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+            s->weight[i][d] /= sum; /* sum >= 1: the bank always has an estimate */
+            v += s->weight[i][d] * ax(&s->mvalue[i], d);
+            tot[i] += s->weight[i][d];
+        }
+        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+            const rr_real e = ax(&s->mvalue[i], d) - v, se = ax(&s->mstd[i], d);
+            var += s->weight[i][d] * (se * se + e * e);
+        }
+        set_ax(&s->value, d, v);
+        set_ax(&s->std_error, d, RR_SQRT(var));
+    }
+    s->dominant_member = IGMSRA_BANK;
+    for (i = 1; i < RR_IGMSRA_MEMBERS; ++i) {
+        if (tot[i] > tot[s->dominant_member]) {
+            s->dominant_member = (uint32_t)i;
+        }
+    }
+}
+
+static rr_status igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
+{
+    const uint32_t restarts = (s != NULL) ? s->restarts : 0u;
+    const rr_status st = bank_push(s, sample, t);
+    if (st == RR_OK) {
+        if (s->restarts != restarts) {
+            /* a confirmed large step: the other members restart with the
+             * bank, and the bank alone speaks until they have been scored */
+            members_reset(s);
+            ensemble_clear(s);
+        }
+        ensemble_push(s, sample, t);
+    }
+    return st;
 }
 
 rr_status rr_igmsra_get(const rr_igmsra *s, rr_estimate *out)
@@ -451,6 +689,14 @@ rr_status rr_igmsra_get(const rr_igmsra *s, rr_estimate *out)
     out->count = s->count;
     out->window = s->used;
     out->iterations = 1u;
+#if RR_IGMSRA_ENSEMBLE
+    {
+        rr_estimate m;
+        if (rr_igmsr_get(&s->m_igmsr, &m) == RR_OK) {
+            out->iterations = m.iterations;
+        }
+    }
+#endif
     out->t = s->t_latest;
     return RR_OK;
 }
@@ -461,7 +707,9 @@ rr_status rr_igmsra_mode(const rr_igmsra *s, uint32_t *mode, rr_real *probs)
     if (s == NULL || mode == NULL) {
         return RR_E_ARG;
     }
-    *mode = s->dominant;
+    *mode = (s->dominant_member == IGMSRA_BANK)
+                ? s->dominant
+                : (uint32_t)RR_IGMSRA_MODES + s->dominant_member - 1u;
     if (probs != NULL) {
         for (m = 0; m < RR_IGMSRA_MODES; ++m) {
             for (d = 0; d < 3; ++d) {
@@ -472,10 +720,25 @@ rr_status rr_igmsra_mode(const rr_igmsra *s, uint32_t *mode, rr_real *probs)
     return (s->count == 0u) ? RR_E_EMPTY : RR_OK;
 }
 
+rr_status rr_igmsra_weights(const rr_igmsra *s, rr_real *weights)
+{
+    int i, d;
+    if (s == NULL || weights == NULL) {
+        return RR_E_ARG;
+    }
+    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+        for (d = 0; d < 3; ++d) {
+            weights[i * 3 + d] = s->weight[i][d];
+        }
+    }
+    return (s->count == 0u) ? RR_E_EMPTY : RR_OK;
+}
+
 const char *rr_igmsra_mode_name(uint32_t mode)
 {
-    static const char *const names[RR_IGMSRA_MODES] = {"still", "level", "trend", "fast"};
-    return (mode < (uint32_t)RR_IGMSRA_MODES) ? names[mode] : "?";
+    static const char *const names[RR_IGMSRA_MODE_IDS] = {
+        "still", "level", "trend", "fast", "window", "line", "velocity", "walk"};
+    return (mode < (uint32_t)RR_IGMSRA_MODE_IDS) ? names[mode] : "?";
 }
 
 uint32_t rr_igmsra_restarts(const rr_igmsra *s)
@@ -485,10 +748,79 @@ uint32_t rr_igmsra_restarts(const rr_igmsra *s)
 
 rr_status rr_igmsra_shift_time(rr_igmsra *s, rr_time_us delta_us)
 {
+    uint32_t k;
+    rr_status st = RR_OK;
     if (s == NULL) {
         return RR_E_ARG;
     }
+#if RR_IGMSRA_ENSEMBLE
+    st = rr_igmsr_shift_time(&s->m_igmsr, delta_us);
+    if (st == RR_OK) {
+        st = rr_igmsrt_shift_time(&s->m_igmsrt, delta_us);
+    }
+    if (st == RR_OK) {
+        st = rr_cvkf_shift_time(&s->m_cvkf, delta_us);
+    }
+    if (st == RR_OK) {
+        st = rr_kf_shift_time(&s->m_kf, delta_us);
+    }
+#endif
     s->t_latest = rr_time_shift(s->t_latest, delta_us);
+    for (k = 0u; k < RR_IGMSRA_MAX_LAG; ++k) {
+        s->ht[k] = rr_time_shift(s->ht[k], delta_us);
+    }
+    return st;
+}
+
+/* The ensemble's part of rr_igmsra_check. */
+static rr_status ensemble_check(const rr_igmsra *s)
+{
+    int i, d;
+    if (s->h_head >= RR_IGMSRA_MAX_LAG || s->h_len > RR_IGMSRA_MAX_LAG ||
+        s->e_head >= RR_IGMSRA_MAX_LAG || s->e_len > RR_IGMSRA_MAX_LAG ||
+        s->dominant_member >= (uint32_t)RR_IGMSRA_MEMBERS ||
+        s->mvalid >= (1u << RR_IGMSRA_MEMBERS)) {
+        return RR_E_STATE;
+    }
+#if RR_IGMSRA_ENSEMBLE
+    if (rr_igmsr_check(&s->m_igmsr) != RR_OK || rr_igmsrt_check(&s->m_igmsrt) != RR_OK ||
+        rr_cvkf_check(&s->m_cvkf) != RR_OK || rr_kf_check(&s->m_kf) != RR_OK) {
+        return RR_E_STATE;
+    }
+#endif
+    for (d = 0; d < 3; ++d) {
+        rr_real sum = RR_C(0);
+        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+            if (!RR_FINITE(s->loss[i][d]) || s->loss[i][d] < RR_C(0) ||
+                !(s->weight[i][d] >= RR_C(0) && s->weight[i][d] <= RR_C(1)) ||
+                !rr_sph_finite(&s->mvalue[i]) || !rr_sph_finite(&s->mstd[i])) {
+                return RR_E_STATE;
+            }
+            sum += s->weight[i][d];
+        }
+        if (RR_FABS(sum - RR_C(1)) > RR_C(1e-3)) {
+            return RR_E_STATE;
+        }
+    }
+    for (i = 0; i < (int)RR_IGMSRA_MAX_LAG; ++i) {
+        int m;
+        if (s->mh_valid[i] >= (1u << RR_IGMSRA_MEMBERS)) {
+            return RR_E_STATE;
+        }
+        for (m = 0; m < RR_IGMSRA_MEMBERS; ++m) {
+            if (!rr_sph_finite(&s->mh[i][m])) {
+                return RR_E_STATE;
+            }
+        }
+        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
+            for (d = 0; d < 3; ++d) {
+                if (!RR_FINITE(s->hb[i][m][d]) || !RR_FINITE(s->hc[i][m][d]) ||
+                    !RR_FINITE(s->hp[i][m][d]) || s->hp[i][m][d] < RR_C(0)) {
+                    return RR_E_STATE;
+                }
+            }
+        }
+    }
     return RR_OK;
 }
 
@@ -501,6 +833,7 @@ rr_status rr_igmsra_check(const rr_igmsra *s)
     if (s->magic != IGMSRA_MAGIC || rr_igmsra_config_check(&s->cfg) != RR_OK ||
         s->dominant >= (uint32_t)RR_IGMSRA_MODES || s->gated_run >= s->cfg.reacquire ||
         s->used > s->count || !rr_sph_finite(&s->value) || !rr_sph_finite(&s->std_error) ||
+        !rr_sph_finite(&s->bank_value) || !rr_sph_finite(&s->bank_std_error) ||
         !(s->quality >= RR_C(0) && s->quality <= RR_C(1))) {
         return RR_E_STATE;
     }
@@ -520,7 +853,7 @@ rr_status rr_igmsra_check(const rr_igmsra *s)
             return RR_E_STATE;
         }
     }
-    return RR_OK;
+    return ensemble_check(s);
 }
 
 rr_status rr_igmsra_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)

@@ -265,6 +265,10 @@ START_TEST(config_errors_and_corruption)
         {RR_EST_IGMSRA, "reseed", -1},     {RR_EST_IGMSRA, "gate", 0},
         {RR_EST_IGMSRA, "reacquire", 0},   {RR_EST_IGMSRA, "reacquire", RR_IGMSRA_MAX_REACQUIRE + 1},
         {RR_EST_IGMSRA, "bandwidth_scale", 0}, {RR_EST_IGMSRA, "change_threshold", -1},
+        {RR_EST_IGMSRA, "lag", 0},         {RR_EST_IGMSRA, "lag", RR_IGMSRA_MAX_LAG + 1},
+        {RR_EST_IGMSRA, "ensemble_memory", 1}, {RR_EST_IGMSRA, "ensemble_memory", 65537},
+        {RR_EST_IGMSRA, "pool", -0.1},     {RR_EST_IGMSRA, "pool", 1.5},
+        {RR_EST_IGMSRA, "sharpness", 0},
     };
     for (i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
         ck_assert_int_eq(rr_estimator_config_default(&cfg, bad[i].kind, &n), RR_OK);
@@ -313,6 +317,20 @@ START_TEST(config_errors_and_corruption)
             }
             ck_assert_int_eq(rr_estimator_check(&est), RR_E_STATE);
             memcpy(&est, &copy, sizeof est);
+#if RR_IGMSRA_ENSEMBLE
+            if (k == RR_EST_IGMSRA) {
+                /* the ensemble's weights, and a member's own state */
+                est.u.igmsra.weight[1][2] += (rr_real)0.5;
+                ck_assert_int_eq(rr_estimator_check(&est), RR_E_STATE);
+                memcpy(&est, &copy, sizeof est);
+                est.u.igmsra.m_cvkf.magic ^= 1u;
+                ck_assert_int_eq(rr_estimator_check(&est), RR_E_STATE);
+                memcpy(&est, &copy, sizeof est);
+                est.u.igmsra.e_head = RR_IGMSRA_MAX_LAG;
+                ck_assert_int_eq(rr_estimator_check(&est), RR_E_STATE);
+                memcpy(&est, &copy, sizeof est);
+            }
+#endif
             if (k == RR_EST_CVKF) {
                 est.u.cvkf.magic ^= 1u;
             } else {
@@ -334,6 +352,73 @@ START_TEST(config_errors_and_corruption)
 }
 END_TEST
 
+#if RR_IGMSRA_ENSEMBLE
+/* Squared range error over samples 300..2999 of a sinusoidal bias (amplitude
+ * 10 sigma, period 600 s: fast for every level model) for one estimator. */
+static double sinusoid_error(rr_estimator_kind kind)
+{
+    test_rng g = {23};
+    rr_estimate e;
+    double err = 0;
+    int i;
+    init_kind(&est, kind);
+    for (i = 0; i < 3000; ++i) {
+        const rr_sph truth = sph(300 + 10 * NOISE_R * sin(6.283185307179586 * i / 600.0), 1.0 * DEG,
+                                 1.0 * DEG);
+        const rr_sph y = noisy(&g, &truth);
+        ck_assert_int_eq(rr_estimator_push(&est, &y, sec(i)), RR_OK);
+        ck_assert_int_eq(rr_estimator_get(&est, &e), RR_OK);
+        if (i >= 300) {
+            err += pow(e.value.r - truth.r, 2);
+        }
+    }
+    return err;
+}
+
+START_TEST(igmsra_ensemble_lagged_scoring)
+{
+    /* The bank alone speaks until the members have been scored once; the
+     * weights are a distribution per axis; and on a bias that moves faster
+     * than the level models follow, the ensemble is as good as its best
+     * member run alone (within 10 %), far better than its worst. */
+    test_rng g = {29};
+    const rr_sph truth = sph(300, 0.5 * DEG, 0.5 * DEG);
+    rr_real w[RR_IGMSRA_MEMBERS * 3];
+    const rr_estimator_kind members[] = {RR_EST_IGMSR, RR_EST_IGMSRT, RR_EST_CVKF, RR_EST_KF};
+    double ea, best = 1e300, worst = 0;
+    int i, m, d;
+    init_kind(&est, RR_EST_IGMSRA);
+    ck_assert_int_eq(rr_igmsra_weights(&est.u.igmsra, w), RR_E_EMPTY);
+    ck_assert_int_eq(rr_igmsra_weights(NULL, w), RR_E_ARG);
+    for (i = 0; i < 200; ++i) {
+        const rr_sph y = noisy(&g, &truth);
+        ck_assert_int_eq(rr_estimator_push(&est, &y, sec(i)), RR_OK);
+        ck_assert_int_eq(rr_igmsra_weights(&est.u.igmsra, w), RR_OK);
+        for (d = 0; d < 3; ++d) {
+            double sum = 0;
+            for (m = 0; m < RR_IGMSRA_MEMBERS; ++m) {
+                sum += (double)w[m * 3 + d];
+            }
+            ck_close(sum, 1.0, 1e-6);
+            if (i < 7) {
+                ck_assert_msg(w[d] == (rr_real)1, "sample %d: the bank's weight %g", i,
+                              (double)w[d]);
+            }
+        }
+    }
+    ck_assert_msg(w[0] < (rr_real)1, "the other members never weighed");
+    for (m = 0; m < 4; ++m) {
+        const double e = sinusoid_error(members[m]);
+        best = (e < best) ? e : best;
+        worst = (e > worst) ? e : worst;
+    }
+    ea = sinusoid_error(RR_EST_IGMSRA);
+    ck_assert_msg(ea < 1.1 * best && ea < 0.5 * worst, "IGMSR-A %.0f m^2, members %.0f .. %.0f",
+                  ea, best, worst);
+}
+END_TEST
+#endif
+
 int main(void)
 {
     Suite *s = suite_create("adaptive");
@@ -346,6 +431,9 @@ int main(void)
     tcase_add_test(tc, igmsra_steps);
     tcase_add_test(tc, igmsra_outlier_does_not_move);
     tcase_add_test(tc, config_errors_and_corruption);
+#if RR_IGMSRA_ENSEMBLE
+    tcase_add_test(tc, igmsra_ensemble_lagged_scoring);
+#endif
     suite_add_tcase(s, tc);
     return run_suite(s);
 }

@@ -93,6 +93,8 @@ typedef struct mirror_igmsra {
     rr_real complexity, dispersion, reseed, gate;
     uint32_t reacquire;
     rr_real change_threshold;
+    uint32_t lag, ensemble_memory;
+    rr_real pool, sharpness;
 } mirror_igmsra;
 #define HASH_COVERS(a, b) RR_STATIC_ASSERT(sizeof(a) == sizeof(b), hash_covers_##a)
 HASH_COVERS(rr_igmsr_config, mirror_igmsr);
@@ -150,6 +152,8 @@ uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
         h = fnv_real(h, a->gate);
         h = fnv_u64(h, a->reacquire);
         h = fnv_real(h, a->change_threshold);
+        h = fnv_u64(fnv_u64(h, a->lag), a->ensemble_memory);
+        h = fnv_real(fnv_real(h, a->pool), a->sharpness);
         break;
     }
     default:
