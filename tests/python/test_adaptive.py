@@ -47,8 +47,13 @@ def test_igmsra_parameters() -> None:
         raise AssertionError("memory=1 accepted")
 
 
-def _agg(acc: dict[str, tuple[float, float, float]]) -> dict[str, dict]:
-    return {k: {"accuracy": {"mean": list(v)}} for k, v in acc.items()}
+def _agg(acc: dict[str, tuple[float, float, float]], own_shift: float = 0.0) -> dict[str, dict]:
+    """Aggregates whose common-steps accuracy is `acc` and whose own-window
+    accuracy is `acc` + own_shift for every estimator but IGMSR-A (the verdicts
+    of the head-to-head rows must follow the common steps)."""
+    return {k: {"accuracy_common": {"mean": list(v)},
+                "accuracy": {"mean": [x + (0.0 if k == "igmsr-a" else own_shift) for x in v]},
+                "common_from_s": {"mean": [250.0]}} for k, v in acc.items()}
 
 
 def test_reproduce_adaptive_targets() -> None:
@@ -60,24 +65,28 @@ def test_reproduce_adaptive_targets() -> None:
     res = {
         "paper": {1: _agg({"igmsr-a": (95.0, 95.0, 95.0), "igmsr": (95.3, 94.0, 94.0),
                            "cvkf": (94.0, 95.31, 94.0)})},
-        "outliers": {1: _agg({"igmsr-a": (94.8, 94.9, 94.75), "igmsr": (94.0, 94.0, 94.0)})},
+        "outliers": {1: _agg({"igmsr-a": (94.8, 94.9, 94.75), "igmsr": (94.0, 94.0, 94.0)},
+                             own_shift=2.0)},
         "constant": {1: _agg({"igmsr-a": (98.0, 98.1, 97.99), "msr": (98.2, 98.2, 98.2)})},
         "fastdrift": {1: _agg({"igmsr-a": (91.0, 92.0, 90.0), "cvkf": (90.9, 92.0, 90.1)})},
     }
     rows = rp.adaptive_targets(res, cost={"adaptive_ns": 300.0, "igmsr_ns": 100.0,
                                           "real": "double", "binary": "b"})
     text = {r.split("|")[1].strip(): r.split("|")[3].strip() for r in rows}
+    head = " on every axis (common steps, from 250 s)"
     assert text["paper.toml, radar 1: IGMSR-A at least the best other estimator minus 0.3 "
-                "points on every axis"] == "**not met**"  # 95.0 < 95.31 - 0.3 on azimuth
+                "points" + head] == "**not met**"  # 95.0 < 95.31 - 0.3 on azimuth
+    # met on the common steps although IGMSR's own-window figure is 2 points higher
     assert text["outliers.toml, radar 1: IGMSR-A at least the best other estimator minus 0.3 "
-                "points on every axis"] == "met"
+                "points" + head] == "met"
     assert text["constant.toml: IGMSR-A at least 98.0 % on every axis"] == "**not met**"
-    assert text["fastdrift.toml, radar 1: IGMSR-A at least CVKF on every axis"] == "**not met**"
+    assert text["fastdrift.toml, radar 1: IGMSR-A at least CVKF" + head] == "**not met**"
     drop = "IGMSR-A on outliers.toml within 0.3 points of its paper.toml figure"
     assert text[drop] == "met"  # drops 0.2 / 0.1 / 0.25
     cost = [v for k, v in text.items() if k.startswith("IGMSR-A worst-case update")]
     assert cost == ["met"]  # 3.0 x is at most 3 x
     res["outliers"][1]["igmsr-a"]["accuracy"]["mean"][2] = 94.6  # drop 0.4
+    res["outliers"][1]["igmsr-a"]["accuracy_common"]["mean"][2] = 94.6
     rows = rp.adaptive_targets(res, cost={"adaptive_ns": 301.0, "igmsr_ns": 100.0,
                                           "real": "double", "binary": "b"})
     text = {r.split("|")[1].strip(): r.split("|")[3].strip() for r in rows}

@@ -415,3 +415,30 @@ def test_real_regd_output_scores_like_in_process(paper_600: Path, inproc: tuple,
         for got_s in (from_json[1][kind], from_log[1][kind]):
             assert got_s["samples"] == want_s["samples"]
             np.testing.assert_allclose(got_s["accuracy"], want_s["accuracy"], atol=0.5)
+
+
+def test_common_steps_start_with_the_last_full_window(inproc: tuple) -> None:
+    """accuracy_common scores every estimator from the same grid time: the
+    latest first-full-window of the run (IGMSR-T's W = 512 here); for that
+    estimator it is its own accuracy, for one that starts earlier it is the
+    accuracy over its later steps, recomputed independently here."""
+    run, scores, series, _samples = inproc
+    by_kind = scores[1]
+    fulls = {k: s["window_full_s"] for k, s in by_kind.items()}
+    last = max(fulls, key=lambda k: fulls[k])
+    assert fulls[last] > fulls["igmsr"]  # the run has estimators that start apart
+    for k, s in by_kind.items():
+        assert s["common_from_s"] == fulls[last]
+    assert by_kind[last]["accuracy_common"] == pytest.approx(by_kind[last]["accuracy"])
+    from radsim import metrics
+
+    est = metrics.hold(series[1]["igmsr"].t_us, series[1]["igmsr"].x, run.t_us)
+    truth = run.relbias[1]
+    thr = np.maximum(run.sigma(1), run.sigma(run.main))
+    m = run.t_us >= run.start_us + int(round(fulls[last] * 1e6))
+    for a in range(3):
+        sel = m & (np.abs(truth[:, a]) >= thr[a])
+        want = np.mean(np.maximum(0.0, 100 * (1 - np.abs(est[sel, a] - truth[sel, a])
+                                              / np.abs(truth[sel, a]))))
+        assert by_kind["igmsr"]["accuracy_common"][a] == pytest.approx(want)
+    assert by_kind["igmsr"]["accuracy_common"] != pytest.approx(by_kind["igmsr"]["accuracy"])

@@ -1,7 +1,8 @@
 """IGMSR-A's tuning harness (issue 12), on training seeds only (1000 and up).
 
 For every scenario of the adaptive targets, the mean accuracy per radar and
-axis of IGMSR-A with the given parameters, the best of every other
+axis (on the common steps, as the Targets rows: docs/metrics.md) of IGMSR-A
+with the given parameters, the best of every other
 estimator (library defaults; cached in $TMPDIR, delete the cache after
 changing another estimator), and the margin. Usage:
 
@@ -44,7 +45,8 @@ from radsim.sim import simulate  # noqa: E402
 SC = ["paper", "constant", "step", "outliers", "async", "many", "fastdrift"]
 SEEDS = list(range(1000, 1000 + int(os.environ.get("NSEEDS", "8"))))
 TMP = Path(os.environ.get('TMPDIR', '/tmp'))
-CACHE = TMP / f'radreg_tune_igmsra_others_{len(SEEDS)}.json'
+CACHE = TMP / f'radreg_tune_igmsra_others_common_{len(SEEDS)}.json'
+KEY = 'accuracy_common'  # every estimator over the same steps (docs/metrics.md)
 SAMPLES = TMP / 'radreg_tune_igmsra_samples'
 JOBS = int(os.environ.get("JOBS", "2"))
 
@@ -56,7 +58,7 @@ def run(kinds, params, scen=SC):
         spec = ev.EvalSpec(REPO / 'scenarios' / f'{s}.toml', tuple(kinds), params, None)
         res = ev.evaluate_seeds(spec, SEEDS, JOBS)
         agg = ev.aggregate(res)
-        out[s] = {str(r): {k: agg[r][k]['accuracy']['mean'] for k in kinds} for r in agg}
+        out[s] = {str(r): {k: agg[r][k][KEY]['mean'] for k in kinds} for r in agg}
     return out
 
 
@@ -101,13 +103,14 @@ def run_cached(kinds, params, scen=SC):
     out = {}
     for s in scen:
         agg = ev.aggregate([r for sc, r in res if sc == s])
-        out[s] = {str(r): {k: agg[r][k]['accuracy']['mean'] for k in kinds} for r in agg}
+        out[s] = {str(r): {k: agg[r][k][KEY]['mean'] for k in kinds} for r in agg}
     return out
 
 
 def report(params, scen=SC, kinds=('igmsr-a',)):
     o = others()
-    a = run_cached(kinds, params, scen)
+    # IGMSR-T (the latest first window) in the same run: the same common steps as the others'
+    a = run_cached(tuple(kinds) + ('igmsr-t',), params, scen)
     worst, shortfall = 99.0, 0.0
     lines = []
     for s in scen:

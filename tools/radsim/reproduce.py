@@ -240,6 +240,20 @@ def platform_rows(res: dict[str, dict[int, dict[str, Any]]],
     return out
 
 
+def _versus_best(a: dict[str, Any], others: Sequence[str], key: str
+                 ) -> tuple[list[float], list[float], list[str]]:
+    """IGMSR-A's mean `key` accuracy per axis, the best other's and its kind."""
+    best_k = [max(others, key=lambda k, i=i: a[k][key]["mean"][i]) for i in range(3)]
+    return (list(a[ADAPTIVE][key]["mean"]), [a[k][key]["mean"][i] for i, k in enumerate(best_k)],
+            best_k)
+
+
+def _common_from(a: dict[str, Any]) -> str:
+    """When the common steps start: the mean over seeds of the last first-window time."""
+    t = a[ADAPTIVE]["common_from_s"]["mean"][0]
+    return f"{t:.0f} s" if math.isfinite(t) else "never"
+
+
 def adaptive_targets(res: dict[str, dict[int, dict[str, Any]]],
                      cost: dict[str, float] | None = None) -> list[str]:
     """The rows of issue 12's targets for IGMSR-A (skipped when it was not run)."""
@@ -249,18 +263,19 @@ def adaptive_targets(res: dict[str, dict[int, dict[str, Any]]],
         for rid, a in sorted(res.get(name, {}).items()):
             if ADAPTIVE not in a:
                 continue
-            mine = _acc(a, ADAPTIVE)
             others = [k for k in a if k != ADAPTIVE]
             if not others:
                 continue
-            best_k = [max(others, key=lambda k, i=i: a[k]["accuracy"]["mean"][i]) for i in range(3)]
-            best = [a[k]["accuracy"]["mean"][i] for i, k in enumerate(best_k)]
+            mine, best, best_k = _versus_best(a, others, "accuracy_common")
+            own, own_best, own_k = _versus_best(a, others, "accuracy")
             ok = all(m >= b - ADAPTIVE_SLACK for m, b in zip(mine, best))
             out.append(f"| {name}.toml, radar {rid}: {lab} at least the best other estimator "
-                       f"minus {ADAPTIVE_SLACK} points on every axis | {lab} {_fmt3(mine, 2)} %; "
-                       f"best other " + " / ".join(f"{b:.2f} ({ev.LABELS[k]})"
-                                                   for b, k in zip(best, best_k))
-                       + f" % | {_ok(ok)} |")
+                       f"minus {ADAPTIVE_SLACK} points on every axis (common steps, from "
+                       f"{_common_from(a)}) | {lab} {_fmt3(mine, 2)} %; best other "
+                       + " / ".join(f"{b:.2f} ({ev.LABELS[k]})" for b, k in zip(best, best_k))
+                       + f" % (each from its own first window: {lab} {_fmt3(own, 2)}; best "
+                       + " / ".join(f"{b:.2f} ({ev.LABELS[k]})" for b, k in zip(own_best, own_k))
+                       + f") | {_ok(ok)} |")
     if ADAPTIVE in res.get("constant", {}).get(1, {}):
         acc = _acc(res["constant"][1], ADAPTIVE)
         out.append(f"| constant.toml: {lab} at least 98.0 % on every axis | {_fmt3(acc, 2)} % | "
@@ -268,9 +283,12 @@ def adaptive_targets(res: dict[str, dict[int, dict[str, Any]]],
     fd = res.get("fastdrift", {})
     for rid, a in sorted(fd.items()):
         if ADAPTIVE in a and "cvkf" in a:
-            mine, cv = _acc(a, ADAPTIVE), _acc(a, "cvkf")
-            out.append(f"| fastdrift.toml, radar {rid}: {lab} at least CVKF on every axis | "
-                       f"{lab} {_fmt3(mine, 2)} %; CVKF {_fmt3(cv, 2)} % | "
+            mine, cv = a[ADAPTIVE]["accuracy_common"]["mean"], a["cvkf"]["accuracy_common"]["mean"]
+            out.append(f"| fastdrift.toml, radar {rid}: {lab} at least CVKF on every axis "
+                       f"(common steps, from {_common_from(a)}) | "
+                       f"{lab} {_fmt3(mine, 2)} %; CVKF {_fmt3(cv, 2)} % (each from its own "
+                       f"first window: {_fmt3(_acc(a, ADAPTIVE), 2)}; "
+                       f"{_fmt3(_acc(a, 'cvkf'), 2)}) | "
                        f"{_ok(all(m >= c for m, c in zip(mine, cv)))} |")
     if ADAPTIVE in res.get("paper", {}).get(1, {}) and ADAPTIVE in res.get("outliers", {}).get(1, {}):
         p, o = _acc(res["paper"][1], ADAPTIVE), _acc(res["outliers"][1], ADAPTIVE)

@@ -201,7 +201,26 @@ def score_run(run: RunData, series: Mapping[int, Mapping[str, Series]],
         out[rid] = {k: score_series(run, rid, s, b, warmup_samples(k, params, noise),
                                     k_sigma, fraction, capacity(k, params, noise))
                     for k, s in by_kind.items()}
+        _common_accuracy(run, rid, by_kind, out[rid])
     return out
+
+
+def _common_accuracy(run: RunData, rid: int, by_kind: Mapping[str, Series],
+                     scores: dict[str, dict[str, Any]]) -> None:
+    """accuracy_common: every series of the run scored over the same truth
+    steps, from the moment the last of their first windows is full (NaN if
+    one never fills), so that estimators compare on identical time steps
+    (docs/metrics.md); common_from_s is that moment (s from mission start)."""
+    fulls = [sc["window_full_s"] for sc in scores.values()]
+    t0 = None if not fulls or any(f is None for f in fulls) else max(fulls)
+    truth = run.relbias[rid]
+    thr = np.maximum(run.sigma(rid), run.sigma(run.main))
+    m = (run.t_us >= run.start_us + int(round(t0 * 1e6))) if t0 is not None else \
+        np.zeros(run.t_us.size, bool)
+    for k, ser in by_kind.items():
+        est = metrics.hold(ser.t_us, ser.x, run.t_us)
+        scores[k]["accuracy_common"] = [float(v) for v in metrics.accuracy(est, truth, thr, m)]
+        scores[k]["common_from_s"] = t0
 
 
 
@@ -231,8 +250,8 @@ def score_published(run: RunData, pub: Mapping[tuple[int, str], Published], para
 # Aggregation over seeds
 # --------------------------------------------------------------------------
 
-PER_AXIS = ("accuracy", "accuracy_start", "removed", "rmse", "ratio_window", "ratio_full",
-            "crb_window", "crb_full", "conv_start_axes")
+PER_AXIS = ("accuracy", "accuracy_start", "accuracy_common", "removed", "rmse", "ratio_window",
+            "ratio_full", "crb_window", "crb_full", "conv_start_axes")
 
 
 def aggregate(results: Sequence[SeedResult]) -> dict[int, dict[str, dict[str, Any]]]:
@@ -258,6 +277,9 @@ def aggregate(results: Sequence[SeedResult]) -> dict[int, dict[str, dict[str, An
             agg["warmup_samples"] = rows[0]["warmup_samples"]
             agg["capacity"] = rows[0].get("capacity")
             agg["crb_window_size"] = rows[0]["crb_window_size"]
+            agg["common_from_s"] = _stats(np.array([[row["common_from_s"]
+                                                     if row["common_from_s"] is not None
+                                                     else math.nan] for row in rows]))
             agg["samples"] = _stats(np.array([[row["samples"]] for row in rows], dtype=float))
             agg["samples_min"] = int(min(row["samples"] for row in rows))
             out[rid][kind] = agg
