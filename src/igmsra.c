@@ -47,8 +47,8 @@ void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
     cfg->change_threshold = RR_C(15);
     cfg->lag = 8u;
     cfg->ensemble_memory = 4096u;
-    cfg->pool = RR_C(0.6);
-    cfg->sharpness = RR_C(2);
+    cfg->pool = RR_C(0.8);
+    cfg->sharpness = RR_C(1);
 }
 
 rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
@@ -554,7 +554,9 @@ static void members_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
     st[IGMSRA_M_IGMSR] = rr_igmsr_push(&s->m_igmsr, sample, t);
     st[IGMSRA_M_IGMSRT] = rr_igmsrt_push(&s->m_igmsrt, sample, t);
     st[IGMSRA_M_CVKF] = rr_cvkf_push(&s->m_cvkf, sample, t);
-    st[IGMSRA_M_KF] = rr_kf_push(&s->m_kf, sample, t);
+    /* KF has no robustness of its own: it takes only the samples inside the
+     * bank's gate (the other members have their kernels or gate) */
+    st[IGMSRA_M_KF] = (s->gated_run == 0u) ? rr_kf_push(&s->m_kf, sample, t) : RR_OK;
 #else
     (void)sample;
     (void)t;

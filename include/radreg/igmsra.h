@@ -18,7 +18,9 @@
  *   member 2 "line":   IGMSR-T (library defaults, one mean-shift iteration
  *                      per sample: it starts from its previous fit);
  *   member 3 "velocity": CVKF (library defaults);
- *   member 4 "walk":   KF (library defaults).
+ *   member 4 "walk":   KF (library defaults), given only the samples inside
+ *                      the bank's re-acquisition gate (it has no robustness
+ *                      of its own).
  *
  * Lagged scoring (why: consecutive samples share main-radar plots, so their
  * noise is correlated over a few samples, and a one-step prediction favours
@@ -124,8 +126,8 @@ typedef struct rr_igmsra_config {
     uint32_t ensemble_memory;/**< memory of the members' losses, samples, 2 .. 65536.
                                   Default 4096 */
     rr_real pool;            /**< share of the axes' mean loss in each axis's weights,
-                                  0 .. 1. Default 0.6 */
-    rr_real sharpness;       /**< weights exp(-sharpness / 2 loss), > 0. Default 2 */
+                                  0 .. 1. Default 0.8 */
+    rr_real sharpness;       /**< weights exp(-sharpness / 2 loss), > 0. Default 1 */
 } rr_igmsra_config;
 
 /** IGMSR-A state: caller-owned, no pointers (copyable); initialise with rr_igmsra_init. */
@@ -185,7 +187,7 @@ typedef struct rr_igmsra {
  * q_fast (sigma / 1000)^2 per s^3 (CVKF's), rate_sigma sigma / 100 per s,
  * bandwidth_scale 4, test_memory 1024, complexity 1, dispersion 1, reseed 8,
  * gate 16.27 (chi-square(3) 99.9 %), reacquire 4, change_threshold 15, lag 8,
- * ensemble_memory 4096, pool 0.6, sharpness 2. One configuration for every
+ * ensemble_memory 4096, pool 0.8, sharpness 1. One configuration for every
  * scenario, chosen on training seeds 1000 and up (docs/igmsr-a.md gives the
  * commands). No-op for NULL cfg. O(1).
  */
