@@ -107,13 +107,14 @@ def markdown(records: list[dict], command: str, repeat: int) -> str:
                        f"{r.get('iterations', '-')} | "
                        f"{r['case']} | {r['median_ns']:.0f} | {r['p90_ns']:.0f} |")
     ada: dict[str, dict] = {}
-    for r in records:  # IGMSR-A's worst: the slower of a full update and a restart
+    for r in records:  # IGMSR-A's worst: the slowest of its typical, worst and restart pushes
         if r["bench"] == "igmsra_push" and (r["real"] not in ada or
                                             r["median_ns"] > ada[r["real"]]["median_ns"]):
             ada[r["real"]] = r
     if ada and worst:
-        out += ["", "IGMSR-A's worst case (the slower of its full update, which includes the "
-                "change detector, and a restart of the bank; memory 128) against IGMSR's worst "
+        out += ["", "IGMSR-A's worst case (the slowest of its rows: a typical push, the worst "
+                "case with its IGMSR member at 10 iterations, and a restart; the ensemble's "
+                "members included) against IGMSR's worst "
                 "case at W = 128, K = 10, same run (target: at most 3 times): " +
                 "; ".join(f"{p} {ada[p]['median_ns']:.0f} ns, "
                           f"{ada[p]['median_ns'] / worst[p]['median_ns']:.2f} times"

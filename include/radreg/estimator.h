@@ -112,9 +112,10 @@ rr_status rr_estimator_config_of(const rr_estimator *e, rr_estimator_config *out
 /** Validate a state (e.g. read back from a file): RR_OK, RR_E_STATE, RR_E_ARG. O(W). */
 rr_status rr_estimator_check(const rr_estimator *e);
 
-/** The dominant mode of an adaptive estimator (IGMSR-A: "still", "level",
- *  "trend", "fast"), NULL for the other kinds, before the first sample and
- *  for NULL e. Static string. O(1). */
+/** The dominant mode of an adaptive estimator (IGMSR-A: its bank's "still",
+ *  "level", "trend", "fast", or the dominant ensemble member's "window",
+ *  "line", "velocity", "walk"; see igmsra.h), NULL for the other kinds,
+ *  before the first sample and for NULL e. Static string. O(1). */
 const char *rr_estimator_mode_name(const rr_estimator *e);
 
 /** Short name: "igmsr", "msr", "ls", "rls", "kf", "igmsr-t", "cvkf",

@@ -81,6 +81,17 @@ def test_reproduce_adaptive_targets() -> None:
                 "points" + head] == "met"
     assert text["constant.toml: IGMSR-A at least 98.0 % on every axis"] == "**not met**"
     assert text["fastdrift.toml, radar 1: IGMSR-A at least CVKF" + head] == "**not met**"
+    # equal at the printed 0.01 point is "at least"; 0.01 below is not
+    res["fastdrift"] = {1: _agg({"igmsr-a": (91.0, 92.0, 90.1 - 4e-6), "cvkf": (90.9, 92.0, 90.1)})}
+    text = {r.split("|")[1].strip(): r.split("|")[3].strip()
+            for r in rp.adaptive_targets(res, cost={"adaptive_ns": 1.0, "igmsr_ns": 1.0,
+                                                     "real": "double", "binary": "b"})}
+    assert text["fastdrift.toml, radar 1: IGMSR-A at least CVKF" + head] == "met"
+    res["fastdrift"][1]["igmsr-a"]["accuracy_common"]["mean"][2] = 90.09
+    text = {r.split("|")[1].strip(): r.split("|")[3].strip()
+            for r in rp.adaptive_targets(res, cost={"adaptive_ns": 1.0, "igmsr_ns": 1.0,
+                                                     "real": "double", "binary": "b"})}
+    assert text["fastdrift.toml, radar 1: IGMSR-A at least CVKF" + head] == "**not met**"
     drop = "IGMSR-A on outliers.toml within 0.3 points of its paper.toml figure"
     assert text[drop] == "met"  # drops 0.2 / 0.1 / 0.25
     cost = [v for k, v in text.items() if k.startswith("IGMSR-A worst-case update")]

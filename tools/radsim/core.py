@@ -312,8 +312,9 @@ class Estimator:
         self.lib.lib.rr_estimator_reset(self.state)
 
     def mode(self) -> str | None:
-        """The dominant mode of an adaptive estimator (igmsr-a: still, level,
-        trend, fast); None for the other kinds and before the first sample."""
+        """The dominant mode of an adaptive estimator (igmsr-a: its bank's still,
+        level, trend, fast, or the dominant member's window, line, velocity,
+        walk); None for the other kinds and before the first sample."""
         m = self.lib.lib.rr_estimator_mode_name(self.state)
         return None if m is None else m.decode()
 
