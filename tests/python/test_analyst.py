@@ -277,3 +277,45 @@ def test_truthless_on_regds_own_replay_output(tmp_path: Path,
     assert r["compared"] > 300
     for a in range(3):
         assert r["rms_after"][a] < 0.6 * r["rms_before"][a], r
+
+
+@pytest.mark.skipif(_regd() is None, reason="no regd binary ($RADREG_REGD, or tools/regd/regd "
+                                            "in the library's build directory)")
+def test_truthless_prints_and_plots_the_published_platform_model(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """platform.toml through regd with the site offset switched on: --from-log
+    prints each parameter's newest Platform_R1 page, writes every page to the
+    JSON and plots the estimated ones; the newest site offset is the truth
+    (-200, -200, -100 m) within four of its standard errors."""
+    import json
+    import subprocess
+
+    from radsim.regdconf import write_regd_ini
+
+    sim = tmp_path / "sim"
+    assert main(["simulate", str(SCENARIOS / "platform.toml"), "--out", str(sim), "-q",
+                 "--duration", "1200", "--seed", "2"]) == 0
+    ini = write_regd_ini(sim / "scenario.json", tmp_path / "regd.ini", state_file="",
+                         overrides={"pairing": {"platform_site": 1}})
+    rec = tmp_path / "out.log"
+    subprocess.run([str(_regd()), "--config", str(ini), "--replay", str(sim / "plots.log"),
+                    "--replay-out", str(rec), "--no-state", "-q"], check=True, timeout=120)
+    js, figs = tmp_path / "r.json", tmp_path / "figs"
+    capsys.readouterr()
+    assert main(["evaluate", "--from-log", str(rec), "--plots", str(sim / "plots.log"),
+                 "--config", str(ini), "--json", str(js), "--figures", str(figs)]) == 0
+    text = capsys.readouterr().out
+    assert "the extended platform model as published" in text
+    rows = json.loads(js.read_text())["platform"]
+    assert {r["param"] for r in rows if r["radar"] == 1} >= {"site_x", "site_y", "site_z"}
+    newest = {}
+    for r in rows:
+        if r["radar"] == 1:
+            newest[r["param"]] = r
+    for name, truth in (("site_x", -200.0), ("site_y", -200.0), ("site_z", -100.0)):
+        r = newest[name]
+        assert r["status"] == "estimated", r
+        assert abs(r["value"] - truth) < 4 * r["std_error"] + 1.0, r
+        assert f"| 1 | {name} | estimated |" in text
+    assert (figs / f"{rec.stem}_r1_platform.png").exists()
+    assert (figs / f"{rec.stem}_r1_platform.svg").exists()

@@ -667,6 +667,7 @@ def _evaluate_output(a: argparse.Namespace, params: Params) -> int:
 def _evaluate_without_truth(a: argparse.Namespace) -> int:
     """--from-log without --truth: the cross-radar residuals of the corrected
     plots, and the estimates as published."""
+    from . import platform_pages as pp
     from . import residuals as rs
     from .export import estimate_rows
     from .published import published_of, read_output
@@ -690,6 +691,9 @@ def _evaluate_without_truth(a: argparse.Namespace) -> int:
         return _fail(prog, e)
     title = f"{Path(a.from_log).name}"
     text = rs.residual_table(res, title)
+    plat = pp.platform_table(out.platform, title)
+    if plat:
+        text += "\n" + plat
     if not a.quiet:
         print(text)
         print(f"{out.frames} frames: {len(out.corr)} corrected plots, {len(out.plots)} radar "
@@ -699,6 +703,7 @@ def _evaluate_without_truth(a: argparse.Namespace) -> int:
         _write(a.markdown, text + "\n")
     if a.figures:
         rs.residual_figures(res, a.figures, Path(a.from_log).stem, title)
+        pp.platform_figures(out.platform, a.figures, Path(a.from_log).stem, title)
     if a.json:
         import json as _json
 
@@ -707,7 +712,8 @@ def _evaluate_without_truth(a: argparse.Namespace) -> int:
             "residuals": {rid: {"compared": int(r.after.shape[0]), "unmatched": r.unmatched,
                                 "rms_before": [float(x) for x in r.rms_before],
                                 "rms_after": [float(x) for x in r.rms_after]}
-                          for rid, r in res.items()}}), indent=1) + "\n")
+                          for rid, r in res.items()},
+            "platform": pp.platform_json(out.platform)}), indent=1) + "\n")
     series = {rid: {k: p.series() for (r2, k), p in pub.items() if r2 == rid}
               for rid in {r for r, _ in pub}}
     err = _export(a, estimate_rows(series, 0))
