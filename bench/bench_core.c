@@ -219,7 +219,10 @@ static void bench_igmsra_worst(uint32_t memory, int runs)
 /* IGMSR-A's worst-case update: its IGMSR member forced to all K = 10
  * iterations (tolerance 1e-15, as IGMSR's own worst case here), its IGMSR-T
  * member's single iteration over its default window, the bank and the
- * other members, the ensemble's weights. */
+ * other members, the long-window member's recomputation of its sums (the
+ * push that wraps its ring: set up untimed before each timed push, without
+ * copying the state, which would leave the caches cold unlike IGMSR's own
+ * worst case), the ensemble's weights. */
 static void bench_igmsra_members_worst(int runs)
 {
     rr_estimator_config cfg;
@@ -233,7 +236,7 @@ static void bench_igmsra_members_worst(int runs)
     }
     est.u.igmsra.m_igmsr.cfg.tolerance = (rr_real)1e-15;
     est.u.igmsra.m_igmsrt.base.cfg.tolerance = (rr_real)1e-15;
-    for (i = 0; i < 600; ++i) {
+    for (i = 0; i < 1200; ++i) {
         const rr_sph s = stream_sample(i);
         rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
     }
@@ -241,12 +244,15 @@ static void bench_igmsra_members_worst(int runs)
         const rr_sph s = stream_sample(i);
         double t0, t1;
         rr_estimate e;
+        /* the next push fills the last slot of the long window's ring: it wraps */
+        est.u.igmsra.lhead = est.u.igmsra.cfg.long_window - 1u;
         t0 = now_ns();
         rr_estimator_push(&est, &s, (rr_time_us)i * 500000);
         t1 = now_ns();
         timings[r] = t1 - t0;
-        if (rr_igmsr_get(&est.u.igmsra.m_igmsr, &e) != RR_OK || e.iterations != 10u) {
-            fprintf(stderr, "bench_core: igmsr-a's IGMSR member did not run 10 iterations\n");
+        if (rr_igmsr_get(&est.u.igmsra.m_igmsr, &e) != RR_OK || e.iterations != 10u ||
+            est.u.igmsra.lhead != 0u) {
+            fprintf(stderr, "bench_core: igmsr-a's worst case is not (10 iterations, wrap)\n");
             exit(1);
         }
     }

@@ -205,7 +205,8 @@ static int get_fields(const axis_field *ax, size_t n_ax, const named_field *nf, 
                               {"lag", NULL, &(c)->lag},                                         \
                               {"ensemble_memory", NULL, &(c)->ensemble_memory},                 \
                               {"pool", &(c)->pool, NULL},                                       \
-                              {"sharpness", &(c)->sharpness, NULL}}
+                              {"sharpness", &(c)->sharpness, NULL},                             \
+                              {"long_window", NULL, &(c)->long_window}}
 
 static rr_status set_cvkf(rr_cvkf_config *c, const char *key, double value)
 {

@@ -13,6 +13,7 @@
 #define IGMSRA_M_IGMSRT 2
 #define IGMSRA_M_CVKF 3
 #define IGMSRA_M_KF 4
+#define IGMSRA_M_LONG 5
 
 void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
 {
@@ -49,6 +50,7 @@ void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
     cfg->ensemble_memory = 4096u;
     cfg->pool = RR_C(0.8);
     cfg->sharpness = RR_C(1);
+    cfg->long_window = 1024u;
 }
 
 rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
@@ -68,7 +70,8 @@ rr_status rr_igmsra_config_check(const rr_igmsra_config *cfg)
         !RR_FINITE(cfg->change_threshold) || cfg->lag < 1u || cfg->lag > RR_IGMSRA_MAX_LAG ||
         cfg->ensemble_memory < 2u || cfg->ensemble_memory > 65536u ||
         !(cfg->pool >= RR_C(0) && cfg->pool <= RR_C(1)) || !(cfg->sharpness > RR_C(0)) ||
-        !RR_FINITE(cfg->sharpness)) {
+        !RR_FINITE(cfg->sharpness) || cfg->long_window < 2u ||
+        cfg->long_window > RR_IGMSRA_MAX_LONG) {
         return RR_E_CONFIG;
     }
     return RR_OK;
@@ -115,10 +118,46 @@ static void members_reset(rr_igmsra *s)
     rr_igmsrt_reset(&s->m_igmsrt);
     rr_cvkf_reset(&s->m_cvkf);
     rr_kf_reset(&s->m_kf);
+    memset(s->lring, 0, sizeof s->lring);
+    memset(&s->lsum, 0, sizeof s->lsum);
+    s->lhead = 0u;
+    s->llen = 0u;
 #else
     (void)s;
 #endif
 }
+
+#if RR_IGMSRA_ENSEMBLE
+/* The long-window member takes a sample: running sums, recomputed from the
+ * ring each time it wraps (bounded rounding, O(long_window) once per
+ * long_window samples). */
+static void long_push(rr_igmsra *s, const rr_sph *y)
+{
+    const uint32_t w = s->cfg.long_window;
+    if (s->llen == w) {
+        const rr_sph *old = &s->lring[s->lhead];
+        s->lsum.r -= old->r;
+        s->lsum.az -= old->az;
+        s->lsum.el -= old->el;
+    } else {
+        s->llen++;
+    }
+    s->lring[s->lhead] = *y;
+    s->lsum.r += y->r;
+    s->lsum.az += y->az;
+    s->lsum.el += y->el;
+    s->lhead = (s->lhead + 1u) % w;
+    if (s->lhead == 0u) {
+        uint32_t i;
+        s->lsum.r = s->lsum.az = s->lsum.el = RR_C(0);
+        for (i = 0u; i < s->llen; ++i) {
+            s->lsum.r += s->lring[i].r;
+            s->lsum.az += s->lring[i].az;
+            s->lsum.el += s->lring[i].el;
+        }
+    }
+}
+#endif
 
 /* Every filter starts on level y with variance var_d per axis, rate 0. */
 static void start_all(rr_igmsra *s, const rr_sph *y, const rr_sph *var)
@@ -557,6 +596,10 @@ static void members_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
     /* KF has no robustness of its own: it takes only the samples inside the
      * bank's gate (the other members have their kernels or gate) */
     st[IGMSRA_M_KF] = (s->gated_run == 0u) ? rr_kf_push(&s->m_kf, sample, t) : RR_OK;
+    if (s->gated_run == 0u) {
+        long_push(s, sample);
+    }
+    st[IGMSRA_M_LONG] = (s->llen > 0u) ? RR_OK : RR_E_EMPTY;
 #else
     (void)sample;
     (void)t;
@@ -575,8 +618,17 @@ static void members_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
             g = rr_igmsrt_get(&s->m_igmsrt, &e);
         } else if (i == IGMSRA_M_CVKF) {
             g = rr_cvkf_get(&s->m_cvkf, &e);
-        } else {
+        } else if (i == IGMSRA_M_KF) {
             g = rr_kf_get(&s->m_kf, &e);
+        } else {
+            const rr_real n = (rr_real)((s->llen > 0u) ? s->llen : 1u), sq = RR_SQRT(n);
+            e.value.r = s->lsum.r / n;
+            e.value.az = s->lsum.az / n;
+            e.value.el = s->lsum.el / n;
+            e.std_error.r = s->cfg.noise.r / sq;
+            e.std_error.az = s->cfg.noise.az / sq;
+            e.std_error.el = s->cfg.noise.el / sq;
+            g = RR_OK;
 #endif
         }
         if (st[i] == RR_OK && g == RR_OK && rr_sph_finite(&e.value) &&
@@ -739,7 +791,7 @@ rr_status rr_igmsra_weights(const rr_igmsra *s, rr_real *weights)
 const char *rr_igmsra_mode_name(uint32_t mode)
 {
     static const char *const names[RR_IGMSRA_MODE_IDS] = {
-        "still", "level", "trend", "fast", "window", "line", "velocity", "walk"};
+        "still", "level", "trend", "fast", "window", "line", "velocity", "walk", "long"};
     return (mode < (uint32_t)RR_IGMSRA_MODE_IDS) ? names[mode] : "?";
 }
 
@@ -786,8 +838,15 @@ static rr_status ensemble_check(const rr_igmsra *s)
     }
 #if RR_IGMSRA_ENSEMBLE
     if (rr_igmsr_check(&s->m_igmsr) != RR_OK || rr_igmsrt_check(&s->m_igmsrt) != RR_OK ||
-        rr_cvkf_check(&s->m_cvkf) != RR_OK || rr_kf_check(&s->m_kf) != RR_OK) {
+        rr_cvkf_check(&s->m_cvkf) != RR_OK || rr_kf_check(&s->m_kf) != RR_OK ||
+        s->llen > s->cfg.long_window || s->lhead >= s->cfg.long_window ||
+        !rr_sph_finite(&s->lsum)) {
         return RR_E_STATE;
+    }
+    for (i = 0; i < (int)s->llen; ++i) {
+        if (!rr_sph_finite(&s->lring[i])) {
+            return RR_E_STATE;
+        }
     }
 #endif
     for (d = 0; d < 3; ++d) {

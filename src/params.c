@@ -140,6 +140,8 @@ static const rr_param g_params[] = {
      RR_C(1.0)},
     {"sharpness", K_IGMSRA, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN, 0.0, 1e6, "", "",
      "member weights exp(-sharpness / 2 loss)", RR_C(0.0), RR_C(1e6)},
+    {"long_window", K_IGMSRA, RR_PARAM_UINT, 0, 0, 2.0, 1024.0, "samples", "",
+     "samples averaged by the long-window ensemble member", RR_C(2.0), RR_C(1024.0)},
     /* the pairing engine */
     {"max_gap_s", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, RR_PARAM_MIN_OPEN | RR_PARAM_NO_MAX, 0.0,
      0.0, "s", "", "longest main-track gap interpolated across", RR_C(0.0), RR_C(0.0)},

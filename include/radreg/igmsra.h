@@ -20,7 +20,12 @@
  *   member 3 "velocity": CVKF (library defaults);
  *   member 4 "walk":   KF (library defaults), given only the samples inside
  *                      the bank's re-acquisition gate (it has no robustness
- *                      of its own).
+ *                      of its own);
+ *   member 5 "long":   the mean of the newest `long_window` samples inside
+ *                      the bank's gate (what MSR's long window gives on a
+ *                      still bias, at O(1) per sample: running sums,
+ *                      recomputed from the ring once per `long_window`
+ *                      samples so that rounding cannot accumulate).
  *
  * Lagged scoring (why: consecutive samples share main-radar plots, so their
  * noise is correlated over a few samples, and a one-step prediction favours
@@ -76,17 +81,20 @@ extern "C" {
 
 /** Largest `lag` accepted (the rings of past estimates hold this many). */
 #define RR_IGMSRA_MAX_LAG 16u
-/** Members of the ensemble: the bank, IGMSR, IGMSR-T, CVKF, KF; the bank
+/** Members of the ensemble: the bank, IGMSR, IGMSR-T, CVKF, KF, the long
+ *  window; the bank
  *  alone in a build with -DRADREG_IGMSRA_ENSEMBLE=OFF (RR_IGMSRA_ENSEMBLE 0:
  *  the firmware presets, where the members' windows would not fit the RAM). */
 #if RR_IGMSRA_ENSEMBLE
-#define RR_IGMSRA_MEMBERS 5
+#define RR_IGMSRA_MEMBERS 6
 #else
 #define RR_IGMSRA_MEMBERS 1
 #endif
 /** Dominant-mode ids that rr_igmsra_mode returns: the bank's modes
  *  (rr_igmsra_mode_id), then one per other member. */
-#define RR_IGMSRA_MODE_IDS 8
+#define RR_IGMSRA_MODE_IDS 9
+/** Largest `long_window` accepted (the long-window member's ring). */
+#define RR_IGMSRA_MAX_LONG 1024u
 
 /** The models of the bank (rr_igmsra_mode). */
 typedef enum rr_igmsra_mode_id {
@@ -97,7 +105,8 @@ typedef enum rr_igmsra_mode_id {
     RR_IGMSRA_WINDOW = 4,   /**< member IGMSR dominates */
     RR_IGMSRA_LINE = 5,     /**< member IGMSR-T dominates */
     RR_IGMSRA_VELOCITY = 6, /**< member CVKF dominates */
-    RR_IGMSRA_WALK = 7      /**< member KF dominates */
+    RR_IGMSRA_WALK = 7,     /**< member KF dominates */
+    RR_IGMSRA_LONG = 8      /**< the long-window member dominates */
 } rr_igmsra_mode_id;
 
 /** IGMSR-A configuration (rr_estimator_config_set keys: radreg/params.h). */
@@ -128,6 +137,8 @@ typedef struct rr_igmsra_config {
     rr_real pool;            /**< share of the axes' mean loss in each axis's weights,
                                   0 .. 1. Default 0.8 */
     rr_real sharpness;       /**< weights exp(-sharpness / 2 loss), > 0. Default 1 */
+    uint32_t long_window;    /**< samples of the long-window member, 2 .. RR_IGMSRA_MAX_LONG.
+                                  Default 1024 */
 } rr_igmsra_config;
 
 /** IGMSR-A state: caller-owned, no pointers (copyable); initialise with rr_igmsra_init. */
@@ -162,6 +173,10 @@ typedef struct rr_igmsra {
     rr_igmsrt m_igmsrt; /**< member 2 */
     rr_cvkf m_cvkf;     /**< member 3 */
     rr_kf m_kf;         /**< member 4 */
+    rr_sph lring[RR_IGMSRA_MAX_LONG]; /**< member 5: its samples */
+    rr_sph lsum;        /**< member 5: their sum */
+    uint32_t lhead;     /**< member 5: next ring slot */
+    uint32_t llen;      /**< member 5: samples held */
 #endif
     rr_sph mvalue[RR_IGMSRA_MEMBERS]; /**< each member's estimate after the newest sample */
     rr_sph mstd[RR_IGMSRA_MEMBERS];   /**< and its standard error */
@@ -187,7 +202,7 @@ typedef struct rr_igmsra {
  * q_fast (sigma / 1000)^2 per s^3 (CVKF's), rate_sigma sigma / 100 per s,
  * bandwidth_scale 4, test_memory 1024, complexity 1, dispersion 1, reseed 8,
  * gate 16.27 (chi-square(3) 99.9 %), reacquire 4, change_threshold 15, lag 8,
- * ensemble_memory 4096, pool 0.8, sharpness 1. One configuration for every
+ * ensemble_memory 4096, pool 0.8, sharpness 1, long_window 1024. One configuration for every
  * scenario, chosen on training seeds 1000 and up (docs/igmsr-a.md gives the
  * commands). No-op for NULL cfg. O(1).
  */
@@ -216,7 +231,7 @@ rr_status rr_igmsra_mode(const rr_igmsra *s, uint32_t *mode, rr_real *probs);
  *  first sample, RR_E_ARG for NULL. O(1). */
 rr_status rr_igmsra_weights(const rr_igmsra *s, rr_real *weights);
 /** Short name of a mode id: "still", "level", "trend", "fast", "window",
- *  "line", "velocity", "walk"; "?" otherwise. */
+ *  "line", "velocity", "walk", "long"; "?" otherwise. */
 const char *rr_igmsra_mode_name(uint32_t mode);
 /** Re-acquisitions since init or reset; 0 for NULL. O(1). */
 uint32_t rr_igmsra_restarts(const rr_igmsra *s);

@@ -125,7 +125,7 @@ END_TEST
 
 START_TEST(igmsra_constant_still_mode)
 {
-    /* 2000 s on a constant bias: IGMSR-A ends in its long-memory mode and
+    /* 2000 s on a constant bias: IGMSR-A ends in a long-memory mode and
      * its error over the second half is below IGMSR's (window 128). */
     test_rng g1 = {11}, g2 = {11};
     const rr_sph truth = sph(350, 1.0 * DEG, 1.0 * DEG);
@@ -149,7 +149,8 @@ START_TEST(igmsra_constant_still_mode)
     }
     mode = rr_estimator_mode_name(&est);
     ck_assert_ptr_nonnull(mode);
-    ck_assert_str_eq(mode, "still");
+    /* a long memory: the bank's still mode, or the long-window member */
+    ck_assert_msg(strcmp(mode, "still") == 0 || strcmp(mode, "long") == 0, "mode %s", mode);
     ck_assert_msg(ea < 0.5 * eb, "IGMSR-A squared error %.0f, IGMSR %.0f", ea, eb);
     ck_assert_ptr_null(rr_estimator_mode_name(&other));
     ck_assert(a.quality > 0.8);
@@ -268,7 +269,8 @@ START_TEST(config_errors_and_corruption)
         {RR_EST_IGMSRA, "lag", 0},         {RR_EST_IGMSRA, "lag", RR_IGMSRA_MAX_LAG + 1},
         {RR_EST_IGMSRA, "ensemble_memory", 1}, {RR_EST_IGMSRA, "ensemble_memory", 65537},
         {RR_EST_IGMSRA, "pool", -0.1},     {RR_EST_IGMSRA, "pool", 1.5},
-        {RR_EST_IGMSRA, "sharpness", 0},
+        {RR_EST_IGMSRA, "sharpness", 0},  {RR_EST_IGMSRA, "long_window", 1},
+        {RR_EST_IGMSRA, "long_window", RR_IGMSRA_MAX_LONG + 1},
     };
     for (i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
         ck_assert_int_eq(rr_estimator_config_default(&cfg, bad[i].kind, &n), RR_OK);
@@ -327,6 +329,9 @@ START_TEST(config_errors_and_corruption)
                 ck_assert_int_eq(rr_estimator_check(&est), RR_E_STATE);
                 memcpy(&est, &copy, sizeof est);
                 est.u.igmsra.e_head = RR_IGMSRA_MAX_LAG;
+                ck_assert_int_eq(rr_estimator_check(&est), RR_E_STATE);
+                memcpy(&est, &copy, sizeof est);
+                est.u.igmsra.llen = RR_IGMSRA_MAX_LONG + 1u;
                 ck_assert_int_eq(rr_estimator_check(&est), RR_E_STATE);
                 memcpy(&est, &copy, sizeof est);
             }

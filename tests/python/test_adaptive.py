@@ -29,11 +29,11 @@ def test_igmsra_mode_visible() -> None:
         s = truth + rng.normal(size=3) * np.array(NOISE)
         assert a.push(tuple(s), i * 1_000_000) == core.RR_OK
         assert kf.push(tuple(s), i * 1_000_000) == core.RR_OK
-    assert a.mode() == "still"
+    assert a.mode() in ("still", "long")  # a long memory: the bank's or the long window's
     assert kf.mode() is None
     va, vk = a.get(), kf.get()
     assert va is not None and vk is not None
-    # the long memory of the still mode beats the CV filter on a constant bias
+    # the long memory beats the CV filter on a constant bias
     assert abs(va.value[0] - truth[0]) < 0.2 * NOISE[0]
 
 

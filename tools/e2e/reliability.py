@@ -285,7 +285,7 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
         fv = "none" if r["first_valid_bias_s"] is None else _ms(r["first_valid_bias_s"])
         fc = "none" if r["first_corrected_s"] is None else _ms(r["first_corrected_s"])
         w(f"| {i} | {_ms(r['stop_s'])} | {_ms(r['start_to_running_s'])} | {_ms(r['gap_s'])} | "
-          f"{fv} | {fc} | {r['restored']} of 6 | {err} |")
+          f"{fv} | {fc} | {r['restored']} of {len(E.KINDS)} | {err} |")
     w("")
     fv = [r["first_valid_bias_s"] for r in rs["restarts"] if r["first_valid_bias_s"] is not None]
     w(f"- Recovery to the first Valid bias estimate on the bus: {_med_max(fv)}; exit statuses "

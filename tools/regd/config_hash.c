@@ -95,6 +95,7 @@ typedef struct mirror_igmsra {
     rr_real change_threshold;
     uint32_t lag, ensemble_memory;
     rr_real pool, sharpness;
+    uint32_t long_window;
 } mirror_igmsra;
 #define HASH_COVERS(a, b) RR_STATIC_ASSERT(sizeof(a) == sizeof(b), hash_covers_##a)
 HASH_COVERS(rr_igmsr_config, mirror_igmsr);
@@ -154,6 +155,7 @@ uint64_t regd_estimator_config_hash(const rr_estimator_config *ec)
         h = fnv_real(h, a->change_threshold);
         h = fnv_u64(fnv_u64(h, a->lag), a->ensemble_memory);
         h = fnv_real(fnv_real(h, a->pool), a->sharpness);
+        h = fnv_u64(h, a->long_window);
         break;
     }
     default:
