@@ -380,6 +380,45 @@ static double sinusoid_error(rr_estimator_kind kind)
     return err;
 }
 
+START_TEST(igmsra_long_window_member)
+{
+    /* The long-window member is the mean of the newest long_window samples
+     * inside the bank's gate: recomputed here from the samples pushed (across
+     * two wraps of its ring), a gross outlier left out. */
+    enum { N = 2600, W = 1024 };
+    static rr_sph ys[N];
+    test_rng g = {31};
+    const rr_sph truth = sph(250, 0.8 * DEG, -0.4 * DEG);
+    double mean[3] = {0, 0, 0};
+    int i;
+    init_kind(&est, RR_EST_IGMSRA);
+    ck_assert_uint_eq(est.u.igmsra.cfg.long_window, W);
+    for (i = 0; i < N; ++i) {
+        /* half the configured noise: no ordinary sample leaves the gate */
+        const double nel = rng_normal(&g), naz = rng_normal(&g), nr = rng_normal(&g);
+        ys[i] = sph(truth.r + 0.5 * NOISE_R * nr, truth.az + 0.5 * NOISE_A * naz,
+                    truth.el + 0.5 * NOISE_A * nel);
+        if (i == N - 10) {
+            ys[i] = sph(truth.r + 40 * NOISE_R, truth.az, truth.el); /* outside the gate */
+        }
+        ck_assert_int_eq(rr_estimator_push(&est, &ys[i], sec(i)), RR_OK);
+    }
+    /* the newest W samples inside the gate: the outlier out, one older in */
+    for (i = N - W - 1; i < N; ++i) {
+        if (i != N - 10) {
+            mean[0] += ys[i].r / W;
+            mean[1] += ys[i].az / W;
+            mean[2] += ys[i].el / W;
+        }
+    }
+    ck_assert_uint_eq(est.u.igmsra.llen, W);
+    ck_close(est.u.igmsra.mvalue[5].r, mean[0], 1e-9 * NOISE_R);
+    ck_close(est.u.igmsra.mvalue[5].az, mean[1], 1e-9 * NOISE_A);
+    ck_close(est.u.igmsra.mvalue[5].el, mean[2], 1e-9 * NOISE_A);
+    ck_assert_str_eq(rr_igmsra_mode_name(RR_IGMSRA_LONG), "long");
+}
+END_TEST
+
 START_TEST(igmsra_ensemble_lagged_scoring)
 {
     /* The bank alone speaks until the members have been scored once; the
@@ -438,6 +477,7 @@ int main(void)
     tcase_add_test(tc, config_errors_and_corruption);
 #if RR_IGMSRA_ENSEMBLE
     tcase_add_test(tc, igmsra_ensemble_lagged_scoring);
+    tcase_add_test(tc, igmsra_long_window_member);
 #endif
     suite_add_tcase(s, tc);
     return run_suite(s);
