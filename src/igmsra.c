@@ -14,6 +14,7 @@
 #define IGMSRA_M_CVKF 3
 #define IGMSRA_M_KF 4
 #define IGMSRA_M_LONG 5
+#define IGMSRA_MIXTURES RR_IGMSRA_MIXTURES
 
 void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
 {
@@ -48,7 +49,7 @@ void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
     cfg->change_threshold = RR_C(15);
     cfg->lag = 8u;
     cfg->ensemble_memory = 4096u;
-    cfg->pool = RR_C(0.8);
+    cfg->pool = RR_C(1);
     cfg->sharpness = RR_C(1);
     cfg->long_window = 1024u;
 }
@@ -276,6 +277,13 @@ static void ensemble_clear(rr_igmsra *s)
     memset(s->mstd, 0, sizeof s->mstd);
     memset(s->mh, 0, sizeof s->mh);
     memset(s->mh_valid, 0, sizeof s->mh_valid);
+    memset(s->mix_h, 0, sizeof s->mix_h);
+    memset(s->mix_loss, 0, sizeof s->mix_loss);
+    for (i = 0; i < RR_IGMSRA_MIXTURES; ++i) {
+        for (d = 0; d < 3; ++d) {
+            s->mix_weight[i][d] = RR_C(1) / (rr_real)RR_IGMSRA_MIXTURES;
+        }
+    }
     memset(&s->value, 0, sizeof s->value);
     memset(&s->std_error, 0, sizeof s->std_error);
     s->mvalid = 0u;
@@ -640,26 +648,61 @@ static void members_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
     }
 }
 
-/* Score the estimates made `lag` samples ago, take the new ones, weigh. */
-static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
+/* Discounted clipped squared error of `past` (the estimate made `lag`
+ * samples before) against the sample, per axis; the clip when there was none. */
+static void score(rr_real loss[3], const rr_sph *sample, const rr_sph *past, int valid,
+                  const rr_sph *noise, rr_real keep)
 {
     const rr_real clip2 = IGMSRA_CLIP * IGMSRA_CLIP;
+    int d;
+    for (d = 0; d < 3; ++d) {
+        rr_real e2 = clip2;
+        if (valid) {
+            const rr_real z = (ax(sample, d) - ax(past, d)) / ax(noise, d);
+            e2 = (z * z < clip2) ? z * z : clip2;
+        }
+        loss[d] = keep * loss[d] + e2;
+    }
+}
+
+/* Softmax weights exp(-sharpness / 2 f) over the entries set in `use`. */
+static void softmax(rr_real *w, const rr_real *f, int n, uint32_t use, rr_real sharpness)
+{
+    rr_real lo = RR_REAL_MAX, sum = RR_C(0);
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (((use >> i) & 1u) && f[i] < lo) {
+            lo = f[i];
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        w[i] = ((use >> i) & 1u) ? RR_EXP(RR_C(-0.5) * sharpness * (f[i] - lo)) : RR_C(0);
+        sum += w[i];
+    }
+    for (i = 0; i < n; ++i) {
+        w[i] /= sum; /* sum >= 1: the smallest f has weight 1 */
+    }
+}
+
+/* Score the estimates made `lag` samples ago, take the new ones, weigh: two
+ * mixtures of the members (weights from the losses pooled over the axes by
+ * `pool`, and from each axis's own), then the two mixed by their own lagged
+ * scores, so that the pooling is used where the axes agree. */
+static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
+{
     rr_real tot[RR_IGMSRA_MEMBERS];
+    rr_real mw[IGMSRA_MIXTURES][RR_IGMSRA_MEMBERS][3];
     uint32_t use;
-    int i, d;
+    int i, j, d;
     if (s->e_len >= s->cfg.lag) {
         const uint32_t slot = (s->e_head + RR_IGMSRA_MAX_LAG - s->cfg.lag) % RR_IGMSRA_MAX_LAG;
         const rr_real keep = RR_C(1) - RR_C(1) / (rr_real)s->cfg.ensemble_memory;
         for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
-            for (d = 0; d < 3; ++d) {
-                rr_real e2 = clip2; /* no estimate then: the worst score */
-                if ((s->mh_valid[slot] >> i) & 1u) {
-                    const rr_real z = (ax(sample, d) - ax(&s->mh[slot][i], d)) /
-                                      ax(&s->cfg.noise, d);
-                    e2 = (z * z < clip2) ? z * z : clip2;
-                }
-                s->loss[i][d] = keep * s->loss[i][d] + e2;
-            }
+            score(s->loss[i], sample, &s->mh[slot][i], (int)((s->mh_valid[slot] >> i) & 1u),
+                  &s->cfg.noise, keep);
+        }
+        for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+            score(s->mix_loss[j], sample, &s->mix_h[slot][j], 1, &s->cfg.noise, keep);
         }
     }
     members_push(s, sample, t);
@@ -667,42 +710,53 @@ static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
     use = (s->e_len >= s->cfg.lag) ? s->mvalid : (s->mvalid & (1u << IGMSRA_BANK));
     for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
         s->mh[s->e_head][i] = s->mvalue[i];
-    }
-    s->mh_valid[s->e_head] = s->mvalid;
-    s->e_head = (s->e_head + 1u) % RR_IGMSRA_MAX_LAG;
-    if (s->e_len < RR_IGMSRA_MAX_LAG) {
-        s->e_len++;
-    }
-    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
         tot[i] = RR_C(0);
     }
-    for (d = 0; d < 3; ++d) {
-        rr_real f[RR_IGMSRA_MEMBERS], lo = RR_REAL_MAX, sum = RR_C(0), v = RR_C(0),
-            var = RR_C(0);
-        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
-            const rr_real mean = (s->loss[i][0] + s->loss[i][1] + s->loss[i][2]) / RR_C(3);
-            f[i] = (RR_C(1) - s->cfg.pool) * s->loss[i][d] + s->cfg.pool * mean;
-            if (((use >> i) & 1u) && f[i] < lo) {
-                lo = f[i];
+    s->mh_valid[s->e_head] = s->mvalid;
+    for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+        const rr_real pool = (j == 0) ? s->cfg.pool : RR_C(0);
+        for (d = 0; d < 3; ++d) {
+            rr_real f[RR_IGMSRA_MEMBERS], w[RR_IGMSRA_MEMBERS], v = RR_C(0);
+            for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+                const rr_real mean = (s->loss[i][0] + s->loss[i][1] + s->loss[i][2]) / RR_C(3);
+                f[i] = (RR_C(1) - pool) * s->loss[i][d] + pool * mean;
             }
+            softmax(w, f, RR_IGMSRA_MEMBERS, use, s->cfg.sharpness);
+            for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+                mw[j][i][d] = w[i];
+                v += w[i] * ax(&s->mvalue[i], d);
+            }
+            set_ax(&s->mix_h[s->e_head][j], d, v);
         }
-        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
-            s->weight[i][d] = ((use >> i) & 1u)
-                                  ? RR_EXP(RR_C(-0.5) * s->cfg.sharpness * (f[i] - lo))
-                                  : RR_C(0);
-            sum += s->weight[i][d];
+    }
+    for (d = 0; d < 3; ++d) {
+        rr_real f[IGMSRA_MIXTURES], u[IGMSRA_MIXTURES], v = RR_C(0), var = RR_C(0);
+        for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+            f[j] = s->mix_loss[j][d];
         }
+        softmax(u, f, IGMSRA_MIXTURES, (1u << IGMSRA_MIXTURES) - 1u, s->cfg.sharpness);
         for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
-            s->weight[i][d] /= sum; /* sum >= 1: the bank always has an estimate */
-            v += s->weight[i][d] * ax(&s->mvalue[i], d);
-            tot[i] += s->weight[i][d];
+            rr_real w = RR_C(0);
+            for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+                w += u[j] * mw[j][i][d];
+            }
+            s->weight[i][d] = w; /* the member's effective weight */
+            v += w * ax(&s->mvalue[i], d);
+            tot[i] += w;
         }
         for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
             const rr_real e = ax(&s->mvalue[i], d) - v, se = ax(&s->mstd[i], d);
             var += s->weight[i][d] * (se * se + e * e);
         }
+        for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+            s->mix_weight[j][d] = u[j];
+        }
         set_ax(&s->value, d, v);
         set_ax(&s->std_error, d, RR_SQRT(var));
+    }
+    s->e_head = (s->e_head + 1u) % RR_IGMSRA_MAX_LAG;
+    if (s->e_len < RR_IGMSRA_MAX_LAG) {
+        s->e_len++;
     }
     s->dominant_member = IGMSRA_BANK;
     for (i = 1; i < RR_IGMSRA_MEMBERS; ++i) {
@@ -863,9 +917,23 @@ static rr_status ensemble_check(const rr_igmsra *s)
             return RR_E_STATE;
         }
     }
+    for (d = 0; d < 3; ++d) {
+        rr_real sum = RR_C(0);
+        for (i = 0; i < RR_IGMSRA_MIXTURES; ++i) {
+            if (!RR_FINITE(s->mix_loss[i][d]) || s->mix_loss[i][d] < RR_C(0) ||
+                !(s->mix_weight[i][d] >= RR_C(0) && s->mix_weight[i][d] <= RR_C(1))) {
+                return RR_E_STATE;
+            }
+            sum += s->mix_weight[i][d];
+        }
+        if (RR_FABS(sum - RR_C(1)) > RR_C(1e-3)) {
+            return RR_E_STATE;
+        }
+    }
     for (i = 0; i < (int)RR_IGMSRA_MAX_LAG; ++i) {
         int m;
-        if (s->mh_valid[i] >= (1u << RR_IGMSRA_MEMBERS)) {
+        if (s->mh_valid[i] >= (1u << RR_IGMSRA_MEMBERS) || !rr_sph_finite(&s->mix_h[i][0]) ||
+            !rr_sph_finite(&s->mix_h[i][1])) {
             return RR_E_STATE;
         }
         for (m = 0; m < RR_IGMSRA_MEMBERS; ++m) {

@@ -45,17 +45,22 @@
  * found per axis by a CUSUM (change_threshold).
  *
  * The ensemble. Per member i and axis d, the discounted loss
- *   E_i,d <- (1 - 1/ensemble_memory) E_i,d + min(((y_d - x_i,d(k - lag)) / sigma_d)^2, 9),
- * pooled over the axes, F_i,d = (1 - pool) E_i,d + pool mean_d' E_i,d', and
- * the weights w_i,d ~ exp(-sharpness / 2 F_i,d). The estimate is
- * sum_i w_i,d x_i,d; its standard error the mixture's. The dominant mode
+ *   E_i,d <- (1 - 1/ensemble_memory) E_i,d + min(((y_d - x_i,d(k - lag)) / sigma_d)^2, 9).
+ * Two mixtures of the members: A with the weights
+ * w_i,d ~ exp(-sharpness / 2 ((1 - pool) E_i,d + pool mean_d' E_i,d')) (pool = 1:
+ * one set of weights for the three axes), B with w_i,d ~ exp(-sharpness / 2
+ * E_i,d) (each axis its own). A and B are scored the same lagged way and
+ * mixed per axis by those scores, so that the axes share their evidence
+ * where they follow the same kind of law and not where they do not. The
+ * estimate is that mixture; its standard error the mixture's over the
+ * members (rr_igmsra_weights gives the effective weights). The dominant mode
  * (rr_igmsra_mode) is the member with the largest weight summed over the
  * axes, or the bank's dominant mode when that member is the bank.
  *
  * Cost of a push, worst case: one update of each member (IGMSR's worst case
  * at its default W and K, IGMSR-T's single iteration over its default W, the
  * bank's RR_IGMSRA_MODES * 3 scalar 2-state updates, CVKF's and KF's), plus
- * RR_IGMSRA_MEMBERS * 3 exponentials and as many losses: no heap, no
+ * (RR_IGMSRA_MEMBERS * 2 + 2) * 3 exponentials and (RR_IGMSRA_MEMBERS + 2) * 3 losses: no heap, no
  * recursion, bounded by the members' own bounds. Measured (bench/bench_core.c,
  * docs/benchmarks.md, and the Targets table of docs/results.md): the ratio to
  * IGMSR's worst case at W = 128, K = 10 in the same run. sizeof(rr_igmsra) is
@@ -93,6 +98,9 @@ extern "C" {
 /** Dominant-mode ids that rr_igmsra_mode returns: the bank's modes
  *  (rr_igmsra_mode_id), then one per other member. */
 #define RR_IGMSRA_MODE_IDS 9
+/** Mixtures of the members: weights from the losses pooled over the axes
+ *  (by `pool`), and from each axis's own. */
+#define RR_IGMSRA_MIXTURES 2
 /** Largest `long_window` accepted (the long-window member's ring). */
 #define RR_IGMSRA_MAX_LONG 1024u
 
@@ -134,8 +142,9 @@ typedef struct rr_igmsra_config {
                                   1 .. RR_IGMSRA_MAX_LAG. Default 8 */
     uint32_t ensemble_memory;/**< memory of the members' losses, samples, 2 .. 65536.
                                   Default 4096 */
-    rr_real pool;            /**< share of the axes' mean loss in each axis's weights,
-                                  0 .. 1. Default 0.8 */
+    rr_real pool;            /**< share of the axes' mean loss in the weights of the first
+                                  mixture (the second uses each axis's own), 0 .. 1.
+                                  Default 1: one set of weights for the three axes */
     rr_real sharpness;       /**< weights exp(-sharpness / 2 loss), > 0. Default 1 */
     uint32_t long_window;    /**< samples of the long-window member, 2 .. RR_IGMSRA_MAX_LONG.
                                   Default 1024 */
@@ -186,7 +195,10 @@ typedef struct rr_igmsra {
     uint32_t e_head;  /**< next slot of the members' ring */
     uint32_t e_len;   /**< its filled slots */
     rr_real loss[RR_IGMSRA_MEMBERS][3];   /**< discounted lagged losses, >= 0 */
-    rr_real weight[RR_IGMSRA_MEMBERS][3]; /**< member weights per axis */
+    rr_sph mix_h[RR_IGMSRA_MAX_LAG][RR_IGMSRA_MIXTURES]; /**< ring: the two mixtures' past values */
+    rr_real mix_loss[RR_IGMSRA_MIXTURES][3];   /**< their discounted lagged losses, >= 0 */
+    rr_real mix_weight[RR_IGMSRA_MIXTURES][3]; /**< their weights per axis */
+    rr_real weight[RR_IGMSRA_MEMBERS][3]; /**< effective member weights per axis */
     uint32_t dominant_member; /**< member with the largest weight summed over the axes */
     rr_sph value; /**< the ensemble's estimate (m, rad, rad) */
     rr_sph std_error; /**< its standard error */
@@ -202,7 +214,7 @@ typedef struct rr_igmsra {
  * q_fast (sigma / 1000)^2 per s^3 (CVKF's), rate_sigma sigma / 100 per s,
  * bandwidth_scale 4, test_memory 1024, complexity 1, dispersion 1, reseed 8,
  * gate 16.27 (chi-square(3) 99.9 %), reacquire 4, change_threshold 15, lag 8,
- * ensemble_memory 4096, pool 0.8, sharpness 1, long_window 1024. One configuration for every
+ * ensemble_memory 4096, pool 1, sharpness 1, long_window 1024. One configuration for every
  * scenario, chosen on training seeds 1000 and up (docs/igmsr-a.md gives the
  * commands). No-op for NULL cfg. O(1).
  */
