@@ -219,10 +219,8 @@ static void bench_igmsra_worst(uint32_t memory, int runs)
 /* IGMSR-A's worst-case update: its IGMSR member forced to all K = 10
  * iterations (tolerance 1e-15, as IGMSR's own worst case here), its IGMSR-T
  * member's single iteration over its default window, the bank and the
- * other members, the long-window member's recomputation of its sums (the
- * push that wraps its ring: set up untimed before each timed push, without
- * copying the state, which would leave the caches cold unlike IGMSR's own
- * worst case), the ensemble's weights. */
+ * other members (the long-window member on the push that wraps its ring,
+ * set up untimed before each timed push), the ensemble's weights. */
 static void bench_igmsra_members_worst(int runs)
 {
     rr_estimator_config cfg;

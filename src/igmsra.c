@@ -121,6 +121,7 @@ static void members_reset(rr_igmsra *s)
     rr_kf_reset(&s->m_kf);
     memset(s->lring, 0, sizeof s->lring);
     memset(&s->lsum, 0, sizeof s->lsum);
+    memset(&s->lfresh, 0, sizeof s->lfresh);
     s->lhead = 0u;
     s->llen = 0u;
 #else
@@ -129,9 +130,11 @@ static void members_reset(rr_igmsra *s)
 }
 
 #if RR_IGMSRA_ENSEMBLE
-/* The long-window member takes a sample: running sums, recomputed from the
- * ring each time it wraps (bounded rounding, O(long_window) once per
- * long_window samples). */
+/* The long-window member takes a sample. Its sum is kept by adding the new
+ * sample and subtracting the one it replaces; so that rounding cannot
+ * accumulate, a second sum adds up only the samples written since the ring
+ * last wrapped, and when it wraps (the ring then holds exactly those) it
+ * replaces the running one: a fresh sum every long_window samples, at O(1). */
 static void long_push(rr_igmsra *s, const rr_sph *y)
 {
     const uint32_t w = s->cfg.long_window;
@@ -147,15 +150,13 @@ static void long_push(rr_igmsra *s, const rr_sph *y)
     s->lsum.r += y->r;
     s->lsum.az += y->az;
     s->lsum.el += y->el;
+    s->lfresh.r += y->r;
+    s->lfresh.az += y->az;
+    s->lfresh.el += y->el;
     s->lhead = (s->lhead + 1u) % w;
     if (s->lhead == 0u) {
-        uint32_t i;
-        s->lsum.r = s->lsum.az = s->lsum.el = RR_C(0);
-        for (i = 0u; i < s->llen; ++i) {
-            s->lsum.r += s->lring[i].r;
-            s->lsum.az += s->lring[i].az;
-            s->lsum.el += s->lring[i].el;
-        }
+        s->lsum = s->lfresh;
+        s->lfresh.r = s->lfresh.az = s->lfresh.el = RR_C(0);
     }
 }
 #endif
@@ -894,7 +895,7 @@ static rr_status ensemble_check(const rr_igmsra *s)
     if (rr_igmsr_check(&s->m_igmsr) != RR_OK || rr_igmsrt_check(&s->m_igmsrt) != RR_OK ||
         rr_cvkf_check(&s->m_cvkf) != RR_OK || rr_kf_check(&s->m_kf) != RR_OK ||
         s->llen > s->cfg.long_window || s->lhead >= s->cfg.long_window ||
-        !rr_sph_finite(&s->lsum)) {
+        !rr_sph_finite(&s->lsum) || !rr_sph_finite(&s->lfresh)) {
         return RR_E_STATE;
     }
     for (i = 0; i < (int)s->llen; ++i) {

@@ -23,9 +23,9 @@
  *                      of its own);
  *   member 5 "long":   the mean of the newest `long_window` samples inside
  *                      the bank's gate (what MSR's long window gives on a
- *                      still bias, at O(1) per sample: running sums,
- *                      recomputed from the ring once per `long_window`
- *                      samples so that rounding cannot accumulate).
+ *                      still bias, at O(1) per sample: a running sum,
+ *                      replaced by a fresh one every `long_window` samples
+ *                      so that rounding cannot accumulate).
  *
  * Lagged scoring (why: consecutive samples share main-radar plots, so their
  * noise is correlated over a few samples, and a one-step prediction favours
@@ -184,6 +184,7 @@ typedef struct rr_igmsra {
     rr_kf m_kf;         /**< member 4 */
     rr_sph lring[RR_IGMSRA_MAX_LONG]; /**< member 5: its samples */
     rr_sph lsum;        /**< member 5: their sum */
+    rr_sph lfresh;      /**< member 5: the sum of those written since the ring last wrapped */
     uint32_t lhead;     /**< member 5: next ring slot */
     uint32_t llen;      /**< member 5: samples held */
 #endif
