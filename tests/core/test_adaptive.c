@@ -412,9 +412,15 @@ START_TEST(igmsra_long_window_member)
         }
     }
     ck_assert_uint_eq(est.u.igmsra.llen, W);
-    ck_close(est.u.igmsra.mvalue[5].r, mean[0], 1e-9 * NOISE_R);
-    ck_close(est.u.igmsra.mvalue[5].az, mean[1], 1e-9 * NOISE_A);
-    ck_close(est.u.igmsra.mvalue[5].el, mean[2], 1e-9 * NOISE_A);
+    {
+        /* rounding of the running sums: 1e-9 sigma in double; in a float
+         * build 1e-5 of the value (1024 float additions; the outlier left in
+         * would move the range by 40 sigma / 1024, 5.5 m) */
+        const double rel = RR_REAL_IS_FLOAT ? 1e-5 : 0.0;
+        ck_close(est.u.igmsra.mvalue[5].r, mean[0], 1e-9 * NOISE_R + rel * fabs(mean[0]));
+        ck_close(est.u.igmsra.mvalue[5].az, mean[1], 1e-9 * NOISE_A + rel * fabs(mean[1]));
+        ck_close(est.u.igmsra.mvalue[5].el, mean[2], 1e-9 * NOISE_A + rel * fabs(mean[2]));
+    }
     ck_assert_str_eq(rr_igmsra_mode_name(RR_IGMSRA_LONG), "long");
 }
 END_TEST
