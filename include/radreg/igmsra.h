@@ -62,9 +62,13 @@
  * bank's RR_IGMSRA_MODES * 3 scalar 2-state updates, CVKF's and KF's), plus
  * (RR_IGMSRA_MEMBERS * 2 + 2) * 3 exponentials and (RR_IGMSRA_MEMBERS + 2) * 3 losses: no heap, no
  * recursion, bounded by the members' own bounds. Measured (bench/bench_core.c,
- * docs/benchmarks.md, and the Targets table of docs/results.md): the ratio to
- * IGMSR's worst case at W = 128, K = 10 in the same run. sizeof(rr_igmsra) is
- * the whole state (it holds its members).
+ * docs/benchmarks.md, and the Targets table of docs/results.md) against
+ * IGMSR's worst case at W = 128, K = 10 in the same run: 2.2 to 2.3 times in
+ * double and 2.0 to 2.3 times in float in this session's runs on the x86-64
+ * build machine. sizeof(rr_igmsra)
+ * is the whole state (it holds its members: 113 KB in the default double
+ * build); with RR_IGMSRA_ENSEMBLE 0 it is the bank's, and a push the bank's
+ * cost alone.
  */
 #ifndef RADREG_IGMSRA_H
 #define RADREG_IGMSRA_H
