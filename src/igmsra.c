@@ -14,7 +14,6 @@
 #define IGMSRA_M_CVKF 3
 #define IGMSRA_M_KF 4
 #define IGMSRA_M_LONG 5
-#define IGMSRA_MIXTURES RR_IGMSRA_MIXTURES
 
 void rr_igmsra_config_default(rr_igmsra_config *cfg, const rr_sph *sample_noise)
 {
@@ -358,6 +357,26 @@ static rr_real clip(rr_real x, rr_real lim)
     return (x > lim) ? lim : (x < -lim) ? -lim : x;
 }
 
+/* Softmax weights exp(-scale (f - min f)) over the entries set in `use`
+ * (the bank's mode probabilities, the ensemble's member and mixture weights). */
+static void softmax(rr_real *w, const rr_real *f, int n, uint32_t use, rr_real scale)
+{
+    rr_real lo = RR_REAL_MAX, sum = RR_C(0);
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (((use >> i) & 1u) && f[i] < lo) {
+            lo = f[i];
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        w[i] = ((use >> i) & 1u) ? RR_EXP(-(scale * (f[i] - lo))) : RR_C(0);
+        sum += w[i];
+    }
+    for (i = 0; i < n; ++i) {
+        w[i] /= sum; /* sum >= 1: the smallest f has weight 1 */
+    }
+}
+
 /* The bank's update (and the argument checks of a push). */
 static rr_status bank_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
 {
@@ -537,21 +556,18 @@ static rr_status bank_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
     }
     /* Mode probabilities per axis: prior x likelihood of the averages. */
     for (d = 0; d < 3; ++d) {
-        rr_real lp[RR_IGMSRA_MODES], mx = -RR_REAL_MAX, sum = RR_C(0);
+        rr_real nlp[RR_IGMSRA_MODES], pm[RR_IGMSRA_MODES];
         int dom = 0;
         for (m = 0; m < RR_IGMSRA_MODES; ++m) {
-            lp[m] = -s->cfg.complexity * (rr_real)m + s->u[m][d] / s->cfg.dispersion;
-            if (lp[m] > mx) {
-                mx = lp[m];
+            /* minus the log posterior, up to a constant */
+            nlp[m] = s->cfg.complexity * (rr_real)m - s->u[m][d] / s->cfg.dispersion;
+            if (nlp[m] < nlp[dom]) {
                 dom = m;
             }
         }
+        softmax(pm, nlp, RR_IGMSRA_MODES, (1u << RR_IGMSRA_MODES) - 1u, RR_C(1));
         for (m = 0; m < RR_IGMSRA_MODES; ++m) {
-            s->prob[m][d] = RR_EXP(lp[m] - mx);
-            sum += s->prob[m][d];
-        }
-        for (m = 0; m < RR_IGMSRA_MODES; ++m) {
-            s->prob[m][d] /= sum;
+            s->prob[m][d] = pm[m];
         }
         /* Interaction: a clearly wrong mode restarts from the dominant one's
          * level (and rate, if it has one); its statistic is kept, so it
@@ -666,33 +682,15 @@ static void score(rr_real loss[3], const rr_sph *sample, const rr_sph *past, int
     }
 }
 
-/* Softmax weights exp(-sharpness / 2 f) over the entries set in `use`. */
-static void softmax(rr_real *w, const rr_real *f, int n, uint32_t use, rr_real sharpness)
-{
-    rr_real lo = RR_REAL_MAX, sum = RR_C(0);
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (((use >> i) & 1u) && f[i] < lo) {
-            lo = f[i];
-        }
-    }
-    for (i = 0; i < n; ++i) {
-        w[i] = ((use >> i) & 1u) ? RR_EXP(RR_C(-0.5) * sharpness * (f[i] - lo)) : RR_C(0);
-        sum += w[i];
-    }
-    for (i = 0; i < n; ++i) {
-        w[i] /= sum; /* sum >= 1: the smallest f has weight 1 */
-    }
-}
-
 /* Score the estimates made `lag` samples ago, take the new ones, weigh: two
  * mixtures of the members (weights from the losses pooled over the axes by
  * `pool`, and from each axis's own), then the two mixed by their own lagged
  * scores, so that the pooling is used where the axes agree. */
 static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
 {
-    rr_real tot[RR_IGMSRA_MEMBERS];
-    rr_real mw[IGMSRA_MIXTURES][RR_IGMSRA_MEMBERS][3];
+    const rr_real scale = RR_C(0.5) * s->cfg.sharpness;
+    rr_real tot[RR_IGMSRA_MEMBERS], mean[RR_IGMSRA_MEMBERS];
+    rr_real mw[RR_IGMSRA_MIXTURES][RR_IGMSRA_MEMBERS][3];
     uint32_t use;
     int i, j, d;
     if (s->e_len >= s->cfg.lag) {
@@ -702,7 +700,7 @@ static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
             score(s->loss[i], sample, &s->mh[slot][i], (int)((s->mh_valid[slot] >> i) & 1u),
                   &s->cfg.noise, keep);
         }
-        for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+        for (j = 0; j < RR_IGMSRA_MIXTURES; ++j) {
             score(s->mix_loss[j], sample, &s->mix_h[slot][j], 1, &s->cfg.noise, keep);
         }
     }
@@ -714,15 +712,17 @@ static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
         tot[i] = RR_C(0);
     }
     s->mh_valid[s->e_head] = s->mvalid;
-    for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+        mean[i] = (s->loss[i][0] + s->loss[i][1] + s->loss[i][2]) / RR_C(3);
+    }
+    for (j = 0; j < RR_IGMSRA_MIXTURES; ++j) {
         const rr_real pool = (j == 0) ? s->cfg.pool : RR_C(0);
         for (d = 0; d < 3; ++d) {
             rr_real f[RR_IGMSRA_MEMBERS], w[RR_IGMSRA_MEMBERS], v = RR_C(0);
             for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
-                const rr_real mean = (s->loss[i][0] + s->loss[i][1] + s->loss[i][2]) / RR_C(3);
-                f[i] = (RR_C(1) - pool) * s->loss[i][d] + pool * mean;
+                f[i] = (RR_C(1) - pool) * s->loss[i][d] + pool * mean[i];
             }
-            softmax(w, f, RR_IGMSRA_MEMBERS, use, s->cfg.sharpness);
+            softmax(w, f, RR_IGMSRA_MEMBERS, use, scale);
             for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
                 mw[j][i][d] = w[i];
                 v += w[i] * ax(&s->mvalue[i], d);
@@ -731,14 +731,14 @@ static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
         }
     }
     for (d = 0; d < 3; ++d) {
-        rr_real f[IGMSRA_MIXTURES], u[IGMSRA_MIXTURES], v = RR_C(0), var = RR_C(0);
-        for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+        rr_real f[RR_IGMSRA_MIXTURES], u[RR_IGMSRA_MIXTURES], v = RR_C(0), var = RR_C(0);
+        for (j = 0; j < RR_IGMSRA_MIXTURES; ++j) {
             f[j] = s->mix_loss[j][d];
         }
-        softmax(u, f, IGMSRA_MIXTURES, (1u << IGMSRA_MIXTURES) - 1u, s->cfg.sharpness);
+        softmax(u, f, RR_IGMSRA_MIXTURES, (1u << RR_IGMSRA_MIXTURES) - 1u, scale);
         for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
             rr_real w = RR_C(0);
-            for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+            for (j = 0; j < RR_IGMSRA_MIXTURES; ++j) {
                 w += u[j] * mw[j][i][d];
             }
             s->weight[i][d] = w; /* the member's effective weight */
@@ -749,7 +749,7 @@ static void ensemble_push(rr_igmsra *s, const rr_sph *sample, rr_time_us t)
             const rr_real e = ax(&s->mvalue[i], d) - v, se = ax(&s->mstd[i], d);
             var += s->weight[i][d] * (se * se + e * e);
         }
-        for (j = 0; j < IGMSRA_MIXTURES; ++j) {
+        for (j = 0; j < RR_IGMSRA_MIXTURES; ++j) {
             s->mix_weight[j][d] = u[j];
         }
         set_ax(&s->value, d, v);
@@ -881,6 +881,22 @@ rr_status rr_igmsra_shift_time(rr_igmsra *s, rr_time_us delta_us)
     return st;
 }
 
+/* Whether column d of w[n][3] is a distribution: every entry in [0, 1], the
+ * sum 1 (to 1e-3), and, with loss not NULL, every loss[i][d] finite, >= 0. */
+static int distribution_ok(const rr_real (*w)[3], const rr_real (*loss)[3], int n, int d)
+{
+    rr_real sum = RR_C(0);
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!(w[i][d] >= RR_C(0) && w[i][d] <= RR_C(1)) ||
+            (loss != NULL && (!RR_FINITE(loss[i][d]) || loss[i][d] < RR_C(0)))) {
+            return 0;
+        }
+        sum += w[i][d];
+    }
+    return RR_FABS(sum - RR_C(1)) <= RR_C(1e-3);
+}
+
 /* The ensemble's part of rr_igmsra_check. */
 static rr_status ensemble_check(const rr_igmsra *s)
 {
@@ -904,30 +920,14 @@ static rr_status ensemble_check(const rr_igmsra *s)
         }
     }
 #endif
-    for (d = 0; d < 3; ++d) {
-        rr_real sum = RR_C(0);
-        for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
-            if (!RR_FINITE(s->loss[i][d]) || s->loss[i][d] < RR_C(0) ||
-                !(s->weight[i][d] >= RR_C(0) && s->weight[i][d] <= RR_C(1)) ||
-                !rr_sph_finite(&s->mvalue[i]) || !rr_sph_finite(&s->mstd[i])) {
-                return RR_E_STATE;
-            }
-            sum += s->weight[i][d];
-        }
-        if (RR_FABS(sum - RR_C(1)) > RR_C(1e-3)) {
+    for (i = 0; i < RR_IGMSRA_MEMBERS; ++i) {
+        if (!rr_sph_finite(&s->mvalue[i]) || !rr_sph_finite(&s->mstd[i])) {
             return RR_E_STATE;
         }
     }
     for (d = 0; d < 3; ++d) {
-        rr_real sum = RR_C(0);
-        for (i = 0; i < RR_IGMSRA_MIXTURES; ++i) {
-            if (!RR_FINITE(s->mix_loss[i][d]) || s->mix_loss[i][d] < RR_C(0) ||
-                !(s->mix_weight[i][d] >= RR_C(0) && s->mix_weight[i][d] <= RR_C(1))) {
-                return RR_E_STATE;
-            }
-            sum += s->mix_weight[i][d];
-        }
-        if (RR_FABS(sum - RR_C(1)) > RR_C(1e-3)) {
+        if (!distribution_ok(s->weight, s->loss, RR_IGMSRA_MEMBERS, d) ||
+            !distribution_ok(s->mix_weight, s->mix_loss, RR_IGMSRA_MIXTURES, d)) {
             return RR_E_STATE;
         }
     }
@@ -968,18 +968,15 @@ rr_status rr_igmsra_check(const rr_igmsra *s)
         return RR_E_STATE;
     }
     for (d = 0; d < 3; ++d) {
-        rr_real sum = RR_C(0);
         for (m = 0; m < RR_IGMSRA_MODES; ++m) {
             const rr_real *p = s->p[m][d];
             if (!RR_FINITE(s->b[m][d]) || !RR_FINITE(s->c[m][d]) || !RR_FINITE(s->u[m][d]) ||
                 !RR_FINITE(p[0]) || !RR_FINITE(p[1]) || !RR_FINITE(p[2]) || !(p[0] > RR_C(0)) ||
-                p[2] < RR_C(0) || !(s->prob[m][d] >= RR_C(0) && s->prob[m][d] <= RR_C(1)) ||
-                s->u[m][d] > RR_C(0)) {
+                p[2] < RR_C(0) || s->u[m][d] > RR_C(0)) {
                 return RR_E_STATE;
             }
-            sum += s->prob[m][d];
         }
-        if (RR_FABS(sum - RR_C(1)) > RR_C(1e-3)) {
+        if (!distribution_ok(s->prob, NULL, RR_IGMSRA_MODES, d)) {
             return RR_E_STATE;
         }
     }
