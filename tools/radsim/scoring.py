@@ -115,19 +115,30 @@ def bounds_for_radar(run: RunData, rid: int, samples: Samples, window: int) -> c
 # --------------------------------------------------------------------------
 
 
+def _first_full_us(series: Series, warmup: int) -> int | None:
+    """Time of the first estimate made from at least `warmup` samples (when
+    the estimator's first window is full), None if there is none."""
+    full_idx = np.flatnonzero(series.count >= warmup)
+    return int(series.t_us[full_idx[0]]) if full_idx.size else None
+
+
 def score_series(run: RunData, rid: int, series: Series, bounds: crb.Bounds, warmup: int,
                  k_sigma: float = DEFAULT_K_SIGMA,
                  fraction: float = DEFAULT_FRACTION,
-                 capacity_of: int | None = None) -> dict[str, Any]:
+                 capacity_of: int | None = None,
+                 common_from_us: int | None = None) -> dict[str, Any]:
     """Every metric of one estimator's series for radar rid (docs/metrics.md).
-    Per-axis values are lists [range, azimuth, elevation] in SI units."""
+    Per-axis values are lists [range, azimuth, elevation] in SI units.
+    accuracy_common is scored from common_from_us (the run's common steps;
+    NaN when None)."""
     truth = run.relbias[rid]
     est = metrics.hold(series.t_us, series.x, run.t_us)
     t_s = run.t_s()
     thr = np.maximum(run.sigma(rid), run.sigma(run.main))
-    full_idx = np.flatnonzero(series.count >= warmup)
-    t_full_us = int(series.t_us[full_idx[0]]) if full_idx.size else None
+    t_full_us = _first_full_us(series, warmup)
     m_full = (run.t_us >= t_full_us) if t_full_us is not None else np.zeros(t_s.size, bool)
+    m_common = (run.t_us >= common_from_us) if common_from_us is not None else \
+        np.zeros(t_s.size, bool)
     m_start = np.isfinite(est[:, 0])
     err = np.abs(est - truth)
     band = metrics.convergence_band(truth, bounds.steady, k_sigma, fraction)
@@ -153,6 +164,9 @@ def score_series(run: RunData, rid: int, series: Series, bounds: crb.Bounds, war
         "window_full_s": None if t_full_us is None else (t_full_us - run.start_us) * 1e-6,
         "accuracy": lst(metrics.accuracy(est, truth, thr, m_full)),
         "accuracy_start": lst(metrics.accuracy(est, truth, thr, m_start)),
+        "accuracy_common": lst(metrics.accuracy(est, truth, thr, m_common)),
+        "common_from_s": None if common_from_us is None else
+        (common_from_us - run.start_us) * 1e-6,
         "removed": lst(metrics.share_removed(est, truth, m_full)),
         "rmse": lst(metrics.rmse(est, truth, m_full)),
         "ratio_window": lst(metrics.bound_ratio(est, truth, bounds.window, m_full)),
@@ -198,30 +212,15 @@ def score_run(run: RunData, series: Mapping[int, Mapping[str, Series]],
             curves.window = int(b.window_size)
             curves.error[rid] = {k: metrics.hold(s.t_us, s.x, run.t_us) - run.relbias[rid]
                                  for k, s in by_kind.items()}
-        out[rid] = {k: score_series(run, rid, s, b, warmup_samples(k, params, noise),
-                                    k_sigma, fraction, capacity(k, params, noise))
+        warm = {k: warmup_samples(k, params, noise) for k in by_kind}
+        # the common steps (docs/metrics.md): from the last first-full window
+        fulls = [_first_full_us(s, warm[k]) for k, s in by_kind.items()]
+        common = None if not fulls or any(f is None for f in fulls) else \
+            max(f for f in fulls if f is not None)
+        out[rid] = {k: score_series(run, rid, s, b, warm[k], k_sigma, fraction,
+                                    capacity(k, params, noise), common)
                     for k, s in by_kind.items()}
-        _common_accuracy(run, rid, by_kind, out[rid])
     return out
-
-
-def _common_accuracy(run: RunData, rid: int, by_kind: Mapping[str, Series],
-                     scores: dict[str, dict[str, Any]]) -> None:
-    """accuracy_common: every series of the run scored over the same truth
-    steps, from the moment the last of their first windows is full (NaN if
-    one never fills), so that estimators compare on identical time steps
-    (docs/metrics.md); common_from_s is that moment (s from mission start)."""
-    fulls = [sc["window_full_s"] for sc in scores.values()]
-    t0 = None if not fulls or any(f is None for f in fulls) else max(fulls)
-    truth = run.relbias[rid]
-    thr = np.maximum(run.sigma(rid), run.sigma(run.main))
-    m = (run.t_us >= run.start_us + int(round(t0 * 1e6))) if t0 is not None else \
-        np.zeros(run.t_us.size, bool)
-    for k, ser in by_kind.items():
-        est = metrics.hold(ser.t_us, ser.x, run.t_us)
-        scores[k]["accuracy_common"] = [float(v) for v in metrics.accuracy(est, truth, thr, m)]
-        scores[k]["common_from_s"] = t0
-
 
 
 def score_published(run: RunData, pub: Mapping[tuple[int, str], Published], params: Params,
