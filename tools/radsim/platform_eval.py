@@ -200,12 +200,20 @@ def model_on(params: ev.Params) -> bool:
 _DISPLAY = {"m": ("m", 1.0), "rad": ("deg", 180.0 / math.pi), "s": ("s", 1.0)}
 
 
+def display_unit(name: str) -> tuple[str, float]:
+    """The unit a platform parameter (radsim.core.PLATFORM_PARAMS) is shown in,
+    and the factor from its SI value: m, deg (the tilt) or s."""
+    from .core import PLATFORM_PARAMS, PLATFORM_UNITS
+
+    return _DISPLAY[PLATFORM_UNITS[PLATFORM_PARAMS.index(name)]]
+
+
 def parameter_table(results: Sequence[ExtendedResult]) -> str:
     """Markdown: per registered radar and parameter switched on, the truth,
     the final estimate's mean over seeds, its RMS error over the seeds in
     which it was estimated, the mean reported standard error and how many
     seeds ended in each status (radsim evaluate prints it with the model on)."""
-    from .core import PLATFORM_PARAMS, PLATFORM_UNITS
+    from .core import PLATFORM_PARAMS
 
     if not results:
         return ""
@@ -218,7 +226,7 @@ def parameter_table(results: Sequence[ExtendedResult]) -> str:
             rows = [r.platform[rid][name] for r in results]
             if all(x["status"] == "off" for x in rows):
                 continue
-            unit, k = _DISPLAY[PLATFORM_UNITS[i]]
+            unit, k = display_unit(name)
             truth = [r.truth[rid][i] for r in results]
             err = [x["value"] - t for x, t in zip(rows, truth) if x["status"] == "estimated"]
             rms = f"{math.sqrt(float(np.mean(np.square(err)))) * k:.4g} {unit}" if err else "-"
@@ -237,7 +245,7 @@ def parameter_figures(trace: Sequence[tuple[float, int, Any, Any]],
     """Per registered radar and parameter switched on, PNG and SVG: the
     guarded estimate over time with +-2 reported standard errors, its truth,
     and the time it was held (unobservable or zero) shaded. Returns the PNGs."""
-    from .core import PLATFORM_PARAMS, PLATFORM_UNITS
+    from .core import PLATFORM_PARAMS
     from .report import _pyplot, _save
 
     plt = _pyplot()
@@ -250,7 +258,7 @@ def parameter_figures(trace: Sequence[tuple[float, int, Any, Any]],
             st = [pv.status[i] for _, pv in rows]
             if all(x == "off" for x in st):
                 continue
-            unit, k = _DISPLAY[PLATFORM_UNITS[i]]
+            unit, k = display_unit(name)
             v = np.array([pv.value[i] for _, pv in rows]) * k
             se = np.array([pv.std_error[i] for _, pv in rows]) * k
             held = np.array([x != "estimated" for x in st])

@@ -5,19 +5,14 @@ every estimated parameter against time with its +-2 standard-error band."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any, Sequence
 
+from .core import PLATFORM_PARAMS
+from .platform_eval import display_unit
 from .published import PlatformPub
 
 __all__ = ["newest_pages", "platform_table", "platform_json", "platform_figures"]
-
-# display unit per parameter: (unit, factor from SI)
-_UNIT = {"site_x": ("m", 1.0), "site_y": ("m", 1.0), "site_z": ("m", 1.0),
-         "pitch": ("deg", 180.0 / math.pi), "roll": ("deg", 180.0 / math.pi),
-         "clock": ("s", 1.0)}
-_ORDER = tuple(_UNIT)
 
 
 def newest_pages(pages: Sequence[PlatformPub]) -> dict[int, dict[str, tuple[PlatformPub, int]]]:
@@ -45,11 +40,11 @@ def platform_table(pages: Sequence[PlatformPub], title: str) -> str:
              "| Radar | Parameter | Status | Value | Standard error | Pages |",
              "|---|---|---|---|---|---|"]
     for rid in sorted(newest):
-        for name in _ORDER:
+        for name in PLATFORM_PARAMS:
             if name not in newest[rid]:
                 continue
             p, n = newest[rid][name]
-            unit, k = _UNIT[name]
+            unit, k = display_unit(name)
             lines.append(f"| {rid} | {name} | {p.status} | {p.value * k:.4g} {unit} | "
                          f"{p.std_error * k:.3g} {unit} | {n} |")
     lines.append("")
@@ -81,11 +76,11 @@ def platform_figures(pages: Sequence[PlatformPub], out_dir: Path, stem: str, tit
     out_dir.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
     for rid in sorted(by_radar):
-        names = [n for n in _ORDER if n in by_radar[rid]]
+        names = [n for n in PLATFORM_PARAMS if n in by_radar[rid]]
         fig, axes = plt.subplots(len(names), 1, figsize=(7.0, 2.2 * len(names) + 0.6),
                                  sharex=True, squeeze=False)
         for ax, name in zip(axes[:, 0], names):
-            unit, k = _UNIT[name]
+            unit, k = display_unit(name)
             ps = sorted(by_radar[rid][name], key=lambda p: p.index)
             t = [(p.rx_us - t0) * 1e-6 / 60.0 for p in ps]
             v = [p.value * k for p in ps]

@@ -190,12 +190,13 @@ def platform_runs(scenarios: Sequence[Path], seeds: Sequence[int], jobs: int, pa
 
 def _param_txt(summ: dict[str, Any], names: Sequence[str]) -> str:
     """'site_x -200.0 m: error 5.3 m RMS (se 5.1), estimated 50/50; ...'"""
+    from .platform_eval import display_unit
+
     n = summ["seeds"]
     parts = []
     for nm in names:
         p = summ["params"][nm]
-        unit, k = ("m", 1.0) if nm.startswith("site") else ("s", 1.0) if nm == "clock" else \
-            ("deg", 180.0 / math.pi)
+        unit, k = display_unit(nm)
         txt = f"{nm} {p['truth'] * k:.3g} {unit}: estimated {p['estimated']}/{n}"
         if p["estimated"]:
             txt += (f", error {p['rms_error'] * k:.3g} {unit} RMS (reported se "
