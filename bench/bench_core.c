@@ -408,6 +408,7 @@ static void bench_platform(int runs, int update)
         g.vel.x = (rr_real)(200 * cos(az));
         g.vel.y = (rr_real)(-200 * sin(az));
         g.vel.z = (rr_real)0;
+        g.clock_sens_var = (rr_real)0.02; /* a noisy velocity: the clock downdate runs */
         g.m.r = (rr_real)(rg + 300 + noise_r * normal());
         g.m.az = (rr_real)(az + 0.017 + noise_a * normal());
         g.m.el = (rr_real)(atan2(1000.0, rg) + 0.017 + noise_a * normal());

@@ -115,18 +115,55 @@ void rr_pp_init(rr_pairing *e)
     }
 }
 
+/* Add w times the covariance of a main-radar plot at p (common ENU frame)
+ * to c: the main radar's noise along its range, azimuth and elevation
+ * directions at that point. */
+static void add_plot_cov(rr_real c[3][3], const rr_vec3 *p, const rr_vec3 *site,
+                         const rr_sph *noise, rr_real w)
+{
+    const rr_real x = p->x - site->x, y = p->y - site->y, z = p->z - site->z;
+    const rr_real rho = RR_SQRT(x * x + y * y), r = RR_SQRT(rho * rho + z * z);
+    rr_real u[3][3], s[3];
+    int m, i, k;
+    if (!(rho > RR_C(0))) {
+        return; /* overhead: no azimuth direction (and no clock information to speak of) */
+    }
+    u[0][0] = x / r;
+    u[0][1] = y / r;
+    u[0][2] = z / r;
+    u[1][0] = y / rho;
+    u[1][1] = -x / rho;
+    u[1][2] = RR_C(0);
+    u[2][0] = -(z / r) * (x / rho);
+    u[2][1] = -(z / r) * (y / rho);
+    u[2][2] = rho / r;
+    s[0] = noise->r;
+    s[1] = rho * noise->az;
+    s[2] = r * noise->el;
+    for (m = 0; m < 3; ++m) {
+        for (i = 0; i < 3; ++i) {
+            for (k = 0; k < 3; ++k) {
+                c[i][k] += w * s[m] * s[m] * u[m][i] * u[m][k];
+            }
+        }
+    }
+}
+
 /* Target velocity from the main track, from history entries other than the
  * two that bracket the plot (ring slots ia, ib): the reference point is
  * interpolated from those two, and a velocity sharing their noise would
  * correlate with the sample's noise and bias the clock offset. The oldest
  * and the newest of the other entries (they may lie on both sides of the
  * bracket). Zero (unknown: the sample then carries no clock information)
- * when fewer than two other entries span some time. */
-static rr_vec3 track_velocity(const rr_main_track *tr, uint32_t ia, uint32_t ib)
+ * when fewer than two other entries span some time. cov: the covariance of
+ * its error, from the main radar's noise at the two entries (zeros with it). */
+static rr_vec3 track_velocity(const rr_pairing *e, const rr_main_track *tr, uint32_t ia,
+                              uint32_t ib, rr_real cov[3][3])
 {
     rr_vec3 v;
     uint32_t i, first = RR_TRACK_HISTORY, last = RR_TRACK_HISTORY;
     v.x = v.y = v.z = RR_C(0);
+    memset(cov, 0, sizeof(rr_real[3][3]));
     for (i = 0; i < tr->n; ++i) {
         const uint32_t s = (tr->head + i) % RR_TRACK_HISTORY;
         if (s == ia || s == ib) {
@@ -139,11 +176,44 @@ static rr_vec3 track_velocity(const rr_main_track *tr, uint32_t ia, uint32_t ib)
     }
     if (first != RR_TRACK_HISTORY && last != first && tr->t[last] > tr->t[first]) {
         const rr_real dt = rr_us_to_s(tr->t[last] - tr->t[first]);
+        const uint8_t mr = e->cfg.main_radar;
         v.x = (tr->p[last].x - tr->p[first].x) / dt;
         v.y = (tr->p[last].y - tr->p[first].y) / dt;
         v.z = (tr->p[last].z - tr->p[first].z) / dt;
+        add_plot_cov(cov, &tr->p[first], &e->cfg.site[mr], &e->cfg.noise[mr],
+                     RR_C(1) / (dt * dt));
+        add_plot_cov(cov, &tr->p[last], &e->cfg.site[mr], &e->cfg.noise[mr],
+                     RR_C(1) / (dt * dt));
     }
     return v;
+}
+
+/* geom's clock_sens_var (radreg/platform.h) for radar j's model: the
+ * velocity's covariance seen through the sample's sensitivity to the target
+ * position (the site columns of the nominal model's H, up to sign), in units
+ * of the sample noise. 0 when the clock is not estimated or v is unknown. */
+static rr_real clock_sens_var(const rr_pairing *e, uint8_t j, const rr_platform_geom *geom,
+                              const rr_real cov[3][3])
+{
+    const rr_platform_config *pc = &e->plat[j].cfg;
+    rr_real sens[3][RR_PLATFORM_NPARAM], out = RR_C(0);
+    rr_sph d;
+    int k, a, c;
+    if (!(pc->groups & RR_PLATFORM_CLOCK) || (cov[0][0] == RR_C(0) && cov[1][1] == RR_C(0)) ||
+        rr_platform_model(geom, NULL, pc->min_cos_el, &d, sens) != RR_OK) {
+        return RR_C(0);
+    }
+    for (k = 0; k < 3; ++k) {
+        const rr_real sg = (k == 0) ? pc->noise.r : (k == 1) ? pc->noise.az : pc->noise.el;
+        rr_real q = RR_C(0);
+        for (a = 0; a < 3; ++a) {
+            for (c = 0; c < 3; ++c) {
+                q += sens[k][a] * cov[a][c] * sens[k][c];
+            }
+        }
+        out += q / (sg * sg);
+    }
+    return RR_FINITE(out) ? out : RR_C(0);
 }
 
 rr_status rr_pp_candidate(const rr_pairing *e, const rr_pending *p, const rr_main_track *tr,
@@ -154,9 +224,14 @@ rr_status rr_pp_candidate(const rr_pairing *e, const rr_pending *p, const rr_mai
     geom->site = e->cfg.site[j];
     geom->m = p->plot.m;
     geom->ref = *q;
-    geom->vel = track_velocity(tr, a, b);
-    if (!rr_platform_enabled(&e->plat[j])) {
-        return RR_OK;
+    {
+        rr_real cov[3][3];
+        geom->vel = track_velocity(e, tr, a, b, cov);
+        geom->clock_sens_var = RR_C(0);
+        if (!rr_platform_enabled(&e->plat[j])) {
+            return RR_OK;
+        }
+        geom->clock_sens_var = clock_sens_var(e, j, geom, (const rr_real(*)[3])cov);
     }
     return rr_platform_correct_sample(&e->plat[j], geom, d);
 }

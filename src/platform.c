@@ -290,8 +290,11 @@ rr_status rr_platform_model(const rr_platform_geom *g, const rr_platform_params 
     }
     if (!rr_vec3_finite(&g->site) || !rr_sph_finite(&g->m) || !rr_vec3_finite(&g->ref) ||
         !rr_vec3_finite(&g->vel) || !rr_vec3_finite(&th.site_offset) || !RR_FINITE(th.pitch) ||
-        !RR_FINITE(th.roll) || !RR_FINITE(th.clock)) {
+        !RR_FINITE(th.roll) || !RR_FINITE(th.clock) || !RR_FINITE(g->clock_sens_var)) {
         return RR_E_NONFINITE;
+    }
+    if (g->clock_sens_var < RR_C(0)) {
+        return RR_E_ARG;
     }
     if (RR_FABS(g->m.el) > RR_HALF_PI) {
         return RR_E_ARG;
@@ -550,6 +553,41 @@ static void guard(rr_platform *pl)
     }
 }
 
+/* Errors in variables: the clock column of H is built from a noisy
+ * velocity, so each update adds clock_sens_var (in the state's units,
+ * divided by the sample's noise weight) of information that the data do not
+ * carry, and the estimate is pulled towards 0 by the ratio of the true to
+ * the observed spread of that column. Removed as a rank-one information
+ * downdate (the corrected score of errors-in-variables least squares):
+ * P <- (P^-1 - g e e^T)^-1 = P + g P e e^T P / (1 - g P_cc), with the
+ * information vector P^-1 x unchanged. Skipped when it would take more than
+ * half of the clock's information (too little of it yet to correct). */
+static void clock_downdate(const rr_platform *pl, const rr_platform_geom *g, rr_real rvar,
+                           rr_real pn[NS][NS], rr_real xn[NS])
+{
+    const uint32_t ci = 3u + (uint32_t)RR_PLATFORM_CLOCK_S;
+    rr_real gam, den, xc, pe[NS];
+    uint32_t c, i;
+    if (!pl->active[ci] || !(g->clock_sens_var > RR_C(0))) {
+        return;
+    }
+    gam = pl->scale[ci] * pl->scale[ci] * g->clock_sens_var / rvar;
+    den = RR_C(1) - gam * pn[ci][ci];
+    if (!(den >= RR_C(0.5))) {
+        return;
+    }
+    xc = xn[ci];
+    for (c = 0; c < NS; ++c) {
+        pe[c] = pn[c][ci];
+    }
+    for (c = 0; c < NS; ++c) {
+        xn[c] += gam * pe[c] * xc / den;
+        for (i = 0; i < NS; ++i) {
+            pn[c][i] += gam * pe[c] * pe[i] / den;
+        }
+    }
+}
+
 static rr_real sph_axis(const rr_sph *s, uint32_t k)
 {
     return (k == 0u) ? s->r : (k == 1u) ? s->az : s->el;
@@ -735,6 +773,7 @@ rr_status rr_platform_update(rr_platform *pl, const rr_platform_geom *g, rr_time
                 }
             }
         }
+        clock_downdate(pl, g, rvar[0], pn, xn);
         for (c = 0; c < NS; ++c) {
             for (i = c + 1u; i < NS; ++i) {
                 const rr_real avg = RR_C(0.5) * (pn[c][i] + pn[i][c]);

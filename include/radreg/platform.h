@@ -121,6 +121,14 @@ typedef struct rr_platform_geom {
     rr_sph m;       /**< radar j's measurement */
     rr_vec3 ref;    /**< the reference point (main track at the plot's stamp), ENU metres */
     rr_vec3 vel;    /**< the target's velocity, ENU metres per second (zeros if unknown) */
+    rr_real clock_sens_var; /**< variance that the velocity's error adds to the clock
+                                 sensitivity, s^-2, finite and >= 0: the sum over the axes k
+                                 of J_k Sigma_v J_k^T / noise_k^2 (J_k: row k of d sample /
+                                 d target position, Sigma_v: the covariance of vel's error,
+                                 noise: the configuration's sample noise). The update removes
+                                 this much phantom information from the clock offset, so that
+                                 a noisy velocity does not bias the estimate towards 0
+                                 (errors in variables); 0: vel exact or unknown */
 } rr_platform_geom;
 
 /** Extended-model configuration: which parameters are estimated and their priors. */
@@ -214,7 +222,7 @@ int rr_platform_enabled(const rr_platform *pl);
  * units m or rad per m, rad or s): to first order the plain sample is
  * d(0) = b + H theta. `theta` NULL means zero.
  * Errors (outputs untouched): RR_E_ARG (NULL g or d, |m.el| > pi/2,
- * min_cos_el outside (0, 1)), RR_E_NONFINITE, RR_E_RANGE (m.r <= 0 or the
+ * min_cos_el outside (0, 1), clock_sens_var negative), RR_E_NONFINITE, RR_E_RANGE (m.r <= 0 or the
  * corrected line of sight has zero length), RR_E_ILLCOND (cosine of an
  * elevation below min_cos_el). O(1).
  */

@@ -116,6 +116,7 @@ static rr_platform_geom random_geom(test_rng *g)
     geo.site = vec3(SITE[0], SITE[1], SITE[2]);
     geo.ref = vec3(p[0], p[1], p[2]);
     geo.vel = vec3(v * sin(hd), v * cos(hd), 20 * (rng_uniform(g) - 0.5));
+    geo.clock_sens_var = 0;
     /* a measurement with some bias in it: the sensitivity does not depend on m */
     geo.m = sph(m[0] + 300, m[1] + 0.01, m[2] + 0.01);
     return geo;
@@ -259,8 +260,35 @@ typedef struct run_result {
 /* Targets on circles round the ship (kind 0) or one target flying radially
  * out and back along north (kind 1); one sample a second; noise of the
  * default sample noise; `outliers` of the samples get gross errors. */
-static void run_stream(unsigned groups, const truth *th, int kind, int n, double outliers,
-                       run_result *res)
+/* clock_sens_var (radreg/platform.h) for a velocity error of vel_sigma m/s
+ * on each ENU component, from this file's own model by central differences. */
+static double clock_sens_var_of(const double p[3], double vel_sigma, const double sigma[3])
+{
+    const truth nominal = {{0, 0, 0}, 0, 0, 0, {0, 0, 0}};
+    double out = 0;
+    int a, k;
+    for (a = 0; a < 3; ++a) {
+        double pp[3], pm[3];
+        rr_sph hi, lo;
+        memcpy(pp, p, sizeof pp);
+        memcpy(pm, p, sizeof pm);
+        pp[a] += 1.0;
+        pm[a] -= 1.0;
+        hi = measure(&nominal, SITE, pp, NULL, sigma);
+        lo = measure(&nominal, SITE, pm, NULL, sigma);
+        for (k = 0; k < 3; ++k) {
+            const double dh = k == 0 ? hi.r - lo.r : k == 1 ? hi.az - lo.az : hi.el - lo.el;
+            const double j = remainder(dh, 2 * 3.14159265358979323846) / 2.0;
+            out += j * j * vel_sigma * vel_sigma / (sigma[k] * sigma[k]);
+        }
+    }
+    return out;
+}
+
+/* vel_sigma > 0: the velocity handed to the model carries that much noise
+ * per component, and `correct` says whether clock_sens_var tells it so. */
+static void run_stream_v(unsigned groups, const truth *th, int kind, int n, double outliers,
+                         double vel_sigma, int correct, run_result *res)
 {
     rr_estimator_config ecfg;
     rr_estimator est;
@@ -312,7 +340,13 @@ static void run_stream(unsigned groups, const truth *th, int kind, int n, double
         geo.site = vec3(SITE[0], SITE[1], SITE[2]);
         geo.ref = vec3(p[0], p[1], p[2]);
         geo.vel = vec3(v[0], v[1], v[2]);
+        geo.clock_sens_var = 0;
         geo.m = measure(th, SITE, p_true, &g, sigma);
+        if (vel_sigma > 0) {
+            geo.vel = vec3(v[0] + vel_sigma * rng_normal(&g), v[1] + vel_sigma * rng_normal(&g),
+                           v[2] + vel_sigma * rng_normal(&g));
+            geo.clock_sens_var = correct ? (rr_real)clock_sens_var_of(p, vel_sigma, sigma) : 0;
+        }
         if (outliers > 0 && rng_uniform(&g) < outliers) {
             geo.m.r += (rr_real)(3000 * (rng_uniform(&g) - 0.5) * 2);
             geo.m.az += (rr_real)(4 * DEG * (rng_uniform(&g) - 0.5) * 2);
@@ -336,6 +370,12 @@ static void run_stream(unsigned groups, const truth *th, int kind, int n, double
     for (i = 0; i < 3; ++i) {
         res->mean_b[i] /= res->n_mean;
     }
+}
+
+static void run_stream(unsigned groups, const truth *th, int kind, int n, double outliers,
+                       run_result *res)
+{
+    run_stream_v(groups, th, kind, n, outliers, 0.0, 0, res);
 }
 
 START_TEST(joint_estimation_recovers_every_parameter)
@@ -384,6 +424,35 @@ START_TEST(without_the_model_the_bias_is_wrong)
 }
 END_TEST
 
+START_TEST(noisy_velocity_does_not_bias_the_clock)
+{
+    /* A velocity with 50 m/s of noise per component (against 150 to 270 m/s
+     * of target speed): told its variance, the filter finds the clock offset
+     * within 4 standard errors; not told, the same samples give an estimate
+     * pulled towards 0 (errors-in-variables attenuation) by more than 4 of
+     * its standard errors, so this test fails if the correction is lost.
+     * (Over seeds 1..12 of this stream: 0.3165 s corrected, 0.2421 s not,
+     * standard error 0.0083 s: the primary's kernel weight, which depends on
+     * the velocity, leaves the correction 5 % high; docs/extended-model.md.) */
+    const truth th = {{-200, -150, -80}, 0.3 * DEG, -0.2 * DEG, 0.3, {300, 1.0 * DEG, 0.8 * DEG}};
+    run_result fixed, naive;
+    double est, se;
+    run_stream_v(RR_PLATFORM_ALL, &th, 0, 12000, 0.0, 50.0, 1, &fixed);
+    run_stream_v(RR_PLATFORM_ALL, &th, 0, 12000, 0.0, 50.0, 0, &naive);
+    ck_assert_int_eq(fixed.pe.status[RR_PLATFORM_CLOCK_S], RR_PARAM_ESTIMATED);
+    est = fixed.pe.value.clock;
+    se = fixed.pe.std_error.clock;
+    ck_assert_msg(fabs(est - th.tau) <= 4 * se, "corrected: %.4f s, truth %.4f, se %.4f", est,
+                  th.tau, se);
+    est = naive.pe.value.clock;
+    se = naive.pe.std_error.clock;
+    ck_assert_msg(est < th.tau - 4 * se, "uncorrected: %.4f s, truth %.4f, se %.4f", est, th.tau,
+                  se);
+    /* the correction gives back information the data never carried */
+    ck_assert(fixed.pe.std_error.clock > naive.pe.std_error.clock);
+}
+END_TEST
+
 START_TEST(radial_geometry_hides_the_line_of_sight_offset)
 {
     /* One target out and back along north: the north component of the site
@@ -423,6 +492,7 @@ START_TEST(stationary_target_hides_the_clock)
         geo.site = vec3(SITE[0], SITE[1], SITE[2]);
         geo.ref = vec3(p[0], p[1], p[2]);
         geo.vel = vec3(0, 0, 0);
+        geo.clock_sens_var = 0;
         geo.m = measure(&th, SITE, p, &g, sigma);
         ck_assert_int_eq(rr_platform_correct_sample(&pl, &geo, &d), RR_OK);
         ck_assert_int_eq(rr_estimator_push(&est, &d, (rr_time_us)i * 1000000), RR_OK);
@@ -506,6 +576,7 @@ START_TEST(configuration)
     geo.site = vec3(0, 0, 0);
     geo.ref = vec3(1000, 1000, 100);
     geo.vel = vec3(0, 0, 0);
+    geo.clock_sens_var = 0;
     geo.m = sph(1400, 0.78, 0.07);
     ck_assert_int_eq(rr_platform_model(NULL, NULL, (rr_real)0.08, &d, NULL), RR_E_ARG);
     ck_assert_int_eq(rr_platform_model(&geo, NULL, (rr_real)0.0, &d, NULL), RR_E_ARG);
@@ -540,6 +611,7 @@ START_TEST(time_order_and_refusal_leave_the_state)
     geo.site = vec3(0, 0, 0);
     geo.ref = vec3(10000, 10000, 1000);
     geo.vel = vec3(100, 0, 0);
+    geo.clock_sens_var = 0;
     geo.m = sph(14200, 0.8, 0.07);
     ck_assert_int_eq(rr_platform_update(&pl, &geo, 5000000, NULL, 1), RR_OK);
     before = pl;
@@ -736,6 +808,7 @@ int main(void)
     tcase_add_test(tc, corrected_sample_is_exact);
     tcase_add_test(tc, joint_estimation_recovers_every_parameter);
     tcase_add_test(tc, without_the_model_the_bias_is_wrong);
+    tcase_add_test(tc, noisy_velocity_does_not_bias_the_clock);
     tcase_add_test(tc, radial_geometry_hides_the_line_of_sight_offset);
     tcase_add_test(tc, stationary_target_hides_the_clock);
     tcase_add_test(tc, outliers_stay_out_of_the_long_memory);

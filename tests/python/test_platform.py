@@ -130,3 +130,27 @@ def test_engine_estimates_the_tilt_and_reports_off_groups() -> None:
     assert p["site_x"]["status"] == "off" and p["clock"]["status"] == "off"
     # the elevation with the model is scored as evaluate scores it
     assert r.scores[1]["accuracy"][2] > 90.0
+
+
+def test_a_noisy_track_velocity_does_not_bias_the_clock_offset() -> None:
+    """clock.toml with every extension on: the clock offset is found within
+    its reported standard error, on average over 4 seeds. The velocity taken
+    from the main track carries tens of m/s of noise; before the
+    errors-in-variables correction (clock_sens_var, radreg/platform.h) its
+    estimate was 0.2668 s against the true 0.3 s over seeds 0..9, 2.4 of its
+    reported standard errors low (docs/extended-model.md, section 4)."""
+    from radsim import platform_eval as pe
+
+    params = pe.with_model({}, {"platform_site": 1.0, "platform_tilt": 1.0,
+                                "platform_clock": 1.0})
+    est, se = [], []
+    for seed in range(4):
+        r = pe.evaluate_extended(SCEN / "clock.toml", seed, params)
+        p = r.platform[1]["clock"]
+        assert p["status"] == "estimated"
+        assert r.truth[1][5] == pytest.approx(0.3)
+        est.append(p["value"])
+        se.append(p["std_error"])
+    err = np.mean(est) - 0.3
+    sem = float(np.sqrt(np.sum(np.square(se)))) / len(se)
+    assert abs(err) < 3 * sem, (est, se)

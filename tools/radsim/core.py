@@ -159,7 +159,8 @@ class _Lib:
                         ("updates", ctypes.c_uint32), ("refused", ctypes.c_uint32)]
 
         class PlatformGeom(ctypes.Structure):
-            _fields_ = [("site", Vec3), ("m", Sph), ("ref", Vec3), ("vel", Vec3)]
+            _fields_ = [("site", Vec3), ("m", Sph), ("ref", Vec3), ("vel", Vec3),
+                        ("clock_sens_var", real)]
 
         self.Sph, self.Vec3, self.Plot, self.Estimate, self.PairEvent = (
             Sph, Vec3, Plot, Estimate, PairEvent)
