@@ -154,6 +154,9 @@ static void clear_state(rr_platform *pl)
         pl->status[i] = (uint8_t)(pl->active[3u + i] ? RR_PARAM_UNOBSERVABLE : RR_PARAM_OFF);
     }
     pl->t_last = 0;
+    pl->clock_info = RR_C(0);
+    pl->clock_noise = RR_C(0);
+    pl->clock_removed = RR_C(0);
     pl->updates = 0u;
     pl->refused = 0u;
     pl->any = 0u;
@@ -498,6 +501,9 @@ static void guard(rr_platform *pl)
     rr_real cx[NP], cp[NP];
     const rr_real ratio2 = pl->cfg.max_se_ratio * pl->cfg.max_se_ratio;
     const int enough = pl->updates >= pl->cfg.min_samples;
+    /* a clock column that is mostly the velocity's noise (rr_platform_update) */
+    const int noisy_clock =
+        pl->clock_noise > (rr_real)RR_PLATFORM_MAX_PHANTOM * pl->clock_info;
     for (i = 0; i < NP; ++i) {
         const uint32_t s = 3u + i;
         if (!pl->active[s]) {
@@ -506,7 +512,7 @@ static void guard(rr_platform *pl)
             pl->se[i] = RR_C(0);
             continue;
         }
-        if (enough && pl->p[s][s] < ratio2) {
+        if (enough && pl->p[s][s] < ratio2 && !(i == (uint32_t)RR_PLATFORM_CLOCK_S && noisy_clock)) {
             o_idx[no++] = s;
         } else {
             h_idx[nh++] = s;
@@ -554,28 +560,40 @@ static void guard(rr_platform *pl)
 }
 
 /* Errors in variables: the clock column of H is built from a noisy
- * velocity, so each update adds clock_sens_var (in the state's units,
- * divided by the sample's noise weight) of information that the data do not
- * carry, and the estimate is pulled towards 0 by the ratio of the true to
- * the observed spread of that column. Removed as a rank-one information
+ * velocity, so each update adds clock_sens_var (in the state's units, times
+ * the sample's kernel weight) of information that the data do not carry,
+ * and the estimate is pulled towards 0 by the ratio of the true to the
+ * observed spread of that column. Removed as a rank-one information
  * downdate (the corrected score of errors-in-variables least squares):
  * P <- (P^-1 - g e e^T)^-1 = P + g P e e^T P / (1 - g P_cc), with the
- * information vector P^-1 x unchanged. Skipped when it would take more than
- * half of the clock's information (too little of it yet to correct). */
-static void clock_downdate(const rr_platform *pl, const rr_platform_geom *g, rr_real rvar,
-                           rr_real pn[NS][NS], rr_real xn[NS])
+ * information vector P^-1 x unchanged. Skipped when one step would take more
+ * than half of the clock's information, and whenever the removed total would
+ * exceed RR_PLATFORM_MAX_PHANTOM of the information the samples added: where
+ * the velocity's noise is most of the column (slow or distant targets) the
+ * corrected estimator has no finite variance to speak of, and the
+ * uncorrected, attenuated one is not to be trusted: the guard reports the
+ * clock unobservable while the noise exceeds that share (clock_noise).
+ * sums: clock_info, clock_noise, clock_removed (radreg/platform.h). */
+static void clock_downdate(const rr_platform *pl, const rr_platform_geom *g, const rr_real *h,
+                           rr_real rvar, rr_real pn[NS][NS], rr_real xn[NS], rr_real sums[3])
 {
     const uint32_t ci = 3u + (uint32_t)RR_PLATFORM_CLOCK_S;
     rr_real gam, den, xc, pe[NS];
     uint32_t c, i;
-    if (!pl->active[ci] || !(g->clock_sens_var > RR_C(0))) {
+    if (!pl->active[ci]) {
+        return;
+    }
+    sums[0] += (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) / rvar;
+    if (!(g->clock_sens_var > RR_C(0))) {
         return;
     }
     gam = pl->scale[ci] * pl->scale[ci] * g->clock_sens_var / rvar;
+    sums[1] += gam;
     den = RR_C(1) - gam * pn[ci][ci];
-    if (!(den >= RR_C(0.5))) {
+    if (!(den >= RR_C(0.5)) || !(sums[2] + gam <= (rr_real)RR_PLATFORM_MAX_PHANTOM * sums[0])) {
         return;
     }
+    sums[2] += gam;
     xc = xn[ci];
     for (c = 0; c < NS; ++c) {
         pe[c] = pn[c][ci];
@@ -599,7 +617,7 @@ rr_status rr_platform_update(rr_platform *pl, const rr_platform_geom *g, rr_time
     rr_platform_params th_f, th_g;
     rr_real raw[NP], sens[3][NP];
     rr_real h[3][NS], nu[3], rvar[3], sig[3];
-    rr_real pn[NS][NS], xn[NS];
+    rr_real pn[NS][NS], xn[NS], sums[3];
     rr_sph d_f, d_g;
     rr_status st;
     uint32_t i, k, c;
@@ -638,6 +656,9 @@ rr_status rr_platform_update(rr_platform *pl, const rr_platform_geom *g, rr_time
     /* Prediction: b is a random walk, theta constant. */
     memcpy(pn, pl->p, sizeof pn);
     memcpy(xn, pl->x, sizeof xn);
+    sums[0] = pl->clock_info;
+    sums[1] = pl->clock_noise;
+    sums[2] = pl->clock_removed;
     if (pl->any) {
         const rr_real dt = rr_us_to_s(t - pl->t_last);
         const rr_real q[3] = {pl->cfg.bias_walk.r, pl->cfg.bias_walk.az, pl->cfg.bias_walk.el};
@@ -773,7 +794,11 @@ rr_status rr_platform_update(rr_platform *pl, const rr_platform_geom *g, rr_time
                 }
             }
         }
-        clock_downdate(pl, g, rvar[0], pn, xn);
+        {
+            const rr_real hc[3] = {h[0][3u + RR_PLATFORM_CLOCK_S], h[1][3u + RR_PLATFORM_CLOCK_S],
+                                   h[2][3u + RR_PLATFORM_CLOCK_S]};
+            clock_downdate(pl, g, hc, rvar[0], pn, xn, sums);
+        }
         for (c = 0; c < NS; ++c) {
             for (i = c + 1u; i < NS; ++i) {
                 const rr_real avg = RR_C(0.5) * (pn[c][i] + pn[i][c]);
@@ -788,6 +813,9 @@ rr_status rr_platform_update(rr_platform *pl, const rr_platform_geom *g, rr_time
     }
     memcpy(pl->p, pn, sizeof pn);
     memcpy(pl->x, xn, sizeof xn);
+    pl->clock_info = sums[0];
+    pl->clock_noise = sums[1];
+    pl->clock_removed = sums[2];
     pl->t_last = t;
     pl->any = 1u;
     pl->updates++;
@@ -899,6 +927,13 @@ rr_status rr_platform_check(const rr_platform *pl)
             !RR_FINITE(pl->se[i])) {
             return RR_E_STATE;
         }
+    }
+    /* the errors-in-variables sums: the removed part within its bound (to rounding) */
+    if (!RR_FINITE(pl->clock_info) || !(pl->clock_info >= RR_C(0)) ||
+        !RR_FINITE(pl->clock_noise) || !(pl->clock_noise >= RR_C(0)) ||
+        !(pl->clock_removed >= RR_C(0)) || !(pl->clock_removed <= pl->clock_noise) ||
+        !(pl->clock_removed <= (rr_real)RR_PLATFORM_MAX_PHANTOM * pl->clock_info * RR_C(1.000001))) {
+        return RR_E_STATE;
     }
     return RR_OK;
 }

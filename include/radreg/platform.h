@@ -115,6 +115,12 @@ typedef struct rr_platform_params {
     rr_real clock;        /**< seconds, radar j's stamps minus true time */
 } rr_platform_params;
 
+/** Largest share of the clock information that the errors-in-variables
+ *  correction removes (rr_platform_geom.clock_sens_var). Beyond it the
+ *  velocity's noise dominates the clock's signal: the correction stops and
+ *  the clock offset is reported unobservable (held at its prior). */
+#define RR_PLATFORM_MAX_PHANTOM 0.5
+
 /** The geometry of one sample. */
 typedef struct rr_platform_geom {
     rr_vec3 site;   /**< radar j's configured (nominal) site, ENU metres */
@@ -178,6 +184,12 @@ typedef struct rr_platform {
     uint8_t status[RR_PLATFORM_NPARAM]; /**< rr_param_status of each parameter */
     uint8_t active[RR_PLATFORM_NSTATE];  /**< 1: state in the filter */
     rr_time_us t_last; /**< time of the newest sample */
+    rr_real clock_info;    /**< clock information the updates added (normalised units,
+                                sum of weight x H_clock^2), >= 0 */
+    rr_real clock_noise;   /**< of it, the part that is the velocity's noise
+                                (sum of weight x clock_sens_var), >= 0 */
+    rr_real clock_removed; /**< the part of clock_noise removed by the correction,
+                                0 .. min(clock_noise, RR_PLATFORM_MAX_PHANTOM x clock_info) */
     uint32_t updates; /**< samples that updated the filter */
     uint32_t refused; /**< samples refused by a gate (outliers) */
     uint32_t any;                        /**< a sample has been seen (t_last valid) */

@@ -255,6 +255,7 @@ typedef struct run_result {
     rr_estimate be;
     double mean_b[3]; /* the primary's estimate averaged over the last third */
     int n_mean;
+    double clock_info, clock_noise, clock_removed; /* the errors-in-variables sums */
 } run_result;
 
 /* Targets on circles round the ship (kind 0) or one target flying radially
@@ -365,6 +366,10 @@ static void run_stream_v(unsigned groups, const truth *th, int kind, int n, doub
                                  st == RR_OK);
     }
     ck_assert_int_eq(rr_platform_get(&pl, &res->pe), RR_OK);
+    ck_assert_int_eq(rr_platform_check(&pl), RR_OK);
+    res->clock_info = pl.clock_info;
+    res->clock_noise = pl.clock_noise;
+    res->clock_removed = pl.clock_removed;
     ck_assert_int_eq(rr_estimator_get(&est, &res->be), RR_OK);
     ck_assert_int_gt(res->n_mean, 0);
     for (i = 0; i < 3; ++i) {
@@ -450,6 +455,33 @@ START_TEST(noisy_velocity_does_not_bias_the_clock)
                   se);
     /* the correction gives back information the data never carried */
     ck_assert(fixed.pe.std_error.clock > naive.pe.std_error.clock);
+    ck_assert(fixed.clock_removed > 0.1 * fixed.clock_info);
+    ck_assert(fixed.clock_removed > 0.99 * fixed.clock_noise);
+    ck_assert(naive.clock_noise == 0 && naive.clock_info > 0);
+}
+END_TEST
+
+START_TEST(velocity_noise_beyond_the_signal_stops_the_correction)
+{
+    /* 400 m/s of noise on a 150 to 270 m/s velocity: most of the clock
+     * column is noise, and the corrected estimator would have no usable
+     * variance. The correction stops at RR_PLATFORM_MAX_PHANTOM of the
+     * information, and the clock offset, whose estimate is then still
+     * attenuated, is reported unobservable and held at 0; the other
+     * parameters are still estimated. */
+    const truth th = {{-200, -150, -80}, 0.3 * DEG, -0.2 * DEG, 0.3, {300, 1.0 * DEG, 0.8 * DEG}};
+    run_result r;
+    run_stream_v(RR_PLATFORM_ALL, &th, 0, 4000, 0.0, 400.0, 1, &r);
+    int i;
+    ck_assert(r.clock_noise > RR_PLATFORM_MAX_PHANTOM * r.clock_info);
+    ck_assert(r.clock_removed > 0.4 * r.clock_info);
+    ck_assert(r.clock_removed <= RR_PLATFORM_MAX_PHANTOM * r.clock_info * 1.000001);
+    ck_assert_int_eq(r.pe.status[RR_PLATFORM_CLOCK_S], RR_PARAM_UNOBSERVABLE);
+    ck_assert(r.pe.value.clock == 0);
+    for (i = 0; i < RR_PLATFORM_CLOCK_S; ++i) {
+        ck_assert_msg(r.pe.status[i] == RR_PARAM_ESTIMATED, "%s not estimated",
+                      rr_platform_param_name(i));
+    }
 }
 END_TEST
 
@@ -809,6 +841,7 @@ int main(void)
     tcase_add_test(tc, joint_estimation_recovers_every_parameter);
     tcase_add_test(tc, without_the_model_the_bias_is_wrong);
     tcase_add_test(tc, noisy_velocity_does_not_bias_the_clock);
+    tcase_add_test(tc, velocity_noise_beyond_the_signal_stops_the_correction);
     tcase_add_test(tc, radial_geometry_hides_the_line_of_sight_offset);
     tcase_add_test(tc, stationary_target_hides_the_clock);
     tcase_add_test(tc, outliers_stay_out_of_the_long_memory);
