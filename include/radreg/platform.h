@@ -60,6 +60,14 @@
  * theta already accounts for the confounding with b (a parameter whose
  * sensitivity does not change over the samples keeps its prior variance).
  *
+ * Errors in variables: v comes from the main track's noisy plots, so the
+ * clock column H v carries noise that would bias tau towards 0. The caller
+ * states its variance (rr_platform_geom.clock_sens_var; the pairing engine
+ * computes it from the main radar's noise) and each update removes that
+ * much information from tau (a rank-one downdate), up to
+ * RR_PLATFORM_MAX_PHANTOM of what the samples added; beyond that share the
+ * clock offset is reported unobservable.
+ *
  * Numerics: the filter runs in normalised units (each state divided by its
  * prior sigma, each measurement by its noise), so float builds keep their
  * precision with metres and radians side by side.
@@ -67,7 +75,8 @@
  * Memory: everything in rr_platform (no heap), sizeof about 1 kB in double.
  * Cost of one rr_platform_update: two evaluations of the model (a handful
  * of sin/cos/atan2/sqrt), three scalar Kalman updates of the 9-state filter
- * (O(9^2) each), a 3x3 Cholesky gate and the guard (one Gauss elimination
+ * (O(9^2) each), the clock's rank-one downdate (O(9^2)), a 3x3 Cholesky
+ * gate and the guard (one Gauss elimination
  * of at most 6x6): a few thousand flops, bounded (no iteration).
  * rr_platform_correct_sample: one model evaluation.
  */
