@@ -566,8 +566,9 @@ static void guard(rr_platform *pl)
  * observed spread of that column. Removed as a rank-one information
  * downdate (the corrected score of errors-in-variables least squares):
  * P <- (P^-1 - g e e^T)^-1 = P + g P e e^T P / (1 - g P_cc), with the
- * information vector P^-1 x unchanged. Skipped when one step would take more
- * than half of the clock's information, and whenever the removed total would
+ * information vector P^-1 x unchanged. Skipped (and the sample left out of
+ * the sums) when one step would take more than half of the clock's
+ * information, and whenever the removed total would
  * exceed RR_PLATFORM_MAX_PHANTOM of the information the samples added: where
  * the velocity's noise is most of the column (slow or distant targets) the
  * corrected estimator has no finite variance to speak of, and the
@@ -578,19 +579,26 @@ static void clock_downdate(const rr_platform *pl, const rr_platform_geom *g, con
                            rr_real rvar, rr_real pn[NS][NS], rr_real xn[NS], rr_real sums[3])
 {
     const uint32_t ci = 3u + (uint32_t)RR_PLATFORM_CLOCK_S;
-    rr_real gam, den, xc, pe[NS];
+    rr_real info, gam, den, xc, pe[NS];
     uint32_t c, i;
     if (!pl->active[ci]) {
         return;
     }
-    sums[0] += (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) / rvar;
+    info = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) / rvar;
     if (!(g->clock_sens_var > RR_C(0))) {
+        sums[0] += info;
         return;
     }
     gam = pl->scale[ci] * pl->scale[ci] * g->clock_sens_var / rvar;
-    sums[1] += gam;
     den = RR_C(1) - gam * pn[ci][ci];
-    if (!(den >= RR_C(0.5)) || !(sums[2] + gam <= (rr_real)RR_PLATFORM_MAX_PHANTOM * sums[0])) {
+    if (!(den >= RR_C(0.5))) {
+        /* left out of the sums too: one sample with a wild velocity (two
+         * history entries close in time) must not mark the clock noisy */
+        return;
+    }
+    sums[0] += info;
+    sums[1] += gam;
+    if (!(sums[2] + gam <= (rr_real)RR_PLATFORM_MAX_PHANTOM * sums[0])) {
         return;
     }
     sums[2] += gam;

@@ -287,9 +287,10 @@ static double clock_sens_var_of(const double p[3], double vel_sigma, const doubl
 }
 
 /* vel_sigma > 0: the velocity handed to the model carries that much noise
- * per component, and `correct` says whether clock_sens_var tells it so. */
+ * per component, and `correct` says whether clock_sens_var tells it so;
+ * sample wild_at (-1: none) states a velocity noise 1000 times larger. */
 static void run_stream_v(unsigned groups, const truth *th, int kind, int n, double outliers,
-                         double vel_sigma, int correct, run_result *res)
+                         double vel_sigma, int correct, int wild_at, run_result *res)
 {
     rr_estimator_config ecfg;
     rr_estimator est;
@@ -344,9 +345,10 @@ static void run_stream_v(unsigned groups, const truth *th, int kind, int n, doub
         geo.clock_sens_var = 0;
         geo.m = measure(th, SITE, p_true, &g, sigma);
         if (vel_sigma > 0) {
+            const double stated = (i == wild_at) ? 1000 * vel_sigma : vel_sigma;
             geo.vel = vec3(v[0] + vel_sigma * rng_normal(&g), v[1] + vel_sigma * rng_normal(&g),
                            v[2] + vel_sigma * rng_normal(&g));
-            geo.clock_sens_var = correct ? (rr_real)clock_sens_var_of(p, vel_sigma, sigma) : 0;
+            geo.clock_sens_var = correct ? (rr_real)clock_sens_var_of(p, stated, sigma) : 0;
         }
         if (outliers > 0 && rng_uniform(&g) < outliers) {
             geo.m.r += (rr_real)(3000 * (rng_uniform(&g) - 0.5) * 2);
@@ -380,7 +382,7 @@ static void run_stream_v(unsigned groups, const truth *th, int kind, int n, doub
 static void run_stream(unsigned groups, const truth *th, int kind, int n, double outliers,
                        run_result *res)
 {
-    run_stream_v(groups, th, kind, n, outliers, 0.0, 0, res);
+    run_stream_v(groups, th, kind, n, outliers, 0.0, 0, -1, res);
 }
 
 START_TEST(joint_estimation_recovers_every_parameter)
@@ -442,8 +444,8 @@ START_TEST(noisy_velocity_does_not_bias_the_clock)
     const truth th = {{-200, -150, -80}, 0.3 * DEG, -0.2 * DEG, 0.3, {300, 1.0 * DEG, 0.8 * DEG}};
     run_result fixed, naive;
     double est, se;
-    run_stream_v(RR_PLATFORM_ALL, &th, 0, 12000, 0.0, 50.0, 1, &fixed);
-    run_stream_v(RR_PLATFORM_ALL, &th, 0, 12000, 0.0, 50.0, 0, &naive);
+    run_stream_v(RR_PLATFORM_ALL, &th, 0, 12000, 0.0, 50.0, 1, -1, &fixed);
+    run_stream_v(RR_PLATFORM_ALL, &th, 0, 12000, 0.0, 50.0, 0, -1, &naive);
     ck_assert_int_eq(fixed.pe.status[RR_PLATFORM_CLOCK_S], RR_PARAM_ESTIMATED);
     est = fixed.pe.value.clock;
     se = fixed.pe.std_error.clock;
@@ -461,6 +463,24 @@ START_TEST(noisy_velocity_does_not_bias_the_clock)
 }
 END_TEST
 
+START_TEST(one_wild_velocity_does_not_mark_the_clock_noisy)
+{
+    /* One sample of the 50 m/s stream whose stated velocity noise is 1000
+     * times larger (two history entries close in time): its downdate would
+     * take most of the clock's information, so it is skipped and left out of
+     * the sums, and the clock is still estimated at the end, within 4
+     * standard errors (counted in the sums, it alone would mark the clock's
+     * column as mostly noise for the rest of the run). */
+    const truth th = {{-200, -150, -80}, 0.3 * DEG, -0.2 * DEG, 0.3, {300, 1.0 * DEG, 0.8 * DEG}};
+    run_result r;
+    run_stream_v(RR_PLATFORM_ALL, &th, 0, 12000, 0.0, 50.0, 1, 6000, &r);
+    ck_assert(r.clock_noise < RR_PLATFORM_MAX_PHANTOM * r.clock_info);
+    ck_assert_int_eq(r.pe.status[RR_PLATFORM_CLOCK_S], RR_PARAM_ESTIMATED);
+    ck_assert_msg(fabs(r.pe.value.clock - th.tau) <= 4 * r.pe.std_error.clock, "%.4f s, se %.4f",
+                  r.pe.value.clock, r.pe.std_error.clock);
+}
+END_TEST
+
 START_TEST(velocity_noise_beyond_the_signal_stops_the_correction)
 {
     /* 400 m/s of noise on a 150 to 270 m/s velocity: most of the clock
@@ -471,7 +491,7 @@ START_TEST(velocity_noise_beyond_the_signal_stops_the_correction)
      * parameters are still estimated. */
     const truth th = {{-200, -150, -80}, 0.3 * DEG, -0.2 * DEG, 0.3, {300, 1.0 * DEG, 0.8 * DEG}};
     run_result r;
-    run_stream_v(RR_PLATFORM_ALL, &th, 0, 4000, 0.0, 400.0, 1, &r);
+    run_stream_v(RR_PLATFORM_ALL, &th, 0, 4000, 0.0, 400.0, 1, -1, &r);
     int i;
     ck_assert(r.clock_noise > RR_PLATFORM_MAX_PHANTOM * r.clock_info);
     ck_assert(r.clock_removed > 0.4 * r.clock_info);
@@ -842,6 +862,7 @@ int main(void)
     tcase_add_test(tc, without_the_model_the_bias_is_wrong);
     tcase_add_test(tc, noisy_velocity_does_not_bias_the_clock);
     tcase_add_test(tc, velocity_noise_beyond_the_signal_stops_the_correction);
+    tcase_add_test(tc, one_wild_velocity_does_not_mark_the_clock_noisy);
     tcase_add_test(tc, radial_geometry_hides_the_line_of_sight_offset);
     tcase_add_test(tc, stationary_target_hides_the_clock);
     tcase_add_test(tc, outliers_stay_out_of_the_long_memory);
