@@ -155,15 +155,18 @@ static void add_plot_cov(rr_real c[3][3], const rr_vec3 *p, const rr_vec3 *site,
  * correlate with the sample's noise and bias the clock offset. The oldest
  * and the newest of the other entries (they may lie on both sides of the
  * bracket). Zero (unknown: the sample then carries no clock information)
- * when fewer than two other entries span some time. cov: the covariance of
- * its error, from the main radar's noise at the two entries (zeros with it). */
+ * when fewer than two other entries span some time. cov (NULL: not
+ * wanted): the covariance of its error, from the main radar's noise at the
+ * two entries (zeros with v). */
 static rr_vec3 track_velocity(const rr_pairing *e, const rr_main_track *tr, uint32_t ia,
                               uint32_t ib, rr_real cov[3][3])
 {
     rr_vec3 v;
     uint32_t i, first = RR_TRACK_HISTORY, last = RR_TRACK_HISTORY;
     v.x = v.y = v.z = RR_C(0);
-    memset(cov, 0, sizeof(rr_real[3][3]));
+    if (cov != NULL) {
+        memset(cov, 0, sizeof(rr_real[3][3]));
+    }
     for (i = 0; i < tr->n; ++i) {
         const uint32_t s = (tr->head + i) % RR_TRACK_HISTORY;
         if (s == ia || s == ib) {
@@ -180,10 +183,12 @@ static rr_vec3 track_velocity(const rr_pairing *e, const rr_main_track *tr, uint
         v.x = (tr->p[last].x - tr->p[first].x) / dt;
         v.y = (tr->p[last].y - tr->p[first].y) / dt;
         v.z = (tr->p[last].z - tr->p[first].z) / dt;
-        add_plot_cov(cov, &tr->p[first], &e->cfg.site[mr], &e->cfg.noise[mr],
-                     RR_C(1) / (dt * dt));
-        add_plot_cov(cov, &tr->p[last], &e->cfg.site[mr], &e->cfg.noise[mr],
-                     RR_C(1) / (dt * dt));
+        if (cov != NULL) {
+            add_plot_cov(cov, &tr->p[first], &e->cfg.site[mr], &e->cfg.noise[mr],
+                         RR_C(1) / (dt * dt));
+            add_plot_cov(cov, &tr->p[last], &e->cfg.site[mr], &e->cfg.noise[mr],
+                         RR_C(1) / (dt * dt));
+        }
     }
     return v;
 }
@@ -191,7 +196,7 @@ static rr_vec3 track_velocity(const rr_pairing *e, const rr_main_track *tr, uint
 /* geom's clock_sens_var (radreg/platform.h) for radar j's model: the
  * velocity's covariance seen through the sample's sensitivity to the target
  * position (the site columns of the nominal model's H, up to sign), in units
- * of the sample noise. 0 when the clock is not estimated or v is unknown. */
+ * of the sample noise. 0 when v is unknown. */
 static rr_real clock_sens_var(const rr_pairing *e, uint8_t j, const rr_platform_geom *geom,
                               const rr_real cov[3][3])
 {
@@ -199,7 +204,7 @@ static rr_real clock_sens_var(const rr_pairing *e, uint8_t j, const rr_platform_
     rr_real sens[3][RR_PLATFORM_NPARAM], out = RR_C(0);
     rr_sph d;
     int k, a, c;
-    if (!(pc->groups & RR_PLATFORM_CLOCK) || (cov[0][0] == RR_C(0) && cov[1][1] == RR_C(0)) ||
+    if ((cov[0][0] == RR_C(0) && cov[1][1] == RR_C(0)) ||
         rr_platform_model(geom, NULL, pc->min_cos_el, &d, sens) != RR_OK) {
         return RR_C(0);
     }
@@ -224,14 +229,17 @@ rr_status rr_pp_candidate(const rr_pairing *e, const rr_pending *p, const rr_mai
     geom->site = e->cfg.site[j];
     geom->m = p->plot.m;
     geom->ref = *q;
-    {
+    geom->clock_sens_var = RR_C(0);
+    if (!rr_platform_enabled(&e->plat[j])) {
+        geom->vel = track_velocity(e, tr, a, b, NULL);
+        return RR_OK;
+    }
+    if (e->plat[j].cfg.groups & RR_PLATFORM_CLOCK) {
         rr_real cov[3][3];
         geom->vel = track_velocity(e, tr, a, b, cov);
-        geom->clock_sens_var = RR_C(0);
-        if (!rr_platform_enabled(&e->plat[j])) {
-            return RR_OK;
-        }
         geom->clock_sens_var = clock_sens_var(e, j, geom, (const rr_real(*)[3])cov);
+    } else {
+        geom->vel = track_velocity(e, tr, a, b, NULL);
     }
     return rr_platform_correct_sample(&e->plat[j], geom, d);
 }
