@@ -8,7 +8,7 @@ minimal file, one with every section, and hostile variants (hex and inf
 numbers, a NUL, a long comment line, duplicate keys, tiny periods).
 corpus/fuzz_regd_state/: state files written by regd itself after a short
 replay of scenarios/paper.toml (one radar, IGMSR; and with a KF comparison),
-and their truncations. Deterministic but for the save time field in the header.
+their truncations, and a header whose version field holds a newline. Deterministic but for the save time field in the header.
 """
 from __future__ import annotations
 
@@ -81,6 +81,15 @@ def configs() -> dict[str, bytes]:
     }
 
 
+def version_with_newline(header: bytes) -> bytes:
+    """The header with its radreg version field (bytes 16..31) set to
+    "0.1.0" and a newline (fuzz_regd_state found regd copying it into the
+    one-line log message)."""
+    b = bytearray(header)
+    b[16:32] = b"0.1.0\n".ljust(16, b"\0")
+    return bytes(b)
+
+
 def states(tmp: Path) -> dict[str, bytes]:
     sys.path.insert(0, str(ROOT / "tools"))
     sim = tmp / "sim"
@@ -99,6 +108,8 @@ def states(tmp: Path) -> dict[str, bytes]:
         if name == "igmsr":
             out["header_only.bin"] = data[:68]
             out["half.bin"] = data[: len(data) // 2]
+            # a version field with a newline: rejected with a one-line reason
+            out["version_with_newline.bin"] = version_with_newline(data[:68])
     return out
 
 

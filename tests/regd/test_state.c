@@ -319,6 +319,17 @@ START_TEST(other_library_version_or_precision_is_rejected)
     (void)snprintf(want, sizeof want, "written by radreg 9.9.9, this is radreg %s", rr_version());
     expect_rejected(want);
 
+    /* the version field is the file's: a newline or escape in it is not
+     * copied into the one-line message (found by fuzz_regd_state) */
+    (void)read_file();
+    memset(g_file + 16, 0, 16);
+    memcpy(g_file + 16, "0.1\n\033[2J", 8);
+    fix_crc(size);
+    write_file(size);
+    (void)snprintf(want, sizeof want, "written by radreg 0.1??[2J, this is radreg %s", rr_version());
+    expect_rejected(want);
+    ck_assert_ptr_null(strchr(g_why, '\n'));
+
     (void)save_reference();
     (void)read_file();
     put_u32(g_file + 36, rr_real_is_float() ? 0u : 1u);

@@ -506,6 +506,13 @@ static long check_header(const char *path, size_t got, char *why, size_t why_siz
     memcpy(ver, g_buf + 16, 16);
     ver[16] = '\0';
     if (strcmp(ver, rr_version()) != 0) {
+        /* the file's bytes go into a one-line log message: no control characters */
+        size_t k;
+        for (k = 0; ver[k] != '\0'; ++k) {
+            if ((unsigned char)ver[k] < 0x20u || (unsigned char)ver[k] >= 0x7fu) {
+                ver[k] = '?';
+            }
+        }
         (void)reject(why, why_size, "state file %s: written by radreg %s, this is radreg %s",
                      path, ver, rr_version());
         return -1;
