@@ -307,28 +307,29 @@ START_TEST(other_abi_size_is_rejected)
 }
 END_TEST
 
-START_TEST(other_library_version_or_precision_is_rejected)
+/* The reference file with its radreg version field set to the n bytes of
+ * `field`: rejected, the message quoting it as `shown`, on one line. */
+static void expect_version_rejected(size_t size, const char *field, size_t n, const char *shown)
 {
-    const size_t size = save_reference();
     char want[128];
     (void)read_file();
     memset(g_file + 16, 0, 16);
-    memcpy(g_file + 16, "9.9.9", 5);
+    memcpy(g_file + 16, field, n);
     fix_crc(size);
     write_file(size);
-    (void)snprintf(want, sizeof want, "written by radreg 9.9.9, this is radreg %s", rr_version());
-    expect_rejected(want);
-
-    /* the version field is the file's: a newline or escape in it is not
-     * copied into the one-line message (found by fuzz_regd_state) */
-    (void)read_file();
-    memset(g_file + 16, 0, 16);
-    memcpy(g_file + 16, "0.1\n\033[2J", 8);
-    fix_crc(size);
-    write_file(size);
-    (void)snprintf(want, sizeof want, "written by radreg 0.1??[2J, this is radreg %s", rr_version());
+    (void)snprintf(want, sizeof want, "written by radreg %s, this is radreg %s", shown,
+                   rr_version());
     expect_rejected(want);
     ck_assert_ptr_null(strchr(g_why, '\n'));
+}
+
+START_TEST(other_library_version_or_precision_is_rejected)
+{
+    const size_t size = save_reference();
+    expect_version_rejected(size, "9.9.9", 5, "9.9.9");
+    /* the version field is the file's: a newline or escape in it is not
+     * copied into the one-line message (found by fuzz_regd_state) */
+    expect_version_rejected(size, "0.1\n\033[2J", 8, "0.1??[2J");
 
     (void)save_reference();
     (void)read_file();
