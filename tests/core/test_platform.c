@@ -438,9 +438,8 @@ START_TEST(noisy_velocity_does_not_bias_the_clock)
      * within 4 standard errors; not told, the same samples give an estimate
      * pulled towards 0 (errors-in-variables attenuation) by more than 4 of
      * its standard errors, so this test fails if the correction is lost.
-     * (Over seeds 1..12 of this stream: 0.3165 s corrected, 0.2421 s not,
-     * standard error 0.0083 s: the primary's kernel weight, which depends on
-     * the velocity, leaves the correction 5 % high; docs/extended-model.md.) */
+     * (The primary's kernel weight, which depends on the velocity, leaves
+     * the corrected estimate a little high: docs/extended-model.md, 4.) */
     const truth th = {{-200, -150, -80}, 0.3 * DEG, -0.2 * DEG, 0.3, {300, 1.0 * DEG, 0.8 * DEG}};
     run_result fixed, naive;
     double est, se;
