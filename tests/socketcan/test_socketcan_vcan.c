@@ -636,8 +636,19 @@ START_TEST(link_deleted_and_recreated)
     ck_assert_int_eq(rr_sc_recv(&b, WAIT_MS, &ev), RR_SC_OK);
     reap(p);
     ck_assert_int_eq(ev.kind, RR_SC_EV_LINK_DOWN);
-    ck_assert_int_eq(ev.sys_errno, ENODEV);
-    ck_assert_int_eq(rr_sc_get_info(&b, 0, &info), RR_SC_OK);
+    /* The kernel takes the link down before it removes it: the driver may
+     * see the down first (ENETDOWN) and the removal at its next poll, with
+     * no second event; which one comes first depends on scheduling. */
+    ck_assert_msg(ev.sys_errno == ENODEV || ev.sys_errno == ENETDOWN, "sys_errno %d",
+                  ev.sys_errno);
+    {
+        int polls;
+        ck_assert_int_eq(rr_sc_get_info(&b, 0, &info), RR_SC_OK);
+        for (polls = 0; info.present && polls < WAIT_MS / 100; ++polls) {
+            expect_quiet(&b, 100);
+            ck_assert_int_eq(rr_sc_get_info(&b, 0, &info), RR_SC_OK);
+        }
+    }
     ck_assert_uint_eq(info.present, 0);
     ck_assert_int_eq(info.ifindex, 0);
     ck_assert_int_eq(rr_sc_send(&b, 0, &f), RR_SC_E_LINKDOWN);
