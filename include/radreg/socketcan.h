@@ -271,8 +271,9 @@ rr_sc_status rr_sc_open(rr_sc_bus *bus, const char *ifname, const rr_sc_config *
  * down before it removes it): the event then says ENETDOWN, and the removal
  * is noticed at the next link_poll_ms check with no second event
  * (rr_sc_get_info's `present` turns 0). Either way RR_SC_EV_LINK_UP
- * follows when it is usable, and frames flow again. Those checks happen inside this call, so call it
- * regularly (a negative timeout still wakes up for them).
+ * follows when it is usable, and frames flow again. Those checks happen
+ * inside this call, so call it regularly (a negative timeout still wakes up
+ * for them).
  * Frames with an impossible size or length are skipped, not reported.
  * Errors: RR_SC_E_ARG (NULL bus or ev), RR_SC_E_STATE, RR_SC_E_EPOLL,
  * RR_SC_E_IO (a receive error other than link loss; errno kept).
