@@ -58,6 +58,7 @@ size_t rr_abi_sizeof(const char *type_name)
         {"rr_platform", sizeof(rr_platform)},
         {"rr_platform_config", sizeof(rr_platform_config)},
         {"rr_platform_estimate", sizeof(rr_platform_estimate)},
+        {"rr_platform_geom", sizeof(rr_platform_geom)},
     };
     return lookup(sizes, sizeof sizes / sizeof sizes[0], type_name);
 }

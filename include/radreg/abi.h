@@ -22,7 +22,8 @@ int rr_real_is_float(void);
  * sizeof a public type by name: "rr_real", "rr_sph", "rr_vec3", "rr_plot",
  * "rr_estimate", "rr_pair_event", "rr_sample_config", "rr_igmsr", "rr_igmsrt", "rr_msr", "rr_ls",
  * "rr_rls", "rr_kf", "rr_cvkf", "rr_igmsra", "rr_estimator", "rr_estimator_config", "rr_pairing",
- * "rr_pairing_config". 0 for NULL or an unknown name. O(number of names).
+ * "rr_pairing_config", "rr_platform", "rr_platform_config", "rr_platform_estimate",
+ * "rr_platform_geom". 0 for NULL or an unknown name. O(number of names).
  */
 size_t rr_abi_sizeof(const char *type_name);
 

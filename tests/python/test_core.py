@@ -5,6 +5,8 @@ Needs the shared library: build/src/libradreg.so, or $RADREG_LIB."""
 
 from __future__ import annotations
 
+import ctypes
+
 import numpy as np
 import pytest
 
@@ -30,9 +32,12 @@ def noisy_samples(n: int, seed: int, drift: float = 0.0) -> tuple[np.ndarray, np
 
 def test_sizes_match(lib: core._Lib) -> None:
     # _Lib checks the mirrored structs at load; check the opaque ones exist too
-    for name in ("rr_estimator", "rr_estimator_config", "rr_pairing", "rr_pairing_config"):
+    for name in ("rr_estimator", "rr_estimator_config", "rr_pairing", "rr_pairing_config",
+                 "rr_platform", "rr_platform_config"):
         assert lib.sizeof(name) > 0
     assert lib.sizeof("no_such_type") == 0
+    # the binding's mirror of rr_platform_geom (rr_platform_model's argument)
+    assert lib.sizeof("rr_platform_geom") == ctypes.sizeof(lib.PlatformGeom)
 
 
 @pytest.mark.parametrize("kind", ["igmsr", "msr"])

@@ -170,7 +170,8 @@ class _Lib:
         for name, t in (("rr_sph", Sph), ("rr_vec3", Vec3), ("rr_plot", Plot),
                         ("rr_estimate", Estimate), ("rr_pair_event", PairEvent),
                         ("rr_sample_config", SampleConfig),
-                        ("rr_platform_estimate", PlatformEstimate)):
+                        ("rr_platform_estimate", PlatformEstimate),
+                        ("rr_platform_geom", PlatformGeom)):
             want = lib.rr_abi_sizeof(name.encode())
             if want != ctypes.sizeof(t):
                 raise RuntimeError(f"{path}: sizeof({name}) is {want}, the binding has "
