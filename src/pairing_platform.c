@@ -193,23 +193,16 @@ static rr_vec3 track_velocity(const rr_pairing *e, const rr_main_track *tr, uint
     return v;
 }
 
-/* geom's clock_sens_var (radreg/platform.h) for radar j's model: the
- * velocity's covariance seen through the sample's sensitivity to the target
- * position (the site columns of the nominal model's H, up to sign), in units
- * of the sample noise. 0 when v is unknown. */
-static rr_real clock_sens_var(const rr_pairing *e, uint8_t j, const rr_platform_geom *geom,
+/* geom's clock_sens_var (radreg/platform.h): the velocity's covariance seen
+ * through the sample's sensitivity to the target position (the site columns
+ * of H, up to sign), in units of the sample noise. */
+static rr_real clock_sens_var(const rr_sph *noise, const rr_real sens[3][RR_PLATFORM_NPARAM],
                               const rr_real cov[3][3])
 {
-    const rr_platform_config *pc = &e->plat[j].cfg;
-    rr_real sens[3][RR_PLATFORM_NPARAM], out = RR_C(0);
-    rr_sph d;
+    rr_real out = RR_C(0);
     int k, a, c;
-    if ((cov[0][0] == RR_C(0) && cov[1][1] == RR_C(0)) ||
-        rr_platform_model(geom, NULL, pc->min_cos_el, &d, sens) != RR_OK) {
-        return RR_C(0);
-    }
     for (k = 0; k < 3; ++k) {
-        const rr_real sg = (k == 0) ? pc->noise.r : (k == 1) ? pc->noise.az : pc->noise.el;
+        const rr_real sg = (k == 0) ? noise->r : (k == 1) ? noise->az : noise->el;
         rr_real q = RR_C(0);
         for (a = 0; a < 3; ++a) {
             for (c = 0; c < 3; ++c) {
@@ -226,22 +219,37 @@ rr_status rr_pp_candidate(const rr_pairing *e, const rr_pending *p, const rr_mai
                           rr_platform_geom *geom)
 {
     const uint8_t j = p->plot.radar;
+    const rr_platform *pl = &e->plat[j];
     geom->site = e->cfg.site[j];
     geom->m = p->plot.m;
     geom->ref = *q;
     geom->clock_sens_var = RR_C(0);
-    if (!rr_platform_enabled(&e->plat[j])) {
-        geom->vel = track_velocity(e, tr, a, b, NULL);
+    if (!rr_platform_enabled(pl)) {
+        geom->vel.x = geom->vel.y = geom->vel.z = RR_C(0); /* not used with the model off */
         return RR_OK;
     }
-    if (e->plat[j].cfg.groups & RR_PLATFORM_CLOCK) {
-        rr_real cov[3][3];
-        geom->vel = track_velocity(e, tr, a, b, cov);
-        geom->clock_sens_var = clock_sens_var(e, j, geom, (const rr_real(*)[3])cov);
-    } else {
+    if (!(pl->cfg.groups & RR_PLATFORM_CLOCK)) {
         geom->vel = track_velocity(e, tr, a, b, NULL);
+        return rr_platform_correct_sample(pl, geom, d);
     }
-    return rr_platform_correct_sample(&e->plat[j], geom, d);
+    {
+        /* the corrected sample (as rr_platform_correct_sample) and its
+         * sensitivity from one evaluation of the model */
+        rr_real cov[3][3], sens[3][RR_PLATFORM_NPARAM];
+        rr_platform_estimate est;
+        rr_status st;
+        geom->vel = track_velocity(e, tr, a, b, cov);
+        st = rr_platform_get(pl, &est);
+        if (st == RR_OK) {
+            st = rr_platform_model(geom, &est.value, pl->cfg.min_cos_el, d, sens);
+        }
+        if (st == RR_OK) {
+            geom->clock_sens_var =
+                clock_sens_var(&pl->cfg.noise, (const rr_real(*)[RR_PLATFORM_NPARAM])sens,
+                               (const rr_real(*)[3])cov);
+        }
+        return st;
+    }
 }
 
 rr_status rr_pp_push(rr_pairing *e, uint8_t j, const rr_platform_geom *geom, rr_time_us t,

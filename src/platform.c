@@ -512,7 +512,8 @@ static void guard(rr_platform *pl)
             pl->se[i] = RR_C(0);
             continue;
         }
-        if (enough && pl->p[s][s] < ratio2 && !(i == (uint32_t)RR_PLATFORM_CLOCK_S && noisy_clock)) {
+        if (enough && pl->p[s][s] < ratio2 &&
+            !(i == (uint32_t)RR_PLATFORM_CLOCK_S && noisy_clock)) {
             o_idx[no++] = s;
         } else {
             h_idx[nh++] = s;
@@ -568,15 +569,17 @@ static void guard(rr_platform *pl)
  * P <- (P^-1 - g e e^T)^-1 = P + g P e e^T P / (1 - g P_cc), with the
  * information vector P^-1 x unchanged. Skipped (and the sample left out of
  * the sums) when one step would take more than half of the clock's
- * information, and whenever the removed total would
- * exceed RR_PLATFORM_MAX_PHANTOM of the information the samples added: where
- * the velocity's noise is most of the column (slow or distant targets) the
+ * information, and whenever the removed total would exceed
+ * RR_PLATFORM_MAX_PHANTOM of the information the samples added: where the
+ * velocity's noise is most of the column (slow or distant targets) the
  * corrected estimator has no finite variance to speak of, and the
  * uncorrected, attenuated one is not to be trusted: the guard reports the
  * clock unobservable while the noise exceeds that share (clock_noise).
- * sums: clock_info, clock_noise, clock_removed (radreg/platform.h). */
-static void clock_downdate(const rr_platform *pl, const rr_platform_geom *g, const rr_real *h,
-                           rr_real rvar, rr_real pn[NS][NS], rr_real xn[NS], rr_real sums[3])
+ * h: the update's normalised rows; sums: clock_info, clock_noise,
+ * clock_removed (radreg/platform.h). */
+static void clock_downdate(const rr_platform *pl, const rr_platform_geom *g,
+                           const rr_real h[3][NS], rr_real rvar, rr_real pn[NS][NS],
+                           rr_real xn[NS], rr_real sums[3])
 {
     const uint32_t ci = 3u + (uint32_t)RR_PLATFORM_CLOCK_S;
     rr_real info, gam, den, xc, pe[NS];
@@ -584,7 +587,7 @@ static void clock_downdate(const rr_platform *pl, const rr_platform_geom *g, con
     if (!pl->active[ci]) {
         return;
     }
-    info = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) / rvar;
+    info = (h[0][ci] * h[0][ci] + h[1][ci] * h[1][ci] + h[2][ci] * h[2][ci]) / rvar;
     if (!(g->clock_sens_var > RR_C(0))) {
         sums[0] += info;
         return;
@@ -802,11 +805,7 @@ rr_status rr_platform_update(rr_platform *pl, const rr_platform_geom *g, rr_time
                 }
             }
         }
-        {
-            const rr_real hc[3] = {h[0][3u + RR_PLATFORM_CLOCK_S], h[1][3u + RR_PLATFORM_CLOCK_S],
-                                   h[2][3u + RR_PLATFORM_CLOCK_S]};
-            clock_downdate(pl, g, hc, rvar[0], pn, xn, sums);
-        }
+        clock_downdate(pl, g, (const rr_real(*)[NS])h, rvar[0], pn, xn, sums);
         for (c = 0; c < NS; ++c) {
             for (i = c + 1u; i < NS; ++i) {
                 const rr_real avg = RR_C(0.5) * (pn[c][i] + pn[i][c]);
@@ -940,7 +939,8 @@ rr_status rr_platform_check(const rr_platform *pl)
     if (!RR_FINITE(pl->clock_info) || !(pl->clock_info >= RR_C(0)) ||
         !RR_FINITE(pl->clock_noise) || !(pl->clock_noise >= RR_C(0)) ||
         !(pl->clock_removed >= RR_C(0)) || !(pl->clock_removed <= pl->clock_noise) ||
-        !(pl->clock_removed <= (rr_real)RR_PLATFORM_MAX_PHANTOM * pl->clock_info * RR_C(1.000001))) {
+        !(pl->clock_removed <=
+          (rr_real)RR_PLATFORM_MAX_PHANTOM * pl->clock_info * RR_C(1.000001))) {
         return RR_E_STATE;
     }
     return RR_OK;

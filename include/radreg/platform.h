@@ -76,8 +76,8 @@
  * Cost of one rr_platform_update: two evaluations of the model (a handful
  * of sin/cos/atan2/sqrt), three scalar Kalman updates of the 9-state filter
  * (O(9^2) each), the clock's rank-one downdate (O(9^2)), a 3x3 Cholesky
- * gate and the guard (one Gauss elimination
- * of at most 6x6): a few thousand flops, bounded (no iteration).
+ * gate and the guard (one Gauss elimination of at most 6x6): a few
+ * thousand flops, bounded (no iteration).
  * rr_platform_correct_sample: one model evaluation.
  */
 #ifndef RADREG_PLATFORM_H
@@ -243,9 +243,9 @@ int rr_platform_enabled(const rr_platform *pl);
  * units m or rad per m, rad or s): to first order the plain sample is
  * d(0) = b + H theta. `theta` NULL means zero.
  * Errors (outputs untouched): RR_E_ARG (NULL g or d, |m.el| > pi/2,
- * min_cos_el outside (0, 1), clock_sens_var negative), RR_E_NONFINITE, RR_E_RANGE (m.r <= 0 or the
- * corrected line of sight has zero length), RR_E_ILLCOND (cosine of an
- * elevation below min_cos_el). O(1).
+ * min_cos_el outside (0, 1), clock_sens_var negative), RR_E_NONFINITE,
+ * RR_E_RANGE (m.r <= 0 or the corrected line of sight has zero length),
+ * RR_E_ILLCOND (cosine of an elevation below min_cos_el). O(1).
  */
 rr_status rr_platform_model(const rr_platform_geom *g, const rr_platform_params *theta,
                             rr_real min_cos_el, rr_sph *d,
