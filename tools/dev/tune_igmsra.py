@@ -43,9 +43,13 @@ from radsim.scoring import DEFAULT_FRACTION, DEFAULT_K_SIGMA, score_run  # noqa:
 from radsim.sim import simulate  # noqa: E402
 
 SC = ["paper", "constant", "step", "outliers", "async", "many", "fastdrift"]
-SEEDS = list(range(1000, 1000 + int(os.environ.get("NSEEDS", "8"))))
+SEED0 = int(os.environ.get("SEED0", "1000"))  # a second training set: SEED0=1016
+if SEED0 < 1000:
+    sys.exit("tune_igmsra: SEED0 must be 1000 or more (seeds 0..999 are the reported ones)")
+SEEDS = list(range(SEED0, SEED0 + int(os.environ.get("NSEEDS", "8"))))
 TMP = Path(os.environ.get('TMPDIR', '/tmp'))
-CACHE = TMP / f'radreg_tune_igmsra_others_common_{len(SEEDS)}.json'
+CACHE = TMP / (f'radreg_tune_igmsra_others_common_{len(SEEDS)}.json' if SEED0 == 1000
+               else f'radreg_tune_igmsra_others_common_{SEED0}_{len(SEEDS)}.json')
 KEY = 'accuracy_common'  # every estimator over the same steps (docs/metrics.md)
 SAMPLES = TMP / 'radreg_tune_igmsra_samples'
 JOBS = int(os.environ.get("JOBS", "2"))
