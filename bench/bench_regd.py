@@ -24,7 +24,9 @@ Configurations:
   igmsr       the default: IGMSR, corrected plots and bias/heartbeat frames
               written to /dev/null as a candump log (--replay-out)
   igmsr+json  the same plus every estimate update as a JSON line (--estimates-out)
-  all         IGMSR and the five comparison estimators (MSR, LS, RLS, KF, IGMSR-T)
+  all         IGMSR and five comparison estimators (MSR, LS, RLS, KF, IGMSR-T)
+  every       IGMSR and every comparison estimator (the five, CVKF and IGMSR-A):
+              what the end-to-end runs over vcan configure (tools/e2e)
 
 Target (the brief): 100 x a saturated 1 Mbit/s classic CAN bus (about 9,000
 frames/s) = 900,000 frames/s in replay on one core, with frames read ==
@@ -53,6 +55,8 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "igmsr": {"compare": [], "json": False},
     "igmsr+json": {"compare": [], "json": True},
     "all": {"compare": ["msr", "ls", "rls", "kf", "igmsr-t"], "json": False},
+    "every": {"compare": ["msr", "ls", "rls", "kf", "igmsr-t", "cvkf", "igmsr-a"],
+              "json": False},
 }
 
 

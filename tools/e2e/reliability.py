@@ -28,6 +28,7 @@ from typing import Any
 
 import e2elib as E  # tools/e2e, this script's directory
 import jobs as J
+from radsim.protocol import LABELS
 
 SPEED = 100.0
 
@@ -200,9 +201,9 @@ def render(fig: dict[str, Any], meta: dict[str, Any]) -> str:
     w(f"- vcan: {meta['mode']}; guest kernel {meta['kernel']}; VM run {meta['vm_s']:.0f} s "
       f"(python-can import in the guest {meta['import_s']:.1f} s)")
     w(f"- regd: `{meta['build']}/tools/regd/regd` ({meta['version']}), configuration from "
-      f"`radsim.regdconf` with every comparison estimator (IGMSR primary; MSR, LS, RLS, KF, "
-      f"IGMSR-T), `bias_period_s = 0.05`, `part_gap_ms = 1000` (tools/e2e/e2elib.py "
-      f"E2E_OVERRIDES says why)")
+      f"`radsim.regdconf` with every comparison estimator ({LABELS[E.KINDS[0]]} primary; "
+      f"{', '.join(LABELS[k] for k in E.COMPARE)}), `bias_period_s = 0.05`, "
+      f"`part_gap_ms = 1000` (tools/e2e/e2elib.py E2E_OVERRIDES says why)")
     w(f"- Guest sysctls raised to the host's: {meta['sysctl']}")
     w(f"- Raw outputs (recordings, logs, JSON): `{meta['out']}`")
     w("")
