@@ -40,8 +40,13 @@ def test_diagnosis_tools_refuse_reported_seeds(tool: str, args: list[str]) -> No
     assert "--seed0 must be 1000 or more" in p.stderr
 
 
-@pytest.mark.parametrize("edges", ["600", "600,300", "0,600,600"])
-def test_diagnosis_tools_refuse_bad_segment_edges(edges: str) -> None:
+@pytest.mark.parametrize("edges,message", [
+    ("600", "at least two increasing values"),
+    ("600,300", "at least two increasing values"),
+    ("0,600,600", "at least two increasing values"),
+    ("0,ten", "not a comma-separated list of numbers"),
+])
+def test_diagnosis_tools_refuse_bad_segment_edges(edges: str, message: str) -> None:
     p = _run([str(DEV / "segment_accuracy.py"), "outliers", "1", "igmsr", "--edges", edges])
     assert p.returncode == 2
-    assert "--edges needs at least two increasing values" in p.stderr
+    assert message in p.stderr

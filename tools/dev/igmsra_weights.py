@@ -22,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from radsim import core  # noqa: E402
 from radsim.runs import sample_noise  # noqa: E402
+import segments  # noqa: E402
 from tune_igmsra import _samples  # noqa: E402
 
 MEMBERS = ('bank', 'window', 'line', 'velocity', 'walk', 'long')
@@ -41,20 +42,9 @@ def igmsra_state(est: core.Estimator) -> ctypes.c_void_p:
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('scenario', help='a scenario of scenarios/, without .toml (e.g. outliers)')
-    ap.add_argument('radar', type=int, help='radar id (not the main radar)')
-    ap.add_argument('--edges', default='0,600,1200,1801',
-                    help='segment edges, s of scenario time, comma separated')
-    ap.add_argument('--seed0', type=int, default=int(os.environ.get('SEED0', '1000')),
-                    help='first seed (1000 and up)')
-    ap.add_argument('--seeds', type=int, default=int(os.environ.get('NSEEDS', '16')),
-                    help='number of seeds')
+    segments.add_options(ap)
     a = ap.parse_args(argv)
-    if a.seed0 < 1000:
-        ap.error('seeds 0..999 are the reported ones: --seed0 must be 1000 or more')
-    edges = [float(x) for x in a.edges.split(',')]
-    if len(edges) < 2 or any(b <= e for e, b in zip(edges, edges[1:])):
-        ap.error('--edges needs at least two increasing values')
+    edges = segments.checked_edges(ap, a)
     per_seed = []
     for seed in range(a.seed0, a.seed0 + a.seeds):
         _, run, samples = _samples(a.scenario, seed)

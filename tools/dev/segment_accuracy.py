@@ -12,7 +12,6 @@ Usage:
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -23,26 +22,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from radsim import metrics  # noqa: E402
 from radsim.inprocess import run_series  # noqa: E402
 from radsim.runs import sample_noise  # noqa: E402
+import segments  # noqa: E402
 from tune_igmsra import _samples  # noqa: E402
 
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('scenario', help='a scenario of scenarios/, without .toml (e.g. outliers)')
-    ap.add_argument('radar', type=int, help='radar id (not the main radar)')
+    segments.add_options(ap)
     ap.add_argument('kinds', help='estimator kinds, comma separated (e.g. igmsr-a,igmsr-t)')
-    ap.add_argument('--edges', default='0,600,1200,1801',
-                    help='segment edges, s of scenario time, comma separated')
-    ap.add_argument('--seed0', type=int, default=int(os.environ.get('SEED0', '1000')),
-                    help='first seed (1000 and up)')
-    ap.add_argument('--seeds', type=int, default=int(os.environ.get('NSEEDS', '16')),
-                    help='number of seeds')
     a = ap.parse_args(argv)
-    if a.seed0 < 1000:
-        ap.error('seeds 0..999 are the reported ones: --seed0 must be 1000 or more')
-    edges = [float(x) for x in a.edges.split(',')]
-    if len(edges) < 2 or any(b <= e for e, b in zip(edges, edges[1:])):
-        ap.error('--edges needs at least two increasing values')
+    edges = segments.checked_edges(ap, a)
     kinds = a.kinds.split(',')
     acc: dict[str, list[list[list[float]]]] = {k: [] for k in kinds}
     for seed in range(a.seed0, a.seed0 + a.seeds):
