@@ -455,13 +455,15 @@ static int solve(rr_real a[NP][NP], rr_real b[NP][NS], uint32_t n, uint32_t nrhs
 /* Condition the states o_idx[0..no) on the states h_idx[0..nh) held at 0:
  * x_O - P_OH P_HH^-1 x_H and diag(P_OO - P_OH P_HH^-1 P_HO), normalised. */
 static void condition(const rr_platform *pl, const uint32_t *o_idx, uint32_t no,
-                      const uint32_t *h_idx, uint32_t nh, rr_real *cx, rr_real *cp)
+                      const uint32_t *h_idx, uint32_t nh, rr_real *cx, rr_real cp[NP][NP])
 {
     rr_real a[NP][NP], rhs[NP][NS];
-    uint32_t i, k;
+    uint32_t i, k, l;
     for (k = 0; k < no; ++k) {
         cx[k] = pl->x[o_idx[k]];
-        cp[k] = pl->p[o_idx[k]][o_idx[k]];
+        for (l = 0; l < no; ++l) {
+            cp[k][l] = pl->p[o_idx[k]][o_idx[l]];
+        }
     }
     if (nh == 0u) {
         return;
@@ -479,28 +481,113 @@ static void condition(const rr_platform *pl, const uint32_t *o_idx, uint32_t no,
         return; /* singular: keep the marginal values */
     }
     for (k = 0; k < no; ++k) {
-        rr_real sx = RR_C(0), sp = RR_C(0);
+        rr_real sx = RR_C(0);
         for (i = 0; i < nh; ++i) {
-            const rr_real poh = pl->p[o_idx[k]][h_idx[i]];
-            sx += poh * rhs[i][0];
-            sp += poh * rhs[i][1u + k];
+            sx += pl->p[o_idx[k]][h_idx[i]] * rhs[i][0];
         }
         cx[k] -= sx;
-        cp[k] = (cp[k] - sp > RR_C(0)) ? cp[k] - sp : RR_C(0);
+        for (l = 0; l < no; ++l) {
+            rr_real sp = RR_C(0);
+            for (i = 0; i < nh; ++i) {
+                sp += pl->p[o_idx[k]][h_idx[i]] * rhs[i][1u + l];
+            }
+            cp[k][l] -= sp;
+        }
+        if (!(cp[k][k] > RR_C(0))) {
+            cp[k][k] = RR_C(0);
+        }
     }
+}
+
+/* The significance group of parameter i: 0 for the three components of the
+ * site offset (one lever-arm error), its own for each other parameter (the
+ * pitch and the roll are tested one at a time: they trade off against each
+ * other and against the elevation bias's drift, and a joint test applied
+ * both where one was noise, section 6 of docs/extended-model.md). */
+#define RR_PLATFORM_GROUPS (RR_PLATFORM_NPARAM - 2)
+static uint32_t param_group(uint32_t i)
+{
+    return (i < 3u) ? 0u : i - 2u;
+}
+
+/* Upper tail of the chi-square distribution with k = 1, 2 or 3 degrees of
+ * freedom at x >= 0 (closed forms). */
+static rr_real chi2_tail(rr_real x, uint32_t k)
+{
+    const rr_real h = RR_SQRT(x * RR_C(0.5));
+    if (k == 1u) {
+        return RR_ERFC(h);
+    }
+    if (k == 2u) {
+        return RR_EXP(-x * RR_C(0.5));
+    }
+    return RR_ERFC(h) + RR_SQRT(RR_C(2) * x / RR_PI) * RR_EXP(-x * RR_C(0.5));
+}
+
+/* Whether the observable parameters of group g (positions in o_idx) are
+ * significant together: their conditioned chi-square, x^T P^-1 x (by a
+ * Cholesky factor of the group's block, at most 3 x 3), has a tail
+ * probability below p_min. One parameter alone: |x| / se against
+ * min_significance, as before the groups. A block that is not positive
+ * definite gives no evidence: not significant. */
+static int group_significant(const uint32_t *o_idx, uint32_t no, const rr_real *cx,
+                             rr_real cp[NP][NP], uint32_t g, rr_real p_min)
+{
+    rr_real l[3][3], y[3], chi2 = RR_C(0);
+    uint32_t pos[3], n = 0u, i, j, k;
+    for (k = 0; k < no && n < 3u; ++k) {
+        if (param_group(o_idx[k] - 3u) == g) {
+            pos[n++] = k;
+        }
+    }
+    if (n == 0u) {
+        return 0;
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j <= i; ++j) {
+            rr_real v = cp[pos[i]][pos[j]];
+            for (k = 0; k < j; ++k) {
+                v -= l[i][k] * l[j][k];
+            }
+            if (i == j) {
+                if (!(v > RR_C(0))) {
+                    return 0;
+                }
+                l[i][i] = RR_SQRT(v);
+            } else {
+                l[i][j] = v / l[j][j];
+            }
+        }
+        y[i] = cx[pos[i]];
+        for (k = 0; k < i; ++k) {
+            y[i] -= l[i][k] * y[k];
+        }
+        y[i] /= l[i][i];
+        chi2 += y[i] * y[i];
+    }
+    return chi2_tail(chi2, n) < p_min;
 }
 
 /* Recompute the guarded estimate, its standard errors and the statuses:
  * unobservable parameters are held at 0; the observable ones are
- * conditioned on that; then, one at a time, the least significant of them
- * (|estimate| < min_significance x se) is held at 0 too (RR_PARAM_ZERO) and
- * the rest conditioned again. At most NP passes of O(NP^3). */
+ * conditioned on that; then, one at a time, the least significant
+ * parameter of a group that is not significant as a whole is held at 0
+ * too (RR_PARAM_ZERO) and the rest conditioned again. A group (the site
+ * offset's components, the tilt's, the clock) is significant when the
+ * conditioned chi-square of its observable parameters has a tail
+ * probability below that of min_significance standard errors for one
+ * (erfc(min_significance / sqrt 2)); a lone parameter is then significant
+ * when |estimate| >= min_significance x se. Why by group: the components
+ * of one lever-arm error come together, and a vertical offset that is not
+ * yet significant alone is applied with the horizontal ones that are
+ * (docs/extended-model.md section 6). At most NP passes of O(NP^3). */
 static void guard(rr_platform *pl)
 {
-    uint32_t h_idx[NP], o_idx[NP], nh = 0u, no = 0u, i, k, pass;
-    rr_real cx[NP], cp[NP];
+    uint32_t h_idx[NP], o_idx[NP], nh = 0u, no = 0u, i, k, g, pass;
+    rr_real cx[NP], cp[NP][NP];
     const rr_real ratio2 = pl->cfg.max_se_ratio * pl->cfg.max_se_ratio;
     const int enough = pl->updates >= pl->cfg.min_samples;
+    const rr_real p_min = RR_ERFC(pl->cfg.min_significance / RR_SQRT(RR_C(2)));
     /* a clock column that is mostly the velocity's noise (rr_platform_update) */
     const int noisy_clock =
         pl->clock_noise > (rr_real)RR_PLATFORM_MAX_PHANTOM * pl->clock_info;
@@ -525,11 +612,15 @@ static void guard(rr_platform *pl)
     for (pass = 0; pass < (uint32_t)NP && no > 0u; ++pass) {
         uint32_t weakest = NP;
         rr_real weakest_z = RR_C(0);
+        int significant[RR_PLATFORM_GROUPS];
         condition(pl, o_idx, no, h_idx, nh, cx, cp);
+        for (g = 0; g < (uint32_t)RR_PLATFORM_GROUPS; ++g) {
+            significant[g] = group_significant(o_idx, no, cx, cp, g, p_min);
+        }
         for (k = 0; k < no; ++k) {
-            const rr_real se = RR_SQRT(cp[k]);
+            const rr_real se = RR_SQRT(cp[k][k]);
             const rr_real z = (se > RR_C(0)) ? RR_FABS(cx[k]) / se : RR_REAL_MAX;
-            if (z < pl->cfg.min_significance && (weakest == NP || z < weakest_z)) {
+            if (!significant[param_group(o_idx[k] - 3u)] && (weakest == NP || z < weakest_z)) {
                 weakest = k;
                 weakest_z = z;
             }
@@ -541,7 +632,7 @@ static void guard(rr_platform *pl)
             const uint32_t s = o_idx[weakest];
             pl->status[s - 3u] = (uint8_t)RR_PARAM_ZERO;
             pl->guarded[s - 3u] = RR_C(0);
-            pl->se[s - 3u] = RR_SQRT(cp[weakest]) * pl->scale[s];
+            pl->se[s - 3u] = RR_SQRT(cp[weakest][weakest]) * pl->scale[s];
             h_idx[nh++] = s;
             for (k = weakest; k + 1u < no; ++k) {
                 o_idx[k] = o_idx[k + 1u];
@@ -556,7 +647,7 @@ static void guard(rr_platform *pl)
         const uint32_t s = o_idx[k];
         pl->status[s - 3u] = (uint8_t)RR_PARAM_ESTIMATED;
         pl->guarded[s - 3u] = cx[k] * pl->scale[s];
-        pl->se[s - 3u] = RR_SQRT(cp[k]) * pl->scale[s];
+        pl->se[s - 3u] = RR_SQRT(cp[k][k]) * pl->scale[s];
     }
 }
 

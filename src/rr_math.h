@@ -18,6 +18,7 @@
 #define RR_SQRT sqrtf
 #define RR_EXP expf
 #define RR_LOG logf
+#define RR_ERFC erfcf
 #define RR_FABS fabsf
 #define RR_FLOOR floorf
 #define RR_POW powf
@@ -30,6 +31,7 @@
 #define RR_SQRT sqrt
 #define RR_EXP exp
 #define RR_LOG log
+#define RR_ERFC erfc
 #define RR_FABS fabs
 #define RR_FLOOR floor
 #define RR_POW pow

@@ -51,11 +51,23 @@
  * updates. The others are unobservable: they stay at their prior (zero), and
  * the estimated ones are reported conditioned on that (theta_O - P_OU
  * P_UU^-1 theta_U, covariance P_OO - P_OU P_UU^-1 P_UO), so a hidden
- * component cannot drag its correlated partners. An observable parameter
- * whose estimate is within min_significance standard errors of zero is held
- * at zero as well (RR_PARAM_ZERO), least significant first, the others
- * conditioned again: applying a correction the data cannot tell from
- * nothing only adds its noise (and any model mismatch) to the samples.
+ * component cannot drag its correlated partners. Significance is decided
+ * per group: the site offset's three components form one group, and every
+ * other parameter (pitch, roll, clock) is a group of its own. A group is
+ * significant when the chi-square of its observable parameters,
+ * conditioned on the held ones (x^T P^-1 x over the group), has an upper
+ * tail probability below erfc(min_significance / sqrt 2), the two-sided
+ * tail of min_significance standard errors; for a group of one parameter
+ * that is |estimate| >= min_significance x se. While a group is not
+ * significant, its least significant parameter is held at zero
+ * (RR_PARAM_ZERO), the others conditioned again and the groups tested
+ * again. A significant group is applied whole: the components of one
+ * lever-arm error come together, so a vertical offset that is not yet
+ * significant alone is applied with the horizontal ones that are (on
+ * platform.toml's training seeds 1000..1031 this raised IGMSR's
+ * elevation accuracy from 81.6 to 87.7 %, docs/extended-model.md section
+ * 6). Applying a correction the data cannot tell from nothing only adds
+ * its noise (and any model mismatch) to the samples.
  * The marginal covariance of
  * theta already accounts for the confounding with b (a parameter whose
  * sensitivity does not change over the samples keeps its prior variance).
@@ -76,8 +88,9 @@
  * Cost of one rr_platform_update: two evaluations of the model (a handful
  * of sin/cos/atan2/sqrt), three scalar Kalman updates of the 9-state filter
  * (O(9^2) each), the clock's rank-one downdate (O(9^2)), a 3x3 Cholesky
- * gate and the guard (one Gauss elimination of at most 6x6): a few
- * thousand flops, bounded (no iteration).
+ * gate and the guard (at most 6 passes, each one Gauss elimination of at
+ * most 6x6 and, per group, a Cholesky factor of at most 3x3 and one erfc):
+ * a few thousand flops, bounded (no open-ended iteration).
  * rr_platform_correct_sample: one model evaluation.
  */
 #ifndef RADREG_PLATFORM_H
@@ -111,9 +124,9 @@ typedef enum rr_param_status {
     RR_PARAM_OFF = 0,          /**< its group is switched off */
     RR_PARAM_UNOBSERVABLE = 1, /**< switched on, not revealed by the samples: held at its prior */
     RR_PARAM_ESTIMATED = 2,    /**< estimated, with its standard error */
-    RR_PARAM_ZERO = 3          /**< observable, but consistent with its prior value 0
-                                    (|estimate| < min_significance x se): held at 0,
-                                    reported with its standard error */
+    RR_PARAM_ZERO = 3          /**< observable, but its group is consistent with its
+                                    prior value 0 (the significance test, above): held
+                                    at 0, reported with its standard error */
 } rr_param_status;
 
 /** The nuisance parameters, SI units. */
@@ -160,9 +173,11 @@ typedef struct rr_platform_config {
     rr_real max_se_ratio;   /**< observable when se < max_se_ratio x prior, in (0, 1).
                                  Default 0.25 */
     uint32_t min_samples;   /**< updates before any parameter is estimated. Default 30 */
-    rr_real min_significance; /**< an observable parameter is applied only when
-                                   |estimate| >= this x its standard error, >= 0 (0: always).
-                                   Default 3 */
+    rr_real min_significance; /**< a group of observable parameters is applied only when
+                                   its conditioned chi-square's tail probability is below
+                                   that of this many standard errors for one parameter
+                                   (one parameter: |estimate| >= this x its standard
+                                   error), >= 0 (0: always). Default 3 */
     rr_real gate_chi2;      /**< chi-square (3 dof) gate of both tests, > 0. Default 16.27 */
     rr_real kernel_scale;   /**< primary kernel bandwidth in sample-noise units, > 0.
                                  Default RR_IGMSR_DEFAULT_BANDWIDTH_SCALE (2) */

@@ -20,8 +20,8 @@ foreach(d IN LISTS deflines)
 endforeach()
 set(allowed
     # libm
-    sin cos sincos atan2 sqrt exp log floor pow fabs
-    sinf cosf sincosf atan2f sqrtf expf logf floorf powf fabsf
+    sin cos sincos atan2 sqrt exp log floor pow fabs erfc
+    sinf cosf sincosf atan2f sqrtf expf logf floorf powf fabsf erfcf
     # string.h: no OS involved
     memcpy memset memmove strcmp strncmp strlen
     # compiler runtime: stack protector, PIC thunks, ifunc CPU detection (target_clones),

@@ -504,6 +504,49 @@ START_TEST(velocity_noise_beyond_the_signal_stops_the_correction)
 }
 END_TEST
 
+/* The guard decides by group: a vertical offset that is not significant on
+ * its own (|estimate| < 3 se) is applied with the horizontal components of
+ * the same lever-arm error that are, because the site group's conditioned
+ * chi-square is far beyond its 3-degree-of-freedom quantile. Under a rule
+ * per component it would be held at 0 (RR_PARAM_ZERO). */
+START_TEST(site_offset_is_significant_as_a_group)
+{
+    const truth th = {{-300, -300, -25}, 0, 0, 0, {300, 1.0 * DEG, 0.8 * DEG}};
+    run_result r;
+    double z_alone;
+    int i;
+    run_stream(RR_PLATFORM_SITE, &th, 0, 600, 0.0, &r);
+    for (i = 0; i < 3; ++i) {
+        ck_assert_msg(r.pe.status[i] == RR_PARAM_ESTIMATED, "%s: status %d",
+                      rr_platform_param_name(i), r.pe.status[i]);
+        ck_assert_msg(fabs(param(&r.pe.value, i) - th.ds[i]) <= 4 * param(&r.pe.std_error, i),
+                      "%s: %.4g, truth %.4g, se %.3g", rr_platform_param_name(i),
+                      param(&r.pe.value, i), th.ds[i], param(&r.pe.std_error, i));
+    }
+    /* the precondition that makes this a test of the group rule */
+    z_alone = fabs(param(&r.pe.value, 2)) / param(&r.pe.std_error, 2);
+    ck_assert_msg(z_alone < 3.0, "site_z is %.2f se from 0: significant alone", z_alone);
+    ck_assert_msg(fabs(param(&r.pe.value, 0)) > 6 * param(&r.pe.std_error, 0),
+                  "site_x not significant alone");
+}
+END_TEST
+
+/* ... and a group of noise stays at 0: no platform error, every site
+ * component observable, none applied. */
+START_TEST(site_offset_of_noise_stays_at_zero)
+{
+    const truth th = {{0, 0, 0}, 0, 0, 0, {300, 1.0 * DEG, 0.8 * DEG}};
+    run_result r;
+    int i;
+    run_stream(RR_PLATFORM_SITE, &th, 0, 3000, 0.0, &r);
+    for (i = 0; i < 3; ++i) {
+        ck_assert_msg(r.pe.status[i] == RR_PARAM_ZERO, "%s: status %d, %.4g se %.3g",
+                      rr_platform_param_name(i), r.pe.status[i],
+                      param(&r.pe.value, i), param(&r.pe.std_error, i));
+    }
+}
+END_TEST
+
 START_TEST(radial_geometry_hides_the_line_of_sight_offset)
 {
     /* One target out and back along north: the north component of the site
@@ -862,6 +905,8 @@ int main(void)
     tcase_add_test(tc, noisy_velocity_does_not_bias_the_clock);
     tcase_add_test(tc, velocity_noise_beyond_the_signal_stops_the_correction);
     tcase_add_test(tc, one_wild_velocity_does_not_mark_the_clock_noisy);
+    tcase_add_test(tc, site_offset_is_significant_as_a_group);
+    tcase_add_test(tc, site_offset_of_noise_stays_at_zero);
     tcase_add_test(tc, radial_geometry_hides_the_line_of_sight_offset);
     tcase_add_test(tc, stationary_target_hides_the_clock);
     tcase_add_test(tc, outliers_stay_out_of_the_long_memory);
