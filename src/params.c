@@ -193,7 +193,7 @@ static const rr_param g_params[] = {
      RR_PARAM_MIN_OPEN | RR_PARAM_MAX_OPEN, 0.0, 1.0, "", "",
      "observable once its standard error is below this fraction of its prior", RR_C(0.0), RR_C(1.0)},
     {"platform_min_significance", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, 0, 0.0, 1e3,
-     "standard errors", "0: off", "an estimate closer to 0 than this is held at 0", RR_C(0.0), RR_C(1e3)},
+     "standard errors", "0: off", "an estimate closer to 0 than this is held at 0 (the site offset's components: their joint chi-square, at the same tail probability)", RR_C(0.0), RR_C(1e3)},
     {"platform_gate_chi2", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, 0, 0.1, 1e4, "", "",
      "the model's own innovation gate, chi-square with 3 degrees of freedom", RR_C(0.1), RR_C(1e4)},
     {"platform_kernel_scale", RR_PARAM_PAIRING, RR_PARAM_REAL, 0, 0, 1e-2, 1e2, "", "",

@@ -573,8 +573,8 @@ static int group_significant(const uint32_t *o_idx, uint32_t no, const rr_real *
  * conditioned on that; then, one at a time, the least significant
  * parameter of a group that is not significant as a whole is held at 0
  * too (RR_PARAM_ZERO) and the rest conditioned again. A group (the site
- * offset's components, the tilt's, the clock) is significant when the
- * conditioned chi-square of its observable parameters has a tail
+ * offset's three components; each other parameter alone, param_group) is
+ * significant when the conditioned chi-square of its observable parameters has a tail
  * probability below that of min_significance standard errors for one
  * (erfc(min_significance / sqrt 2)); a lone parameter is then significant
  * when |estimate| >= min_significance x se. Why by group: the components
