@@ -453,7 +453,8 @@ static int solve(rr_real a[NP][NP], rr_real b[NP][NS], uint32_t n, uint32_t nrhs
 }
 
 /* Condition the states o_idx[0..no) on the states h_idx[0..nh) held at 0:
- * x_O - P_OH P_HH^-1 x_H and diag(P_OO - P_OH P_HH^-1 P_HO), normalised. */
+ * x_O - P_OH P_HH^-1 x_H and P_OO - P_OH P_HH^-1 P_HO (its diagonal
+ * clamped at 0), normalised. */
 static void condition(const rr_platform *pl, const uint32_t *o_idx, uint32_t no,
                       const uint32_t *h_idx, uint32_t nh, rr_real *cx, rr_real cp[NP][NP])
 {
@@ -524,14 +525,21 @@ static rr_real chi2_tail(rr_real x, uint32_t k)
     return RR_ERFC(h) + RR_SQRT(RR_C(2) * x / RR_PI) * RR_EXP(-x * RR_C(0.5));
 }
 
+/* |x| / se of conditioned state k; RR_REAL_MAX when its variance is 0. */
+static rr_real z_score(const rr_real *cx, rr_real cp[NP][NP], uint32_t k)
+{
+    const rr_real se = RR_SQRT(cp[k][k]);
+    return (se > RR_C(0)) ? RR_FABS(cx[k]) / se : RR_REAL_MAX;
+}
+
 /* Whether the observable parameters of group g (positions in o_idx) are
  * significant together: their conditioned chi-square, x^T P^-1 x (by a
  * Cholesky factor of the group's block, at most 3 x 3), has a tail
- * probability below p_min. One parameter alone: |x| / se against
- * min_significance, as before the groups. A block that is not positive
- * definite gives no evidence: not significant. */
+ * probability below p_min. One parameter alone: |x| / se >= min_sig, the
+ * rule before the groups (no erfc). A block of two or three that is not
+ * positive definite gives no evidence: not significant. */
 static int group_significant(const uint32_t *o_idx, uint32_t no, const rr_real *cx,
-                             rr_real cp[NP][NP], uint32_t g, rr_real p_min)
+                             rr_real cp[NP][NP], uint32_t g, rr_real p_min, rr_real min_sig)
 {
     rr_real l[3][3], y[3], chi2 = RR_C(0);
     uint32_t pos[3], n = 0u, i, j, k;
@@ -542,6 +550,9 @@ static int group_significant(const uint32_t *o_idx, uint32_t no, const rr_real *
     }
     if (n == 0u) {
         return 0;
+    }
+    if (n == 1u) {
+        return z_score(cx, cp, pos[0]) >= min_sig;
     }
     for (i = 0; i < n; ++i) {
         for (j = 0; j <= i; ++j) {
@@ -615,11 +626,11 @@ static void guard(rr_platform *pl)
         int significant[RR_PLATFORM_GROUPS];
         condition(pl, o_idx, no, h_idx, nh, cx, cp);
         for (g = 0; g < (uint32_t)RR_PLATFORM_GROUPS; ++g) {
-            significant[g] = group_significant(o_idx, no, cx, cp, g, p_min);
+            significant[g] =
+                group_significant(o_idx, no, cx, cp, g, p_min, pl->cfg.min_significance);
         }
         for (k = 0; k < no; ++k) {
-            const rr_real se = RR_SQRT(cp[k][k]);
-            const rr_real z = (se > RR_C(0)) ? RR_FABS(cx[k]) / se : RR_REAL_MAX;
+            const rr_real z = z_score(cx, cp, k);
             if (!significant[param_group(o_idx[k] - 3u)] && (weakest == NP || z < weakest_z)) {
                 weakest = k;
                 weakest_z = z;
