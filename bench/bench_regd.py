@@ -55,8 +55,9 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "igmsr": {"compare": [], "json": False},
     "igmsr+json": {"compare": [], "json": True},
     "all": {"compare": ["msr", "ls", "rls", "kf", "igmsr-t"], "json": False},
-    "every": {"compare": ["msr", "ls", "rls", "kf", "igmsr-t", "cvkf", "igmsr-a"],
-              "json": False},
+    # None: every kind radsim knows but the primary, IGMSR (radsim.protocol.KINDS,
+    # as tools/e2e configures regd), so that a new estimator is not left out
+    "every": {"compare": None, "json": False},
 }
 
 
@@ -130,11 +131,13 @@ def main() -> int:
     args.work.mkdir(parents=True, exist_ok=True)
     run = generate(args.work, args.scenario, args.frames, args.python)
     from radsim import regdconf
+    from radsim.protocol import KINDS
 
     for name in args.configs.split(","):
         cfg = CONFIGS[name]
+        compare = [k for k in KINDS if k != "igmsr"] if cfg["compare"] is None else cfg["compare"]
         ini = regdconf.write_regd_ini(run / "scenario.json", args.work / f"{name}.ini",
-                                      compare=cfg["compare"], state_file="")
+                                      compare=compare, state_file="")
         stats = []
         for _ in range(args.runs):
             cmd = [args.regd, "--config", str(ini), "--replay", str(run / "plots.log"),
