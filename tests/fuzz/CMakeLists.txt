@@ -41,7 +41,10 @@ function(radreg_fuzz_target name)
                 -print_final_stats=1 -dict=${CMAKE_CURRENT_SOURCE_DIR}/${name}.dict
                 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}-
                 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
-    set_tests_properties(${name} PROPERTIES TIMEOUT 120)
+    # the run's own length plus room for start-up and the final merge, so
+    # that a longer RADREG_FUZZ_SECONDS does not end in a ctest timeout
+    math(EXPR _timeout "${RADREG_FUZZ_SECONDS} + 100")
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${_timeout})
 endfunction()
 
 radreg_fuzz_target(fuzz_can_frame ${_can}/codec.c ${_can}/assembler.c)
